@@ -1,0 +1,619 @@
+//! One H-cell: its state, the residual-corrected 3×3 system and event stepping.
+//!
+//! # Mechanics (MODEL.md §1–6, §8)
+//!
+//! A cell of six grains has two contact types: contact 1 (four contacts,
+//! branch length `d1`, inclined by `α` from the cell axis `n`, forces `Fn1`,
+//! `Ft1`) and contact 2 (two contacts, length `d2` along `n`, force `Fn2`).
+//! Its lengths are `l1 = d2 + 2 d1 cos α` and `l2 = 2 d1 sin α` (§1).
+//!
+//! An increment imposes `δl1`, `δl2` (§2). The unknowns `x = (δd1, δd2, δα)`
+//! solve (§5)
+//!
+//! ```text
+//! 2 cos α δd1 + δd2 − 2 d1 sin α δα = δl1
+//! 2 sin α δd1       + 2 d1 cos α δα = δl2
+//! a31 δd1 − kn2 δd2 + a33 δα        = b3
+//! ```
+//!
+//! where row 3 is the linearised, residual-corrected equilibrium of grain 2,
+//! `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)` (§4), in its stick form
+//! (`a31 = kn1 cos α`, `a33 = Fn1 sin α − Ft1 cos α − kt1 d1 (sin α + g)`,
+//! `b3 = −R`) or its slide form (`Ft1 + δFt1 = ξ μ (Fn1 + δFn1)`). Rows 1–2
+//! are eliminated by hand, so a solve is a handful of flops.
+//!
+//! Within an increment the linearised response is linear, so the first
+//! event (a bond reaching a strength, the Coulomb limit, a Broken contact's
+//! force reaching 0, a collapsed cell's contacts closing) is located by
+//! linear interpolation; the cell advances to it, changes state (§3) and
+//! solves again for the rest (§8, [`Scheme::Event`]). [`Scheme::Plain`]
+//! applies the whole increment, then tests the limits.
+
+use crate::contact::{ContactLaw, ContactState, FailureMode, Slip};
+use crate::params::Scheme;
+
+/// The state of one cell. Plain data: the structure-of-arrays
+/// [`crate::cells::CellArrays`] stores each field in its own array, and the
+/// kernel loads one cell into this struct, advances it and stores it back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cell {
+    /// Branch length of contact 1 [m].
+    pub d1: f64,
+    /// Branch length of contact 2 [m].
+    pub d2: f64,
+    /// Opening angle `α` [rad].
+    pub alpha: f64,
+    /// Normal force of contact 1 [N], compression positive.
+    pub fn1: f64,
+    /// Tangential force of contact 1 [N].
+    pub ft1: f64,
+    /// Normal force of contact 2 [N].
+    pub fn2: f64,
+    /// Zero-force length of contact 1 when Broken or Open [m].
+    pub d0_1: f64,
+    /// Zero-force length of contact 2 when Broken or Open [m].
+    pub d0_2: f64,
+    /// State of contact 1.
+    pub c1: ContactState,
+    /// State of contact 2 (never sliding).
+    pub c2: ContactState,
+    /// The cell has an Open contact and carries no stress (§6).
+    pub collapsed: bool,
+    /// How bond 1 failed, if it did.
+    pub failed1: Option<FailureMode>,
+    /// How bond 2 failed, if it did.
+    pub failed2: Option<FailureMode>,
+}
+
+/// What happened to a cell's bonds during one increment: the fraction of the
+/// increment at which bond 1 and bond 2 failed, or a negative value.
+pub type Failures = [f64; 2];
+
+/// No failure in this increment.
+pub const NO_FAILURES: Failures = [-1.0, -1.0];
+
+/// Solution `(δd1, δd2, δα)` of the 3×3 system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Increment {
+    /// `δd1`.
+    pub dd1: f64,
+    /// `δd2`.
+    pub dd2: f64,
+    /// `δα`.
+    pub da: f64,
+}
+
+/// The form of row 3 of the cell system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Form {
+    Stick,
+    Slide(f64),
+}
+
+/// An event located inside a pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Event {
+    Fail(u8, FailureMode),
+    Coulomb(f64),
+    Lose(u8),
+}
+
+/// Fraction `s ∈ [0, 1]` at which `a0 + s (a1 − a0)` reaches `thr` going up.
+#[inline(always)]
+fn up(a0: f64, a1: f64, thr: f64) -> f64 {
+    if a1 >= thr && a0 <= thr && a1 > a0 {
+        ((thr - a0) / (a1 - a0)).clamp(0.0, 1.0)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Fraction at which `a0 + s (a1 − a0)` reaches `thr` going down.
+#[inline(always)]
+fn down(a0: f64, a1: f64, thr: f64) -> f64 {
+    up(-a0, -a1, -thr)
+}
+
+impl Cell {
+    /// The initial cell: `d1 = d2 = 2r`, `α = α0`, no force (§1).
+    pub fn initial(law: &ContactLaw, alpha0: f64) -> Cell {
+        let two_r = 2.0 * law.radius;
+        let state = if law.bonded { ContactState::Bonded } else { ContactState::Broken(Slip::Stick) };
+        Cell {
+            d1: two_r,
+            d2: two_r,
+            alpha: alpha0,
+            fn1: 0.0,
+            ft1: 0.0,
+            fn2: 0.0,
+            d0_1: two_r,
+            d0_2: two_r,
+            c1: state,
+            c2: state,
+            collapsed: false,
+            failed1: None,
+            failed2: None,
+        }
+    }
+
+    /// Cell length along `n`: `l1 = d2 + 2 d1 cos α`.
+    #[inline]
+    pub fn l1(&self) -> f64 {
+        self.d2 + 2.0 * self.d1 * self.alpha.cos()
+    }
+
+    /// Cell length along `t`: `l2 = 2 d1 sin α`.
+    #[inline]
+    pub fn l2(&self) -> f64 {
+        2.0 * self.d1 * self.alpha.sin()
+    }
+
+    /// Equilibrium residual `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)` (§4).
+    #[inline]
+    pub fn residual(&self, law: &ContactLaw) -> f64 {
+        if self.collapsed {
+            return 0.0;
+        }
+        let (s, c) = self.alpha.sin_cos();
+        self.fn2 - self.fn1 * c - self.ft1 * (s + law.g)
+    }
+
+    /// The largest force magnitude of the cell, the scale of its residual.
+    #[inline]
+    pub fn force_scale(&self) -> f64 {
+        self.fn1.abs().max(self.ft1.abs()).max(self.fn2.abs())
+    }
+
+    /// Meso-stress times volume in the cell frame, `((σV)nn, (σV)tt)`, with
+    /// the secondary contacts (§6).
+    #[inline]
+    pub fn sigma_v(&self, law: &ContactLaw) -> (f64, f64) {
+        let (mut nn, mut tt) = (0.0, 0.0);
+        if !self.collapsed {
+            let (s, c) = self.alpha.sin_cos();
+            nn = 4.0 * self.d1 * (self.fn1 * c * c + self.ft1 * s * c) + 2.0 * self.fn2 * self.d2;
+            tt = 4.0 * self.d1 * (self.fn1 * s * s - self.ft1 * s * c);
+        }
+        let two_r = 2.0 * law.radius;
+        let (l1, l2) = (self.l1(), self.l2());
+        if l1 < two_r {
+            nn += law.kn_broken * (two_r - l1) * l1;
+        }
+        if l2 < two_r {
+            tt += 2.0 * law.kn_broken * (two_r - l2) * l2;
+        }
+        (nn, tt)
+    }
+
+    #[inline(always)]
+    fn stiffness(&self, law: &ContactLaw) -> (f64, f64, f64) {
+        let (kn1, kt1) = law.stiffness(self.c1);
+        let (kn2, _) = law.stiffness(self.c2);
+        (kn1, kt1, kn2)
+    }
+
+    /// Solve the 3×3 system for `(δl1, δl2)`, with the right-hand side of row
+    /// 3 corrected by the residual when `corrected` is set. `None` when the
+    /// system is singular (a mechanism).
+    #[inline(always)]
+    fn solve(&self, law: &ContactLaw, form: Form, dl1: f64, dl2: f64, corrected: bool) -> Option<Increment> {
+        let (kn1, kt1, kn2) = self.stiffness(law);
+        let (s, c) = self.alpha.sin_cos();
+        let sg = s + law.g;
+        let (a31, a33, mut b3) = match form {
+            Form::Stick => (kn1 * c, self.fn1 * s - self.ft1 * c - kt1 * self.d1 * sg, 0.0),
+            Form::Slide(xi) => {
+                let extra = sg * (xi * law.mu * self.fn1 - self.ft1);
+                (kn1 * (c + xi * law.mu * sg), self.fn1 * s - self.ft1 * c, extra)
+            }
+        };
+        if !corrected {
+            b3 = 0.0;
+        } else {
+            b3 -= self.residual(law);
+        }
+        // Rows 1–2 give δd1 = p1 + q1 δα and δd2 = p2 + q2 δα.
+        let inv_s = 1.0 / s;
+        let p1 = 0.5 * dl2 * inv_s;
+        let q1 = -self.d1 * c * inv_s;
+        let p2 = dl1 - 2.0 * c * p1;
+        let q2 = 2.0 * self.d1 * inv_s;
+        let den = a31 * q1 - kn2 * q2 + a33;
+        if den == 0.0 || !den.is_finite() {
+            return None;
+        }
+        let da = (b3 - a31 * p1 + kn2 * p2) / den;
+        Some(Increment { dd1: p1 + q1 * da, dd2: p2 + q2 * da, da })
+    }
+
+    /// The form of row 3 for the next pass, and the solution. A sliding
+    /// contact sticks again when the elastic trial reverses (§5).
+    #[inline(always)]
+    fn choose_and_solve(&mut self, law: &ContactLaw, dl1: f64, dl2: f64) -> Option<(Form, Increment)> {
+        if let ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) = self.c1 {
+            let xi = slip.xi();
+            let stick = self.solve(law, Form::Stick, dl1, dl2, true)?;
+            let dft = law.kt_broken * self.d1 * stick.da;
+            if xi * dft < 0.0 {
+                self.c1 = ContactState::Broken(Slip::Stick);
+                return Some((Form::Stick, stick));
+            }
+            let slide = self.solve(law, Form::Slide(xi), dl1, dl2, true)?;
+            return Some((Form::Slide(xi), slide));
+        }
+        let x = self.solve(law, Form::Stick, dl1, dl2, true)?;
+        Some((Form::Stick, x))
+    }
+
+    /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass.
+    #[inline(always)]
+    fn trial_forces(&self, law: &ContactLaw, form: Form, x: &Increment) -> (f64, f64, f64) {
+        let (kn1, kt1, kn2) = self.stiffness(law);
+        let fn1 = self.fn1 - kn1 * x.dd1;
+        let fn2 = self.fn2 - kn2 * x.dd2;
+        let ft1 = match form {
+            Form::Stick => self.ft1 + kt1 * self.d1 * x.da,
+            Form::Slide(xi) => xi * law.mu * fn1,
+        };
+        (fn1, ft1, fn2)
+    }
+
+    /// The first event of the pass, as `(s, event)`, if any occurs in `[0, 1]`.
+    #[inline(always)]
+    fn first_event(&self, law: &ContactLaw, form: Form, t: (f64, f64, f64)) -> Option<(f64, Event)> {
+        let (fn1t, ft1t, fn2t) = t;
+        let mut best = (f64::INFINITY, Event::Lose(1));
+        let mut consider = |s: f64, e: Event| {
+            if s < best.0 {
+                best = (s, e);
+            }
+        };
+        match self.c1 {
+            ContactState::Bonded => {
+                consider(up(self.fn1, fn1t, law.rnc), Event::Fail(1, FailureMode::Compression));
+                consider(down(self.fn1, fn1t, -law.rnt), Event::Fail(1, FailureMode::Traction));
+                consider(up(self.ft1, ft1t, law.rs), Event::Fail(1, FailureMode::Shear));
+                consider(down(self.ft1, ft1t, -law.rs), Event::Fail(1, FailureMode::Shear));
+            }
+            ContactState::Broken(_) => {
+                consider(down(self.fn1, fn1t, 0.0), Event::Lose(1));
+                if form == Form::Stick {
+                    let mu = law.mu;
+                    consider(up(self.ft1 - mu * self.fn1, ft1t - mu * fn1t, 0.0), Event::Coulomb(1.0));
+                    consider(up(-self.ft1 - mu * self.fn1, -ft1t - mu * fn1t, 0.0), Event::Coulomb(-1.0));
+                }
+            }
+            ContactState::Open => {}
+        }
+        match self.c2 {
+            ContactState::Bonded => {
+                consider(up(self.fn2, fn2t, law.rnc), Event::Fail(2, FailureMode::Compression));
+                consider(down(self.fn2, fn2t, -law.rnt), Event::Fail(2, FailureMode::Traction));
+            }
+            ContactState::Broken(_) => consider(down(self.fn2, fn2t, 0.0), Event::Lose(2)),
+            ContactState::Open => {}
+        }
+        if best.0 <= 1.0 {
+            Some(best)
+        } else {
+            None
+        }
+    }
+
+    /// Collapse the cell: every force is 0 (§6).
+    #[inline]
+    fn collapse(&mut self) {
+        self.collapsed = true;
+        self.fn1 = 0.0;
+        self.ft1 = 0.0;
+        self.fn2 = 0.0;
+        if self.c1.is_sliding() {
+            self.c1 = ContactState::Broken(Slip::Stick);
+        }
+    }
+
+    /// Cap `Ft1` at the Coulomb limit after contact 1 became Broken.
+    #[inline]
+    fn coulomb_cap(&mut self, law: &ContactLaw) {
+        let limit = law.mu * self.fn1;
+        if self.ft1.abs() > limit {
+            let xi = if self.ft1 > 0.0 { 1.0 } else { -1.0 };
+            self.ft1 = xi * limit;
+            self.c1 = ContactState::Broken(if xi > 0.0 { Slip::Positive } else { Slip::Negative });
+        }
+    }
+
+    /// Apply a state change of §3. `snap` sets the force exactly to the limit
+    /// that was reached (event scheme). Returns the contact whose bond failed.
+    #[inline]
+    fn apply(&mut self, law: &ContactLaw, ev: Event, snap: bool) -> Option<u8> {
+        match ev {
+            Event::Fail(k, mode) => {
+                let (fnk, d, d0, state, failed) = if k == 1 {
+                    (&mut self.fn1, self.d1, &mut self.d0_1, &mut self.c1, &mut self.failed1)
+                } else {
+                    (&mut self.fn2, self.d2, &mut self.d0_2, &mut self.c2, &mut self.failed2)
+                };
+                *failed = Some(mode);
+                match mode {
+                    FailureMode::Compression => {
+                        if snap {
+                            *fnk = law.rnc;
+                        }
+                        *d0 = d + *fnk / law.kn_broken;
+                        *state = ContactState::Broken(Slip::Stick);
+                        if k == 1 {
+                            self.coulomb_cap(law);
+                        }
+                    }
+                    FailureMode::Traction => {
+                        *d0 = 2.0 * law.radius;
+                        *state = ContactState::Open;
+                        self.collapse();
+                    }
+                    FailureMode::Shear => {
+                        if snap {
+                            self.ft1 = if self.ft1 >= 0.0 { law.rs } else { -law.rs };
+                        }
+                        if self.fn1 > 0.0 {
+                            self.d0_1 = self.d1 + self.fn1 / law.kn_broken;
+                            self.c1 = ContactState::Broken(Slip::Stick);
+                            self.coulomb_cap(law);
+                        } else {
+                            self.d0_1 = 2.0 * law.radius;
+                            self.c1 = ContactState::Open;
+                            self.collapse();
+                        }
+                    }
+                }
+                Some(k)
+            }
+            Event::Coulomb(xi) => {
+                self.ft1 = xi * law.mu * self.fn1;
+                self.c1 = ContactState::Broken(if xi > 0.0 { Slip::Positive } else { Slip::Negative });
+                None
+            }
+            Event::Lose(k) => {
+                if k == 1 {
+                    self.c1 = ContactState::Open;
+                } else {
+                    self.c2 = ContactState::Open;
+                }
+                self.collapse();
+                None
+            }
+        }
+    }
+
+    /// The limits tested on the end state (plain scheme, or the last pass of
+    /// the event scheme). `before` are the forces at the start of the pass,
+    /// to interpolate the failure fraction for the record.
+    fn settle(&mut self, law: &ContactLaw, before: (f64, f64, f64), done: f64, span: f64, fails: &mut Failures) {
+        for _ in 0..4 {
+            if self.collapsed {
+                return;
+            }
+            let ev = match self.c1 {
+                ContactState::Bonded if self.fn1 >= law.rnc => {
+                    Some((up(before.0, self.fn1, law.rnc), Event::Fail(1, FailureMode::Compression)))
+                }
+                ContactState::Bonded if self.fn1 <= -law.rnt => {
+                    Some((down(before.0, self.fn1, -law.rnt), Event::Fail(1, FailureMode::Traction)))
+                }
+                ContactState::Bonded if self.ft1.abs() >= law.rs => {
+                    let s = up(before.1.abs(), self.ft1.abs(), law.rs);
+                    Some((s, Event::Fail(1, FailureMode::Shear)))
+                }
+                ContactState::Broken(_) if self.fn1 < 0.0 => Some((1.0, Event::Lose(1))),
+                ContactState::Broken(Slip::Stick) if self.ft1.abs() > law.mu * self.fn1 => {
+                    Some((1.0, Event::Coulomb(if self.ft1 > 0.0 { 1.0 } else { -1.0 })))
+                }
+                _ => None,
+            };
+            let ev = ev.or(match self.c2 {
+                ContactState::Bonded if self.fn2 >= law.rnc => {
+                    Some((up(before.2, self.fn2, law.rnc), Event::Fail(2, FailureMode::Compression)))
+                }
+                ContactState::Bonded if self.fn2 <= -law.rnt => {
+                    Some((down(before.2, self.fn2, -law.rnt), Event::Fail(2, FailureMode::Traction)))
+                }
+                ContactState::Broken(_) if self.fn2 < 0.0 => Some((1.0, Event::Lose(2))),
+                _ => None,
+            });
+            let Some((s, ev)) = ev else { return };
+            if let Some(k) = self.apply(law, ev, false) {
+                let s = if s.is_finite() { s } else { 1.0 };
+                fails[k as usize - 1] = done + s * span;
+            }
+        }
+    }
+
+    /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with `δα = 0`.
+    #[inline(always)]
+    fn collapsed_increment(&self, dl1: f64, dl2: f64) -> (f64, f64) {
+        let (s, c) = self.alpha.sin_cos();
+        let dd1 = 0.5 * dl2 / s;
+        (dd1, dl1 - 2.0 * c * dd1)
+    }
+
+    /// Zero-force length used by the re-contact test: `2r` for a Bonded contact.
+    #[inline(always)]
+    fn closing_length(law: &ContactLaw, state: ContactState, d0: f64) -> f64 {
+        if state == ContactState::Bonded {
+            2.0 * law.radius
+        } else {
+            d0
+        }
+    }
+
+    /// Fraction of the pass at which both contacts are closed, if they are.
+    #[inline(always)]
+    fn recontact_fraction(&self, law: &ContactLaw, dd1: f64, dd2: f64) -> Option<f64> {
+        let mut a = 0.0f64;
+        let mut b = 1.0f64;
+        for (d, dd, d0) in [
+            (self.d1, dd1, Self::closing_length(law, self.c1, self.d0_1)),
+            (self.d2, dd2, Self::closing_length(law, self.c2, self.d0_2)),
+        ] {
+            if dd == 0.0 {
+                if d > d0 {
+                    return None;
+                }
+            } else {
+                let sk = (d0 - d) / dd;
+                if dd < 0.0 {
+                    a = a.max(sk);
+                } else {
+                    b = b.min(sk);
+                }
+            }
+        }
+        if a <= b && a <= 1.0 && b >= 0.0 {
+            Some(a.max(0.0))
+        } else {
+            None
+        }
+    }
+
+    /// Re-form a collapsed cell (§6): Open contacts become Broken, every
+    /// force starts from 0 and `d0 = d` for both contacts.
+    #[inline]
+    fn reform(&mut self) {
+        self.collapsed = false;
+        if self.c1 == ContactState::Open {
+            self.c1 = ContactState::Broken(Slip::Stick);
+        }
+        if self.c2 == ContactState::Open {
+            self.c2 = ContactState::Broken(Slip::Stick);
+        }
+        self.fn1 = 0.0;
+        self.ft1 = 0.0;
+        self.fn2 = 0.0;
+        self.d0_1 = self.d1;
+        self.d0_2 = self.d2;
+    }
+
+    /// Advance the cell by the length increments `(δl1, δl2)` (§8). Returns
+    /// the fractions of the increment at which its bonds failed.
+    pub fn advance(&mut self, law: &ContactLaw, dl1: f64, dl2: f64) -> Failures {
+        let mut fails = NO_FAILURES;
+        let mut done = 0.0; // fraction of the increment consumed
+        let mut collapsed_here = false;
+        let event_scheme = law.scheme == Scheme::Event;
+        let mut pass = 0usize;
+        loop {
+            let last = !event_scheme || pass >= law.max_events;
+            pass += 1;
+            let span = 1.0 - done;
+            let (pl1, pl2) = (span * dl1, span * dl2);
+            if self.collapsed {
+                let (dd1, dd2) = self.collapsed_increment(pl1, pl2);
+                if law.recontact && !last {
+                    if let Some(s) = self.recontact_fraction(law, dd1, dd2) {
+                        // A cell that collapsed in this increment may not re-form
+                        // at the very instant it collapsed (no chattering).
+                        if s > 0.0 || !collapsed_here {
+                            self.d1 += s * dd1;
+                            self.d2 += s * dd2;
+                            self.reform();
+                            if s >= 1.0 {
+                                return fails;
+                            }
+                            done += s * span;
+                            continue;
+                        }
+                    }
+                }
+                self.d1 += dd1;
+                self.d2 += dd2;
+                if law.recontact && last && !collapsed_here && self.recontact_fraction(law, 0.0, 0.0).is_some() {
+                    self.reform();
+                }
+                return fails;
+            }
+            let Some((form, x)) = self.choose_and_solve(law, pl1, pl2) else {
+                // A singular cell system is a mechanism: the cell vanishes.
+                let (dd1, dd2) = self.collapsed_increment(pl1, pl2);
+                self.d1 += dd1;
+                self.d2 += dd2;
+                self.collapse();
+                return fails;
+            };
+            let before = (self.fn1, self.ft1, self.fn2);
+            let trial = self.trial_forces(law, form, &x);
+            if !last {
+                if let Some((s, ev)) = self.first_event(law, form, trial) {
+                    if s < 1.0 {
+                        self.d1 += s * x.dd1;
+                        self.d2 += s * x.dd2;
+                        self.alpha += s * x.da;
+                        self.fn1 += s * (trial.0 - before.0);
+                        self.ft1 = match form {
+                            Form::Stick => self.ft1 + s * (trial.1 - before.1),
+                            Form::Slide(xi) => xi * law.mu * self.fn1,
+                        };
+                        self.fn2 += s * (trial.2 - before.2);
+                        let was_collapsed = self.collapsed;
+                        if let Some(k) = self.apply(law, ev, true) {
+                            fails[k as usize - 1] = done + s * span;
+                        }
+                        collapsed_here |= self.collapsed && !was_collapsed;
+                        done += s * span;
+                        continue;
+                    }
+                }
+            }
+            self.d1 += x.dd1;
+            self.d2 += x.dd2;
+            self.alpha += x.da;
+            self.fn1 = trial.0;
+            self.ft1 = trial.1;
+            self.fn2 = trial.2;
+            self.settle(law, before, done, span, &mut fails);
+            return fails;
+        }
+    }
+
+    /// Local tangent `∂((σV)nn, (σV)tt)/∂(l1, l2)` of the current state,
+    /// with the secondary contacts. Rows: nn, tt; columns: l1, l2.
+    pub fn local_tangent(&self, law: &ContactLaw) -> [[f64; 2]; 2] {
+        let mut m = [[0.0; 2]; 2];
+        if !self.collapsed {
+            let form = match self.c1 {
+                ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => Form::Slide(slip.xi()),
+                _ => Form::Stick,
+            };
+            let (kn1, kt1, kn2) = self.stiffness(law);
+            let (s, c) = self.alpha.sin_cos();
+            for (j, (dl1, dl2)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
+                let Some(x) = self.solve(law, form, dl1, dl2, false) else { continue };
+                let dfn1 = -kn1 * x.dd1;
+                let dfn2 = -kn2 * x.dd2;
+                let dft1 = match form {
+                    Form::Stick => kt1 * self.d1 * x.da,
+                    Form::Slide(xi) => xi * law.mu * dfn1,
+                };
+                let (f1, t1) = (self.fn1, self.ft1);
+                let cc = c * c - s * s;
+                m[0][j] = 4.0 * x.dd1 * (f1 * c * c + t1 * s * c)
+                    + 4.0 * self.d1 * (dfn1 * c * c + dft1 * s * c + (-2.0 * f1 * s * c + t1 * cc) * x.da)
+                    + 2.0 * dfn2 * self.d2
+                    + 2.0 * self.fn2 * x.dd2;
+                m[1][j] = 4.0 * x.dd1 * (f1 * s * s - t1 * s * c)
+                    + 4.0 * self.d1 * (dfn1 * s * s - dft1 * s * c + (2.0 * f1 * s * c - t1 * cc) * x.da);
+            }
+        }
+        let two_r = 2.0 * law.radius;
+        let (l1, l2) = (self.l1(), self.l2());
+        if l1 < two_r {
+            m[0][0] += law.kn_broken * (two_r - 2.0 * l1);
+        }
+        if l2 < two_r {
+            m[1][1] += 2.0 * law.kn_broken * (two_r - 2.0 * l2);
+        }
+        m
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,297 @@
+//! Structure-of-arrays storage of the cells and their parallel update.
+//!
+//! Each field of [`Cell`] lives in its own array, indexed by the simulated
+//! cell. An update reads the begin-of-step arrays and writes the trial
+//! arrays (MTest's split of begin state and scratch), in fixed chunks of
+//! [`CHUNK`] cells. Each chunk sums its cells' weighted meso-stresses (and
+//! tangents) in order; the chunk sums are then added in chunk order. The
+//! arithmetic is therefore the same for any thread count, and the same with
+//! the `parallel` feature on or off: results are bitwise reproducible.
+
+use crate::cell::{Cell, Failures, NO_FAILURES};
+use crate::contact::{ContactLaw, ContactState, FailureMode};
+use crate::fabric::Orientations;
+use crate::params::Kinematics;
+
+/// Cells per work unit.
+pub const CHUNK: usize = 64;
+
+/// Below this many cells an update runs on the calling thread: the rayon
+/// fork-join would cost more than it saves.
+pub const PARALLEL_THRESHOLD: usize = 512;
+
+macro_rules! soa {
+    ($(#[$m:meta])* $name:ident, $chunk:ident { $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)? }) => {
+        $(#[$m])*
+        #[derive(Clone, Debug, Default, PartialEq)]
+        pub struct $name {
+            $($(#[$fm])* pub $f: Vec<$t>,)*
+        }
+
+        /// Mutable views of one chunk of every array.
+        pub(crate) struct $chunk<'a> {
+            $(pub(crate) $f: &'a mut [$t],)*
+        }
+
+        impl $name {
+            /// Number of cells.
+            pub fn len(&self) -> usize {
+                self.d1.len()
+            }
+
+            /// True when there is no cell.
+            pub fn is_empty(&self) -> bool {
+                self.d1.is_empty()
+            }
+
+            pub(crate) fn chunks_mut(&mut self, size: usize) -> Vec<$chunk<'_>> {
+                let n = self.len().div_ceil(size);
+                $(let mut $f = self.$f.chunks_mut(size);)*
+                (0..n)
+                    .map(|_| $chunk { $($f: $f.next().expect("equal lengths"),)* })
+                    .collect()
+            }
+        }
+    };
+}
+
+soa!(
+    /// Every cell's state, one array per field of [`Cell`], plus the
+    /// failures of the last update.
+    CellArrays, CellChunk {
+        /// `d1` [m].
+        d1: f64,
+        /// `d2` [m].
+        d2: f64,
+        /// `α` [rad].
+        alpha: f64,
+        /// `Fn1` [N].
+        fn1: f64,
+        /// `Ft1` [N].
+        ft1: f64,
+        /// `Fn2` [N].
+        fn2: f64,
+        /// Zero-force length of contact 1 [m].
+        d0_1: f64,
+        /// Zero-force length of contact 2 [m].
+        d0_2: f64,
+        /// State of contact 1.
+        c1: ContactState,
+        /// State of contact 2.
+        c2: ContactState,
+        /// Collapsed flag.
+        collapsed: bool,
+        /// Failure mode of bond 1.
+        failed1: Option<FailureMode>,
+        /// Failure mode of bond 2.
+        failed2: Option<FailureMode>,
+        /// Fractions of the last increment at which the bonds failed (negative: none).
+        fails: Failures,
+    }
+);
+
+impl CellArrays {
+    /// `n` copies of one cell.
+    pub fn filled(n: usize, c: Cell) -> Self {
+        let mut a = CellArrays::default();
+        for _ in 0..n {
+            a.push(c);
+        }
+        a
+    }
+
+    fn push(&mut self, c: Cell) {
+        self.d1.push(c.d1);
+        self.d2.push(c.d2);
+        self.alpha.push(c.alpha);
+        self.fn1.push(c.fn1);
+        self.ft1.push(c.ft1);
+        self.fn2.push(c.fn2);
+        self.d0_1.push(c.d0_1);
+        self.d0_2.push(c.d0_2);
+        self.c1.push(c.c1);
+        self.c2.push(c.c2);
+        self.collapsed.push(c.collapsed);
+        self.failed1.push(c.failed1);
+        self.failed2.push(c.failed2);
+        self.fails.push(NO_FAILURES);
+    }
+
+    /// Load cell `i`.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Cell {
+        Cell {
+            d1: self.d1[i],
+            d2: self.d2[i],
+            alpha: self.alpha[i],
+            fn1: self.fn1[i],
+            ft1: self.ft1[i],
+            fn2: self.fn2[i],
+            d0_1: self.d0_1[i],
+            d0_2: self.d0_2[i],
+            c1: self.c1[i],
+            c2: self.c2[i],
+            collapsed: self.collapsed[i],
+            failed1: self.failed1[i],
+            failed2: self.failed2[i],
+        }
+    }
+}
+
+impl CellChunk<'_> {
+    #[inline(always)]
+    fn set(&mut self, j: usize, c: &Cell, f: Failures) {
+        self.d1[j] = c.d1;
+        self.d2[j] = c.d2;
+        self.alpha[j] = c.alpha;
+        self.fn1[j] = c.fn1;
+        self.ft1[j] = c.ft1;
+        self.fn2[j] = c.fn2;
+        self.d0_1[j] = c.d0_1;
+        self.d0_2[j] = c.d0_2;
+        self.c1[j] = c.c1;
+        self.c2[j] = c.c2;
+        self.collapsed[j] = c.collapsed;
+        self.failed1[j] = c.failed1;
+        self.failed2[j] = c.failed2;
+        self.fails[j] = f;
+    }
+}
+
+/// Weighted sums over the cells of one update.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sums {
+    /// `Σ w (σV)` in the global frame: 11, 22, 12.
+    pub sigma_v: [f64; 3],
+    /// `Σ w ∂(σV)/∂ε`, rows 11, 22, 12; columns ε11, ε22, ε12.
+    pub tangent: [[f64; 3]; 3],
+    /// Cells with a bond failure in this update.
+    pub failures: usize,
+    /// Largest `|R| / max|F|` over the cells.
+    pub residual: f64,
+}
+
+impl Sums {
+    fn add(&mut self, o: &Sums) {
+        for k in 0..3 {
+            self.sigma_v[k] += o.sigma_v[k];
+            for j in 0..3 {
+                self.tangent[k][j] += o.tangent[k][j];
+            }
+        }
+        self.failures += o.failures;
+        self.residual = self.residual.max(o.residual);
+    }
+}
+
+/// Length increments `(δl1, δl2)` of a cell for the strain increment `de` (MODEL.md §2).
+#[inline(always)]
+pub fn length_increments(kin: Kinematics, l1: f64, l2: f64, c: f64, s: f64, de: &[f64; 3]) -> (f64, f64) {
+    let en = de[0] * c * c + de[1] * s * s + 2.0 * de[2] * c * s;
+    let et = de[0] * s * s + de[1] * c * c - 2.0 * de[2] * c * s;
+    match kin {
+        Kinematics::Euler => (-l1 * en, -l2 * et),
+        Kinematics::Exponential => (l1 * (-en).exp_m1(), l2 * (-et).exp_m1()),
+    }
+}
+
+/// Add the contribution of one cell, weight `w`, orientation `(c, s)`.
+#[inline(always)]
+fn accumulate(sums: &mut Sums, law: &ContactLaw, cell: &Cell, w: f64, c: f64, s: f64, tangent: bool) {
+    let (nn, tt) = cell.sigma_v(law);
+    let (cc, ss, cs) = (c * c, s * s, c * s);
+    sums.sigma_v[0] += w * (nn * cc + tt * ss);
+    sums.sigma_v[1] += w * (nn * ss + tt * cc);
+    sums.sigma_v[2] += w * ((nn - tt) * cs);
+    if tangent {
+        let m = cell.local_tangent(law);
+        let (l1, l2) = (cell.l1(), cell.l2());
+        // ∂(l1, l2)/∂ε: δl1 = −l1 (cc, ss, 2cs)·δε, δl2 = −l2 (ss, cc, −2cs)·δε.
+        let kn = [-l1 * cc, -l1 * ss, -2.0 * l1 * cs];
+        let kt = [-l2 * ss, -l2 * cc, 2.0 * l2 * cs];
+        for j in 0..3 {
+            let dnn = m[0][0] * kn[j] + m[0][1] * kt[j];
+            let dtt = m[1][0] * kn[j] + m[1][1] * kt[j];
+            sums.tangent[0][j] += w * (dnn * cc + dtt * ss);
+            sums.tangent[1][j] += w * (dnn * ss + dtt * cc);
+            sums.tangent[2][j] += w * ((dnn - dtt) * cs);
+        }
+    }
+}
+
+/// Advance every cell from `begin` by the strain increment `de` into `out`,
+/// and sum the results.
+pub fn update(
+    law: &ContactLaw,
+    kin: Kinematics,
+    orient: &Orientations,
+    begin: &CellArrays,
+    out: &mut CellArrays,
+    de: &[f64; 3],
+    tangent: bool,
+    parallel: bool,
+) -> Sums {
+    let work = |(k, mut ch): (usize, CellChunk<'_>)| -> Sums {
+        let mut sums = Sums::default();
+        let start = k * CHUNK;
+        for j in 0..ch.d1.len() {
+            let i = start + j;
+            let mut cell = begin.get(i);
+            let (c, s) = (orient.cos[i], orient.sin[i]);
+            let (dl1, dl2) = length_increments(kin, cell.l1(), cell.l2(), c, s, de);
+            let f = cell.advance(law, dl1, dl2);
+            if f[0] >= 0.0 || f[1] >= 0.0 {
+                sums.failures += 1;
+            }
+            let scale = cell.force_scale();
+            if scale > 0.0 {
+                sums.residual = sums.residual.max(cell.residual(law).abs() / scale);
+            }
+            accumulate(&mut sums, law, &cell, orient.weight[i], c, s, tangent);
+            ch.set(j, &cell, f);
+        }
+        sums
+    };
+    let chunks = out.chunks_mut(CHUNK);
+    let partial: Vec<Sums> = run_chunks(chunks, work, parallel && begin.len() >= PARALLEL_THRESHOLD);
+    let mut total = Sums::default();
+    for p in &partial {
+        total.add(p);
+    }
+    total
+}
+
+/// Sums of the current state, without advancing (the tangent of `cells`).
+pub fn evaluate(law: &ContactLaw, orient: &Orientations, cells: &CellArrays, tangent: bool) -> Sums {
+    let mut total = Sums::default();
+    for start in (0..cells.len()).step_by(CHUNK) {
+        let mut sums = Sums::default();
+        for i in start..(start + CHUNK).min(cells.len()) {
+            let cell = cells.get(i);
+            accumulate(&mut sums, law, &cell, orient.weight[i], orient.cos[i], orient.sin[i], tangent);
+        }
+        total.add(&sums);
+    }
+    total
+}
+
+#[cfg(feature = "parallel")]
+fn run_chunks<'a, F>(chunks: Vec<CellChunk<'a>>, work: F, parallel: bool) -> Vec<Sums>
+where
+    F: Fn((usize, CellChunk<'a>)) -> Sums + Sync + Send,
+{
+    use rayon::prelude::*;
+    if parallel {
+        chunks.into_par_iter().enumerate().map(work).collect()
+    } else {
+        chunks.into_iter().enumerate().map(work).collect()
+    }
+}
+
+#[cfg(not(feature = "parallel"))]
+fn run_chunks<'a, F>(chunks: Vec<CellChunk<'a>>, work: F, _parallel: bool) -> Vec<Sums>
+where
+    F: Fn((usize, CellChunk<'a>)) -> Sums,
+{
+    chunks.into_iter().enumerate().map(work).collect()
+}

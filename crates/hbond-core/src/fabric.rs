@@ -1,0 +1,160 @@
+//! Orientations, weights and the initial volume (MODEL.md §7).
+//!
+//! `N` orientations `θ_i = iπ/N` carry the weights
+//! `w_i = (1 + a cos 2(θ_i − θa)) / N`. When the fabric is symmetric about
+//! the axes (θa a multiple of 90°) and no stage imposes shear, the cells at
+//! `θ` and `π − θ` are mirror images: only `i = 0 … ⌊N/2⌋` are simulated,
+//! each with the weight of its pair.
+
+use crate::params::{CellVolume, Fabric};
+
+/// The simulated orientations and their weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Orientations {
+    /// Number `N` of orientations of the full set.
+    pub n: usize,
+    /// Orientation index `i` of each simulated cell.
+    pub index: Vec<usize>,
+    /// `cos θ` of each simulated cell.
+    pub cos: Vec<f64>,
+    /// `sin θ` of each simulated cell.
+    pub sin: Vec<f64>,
+    /// Weight of each simulated cell, its mirror partner's included.
+    pub weight: Vec<f64>,
+    /// Weight `w_i` of every orientation of the full set.
+    pub full_weight: Vec<f64>,
+    /// Whether only one mirror half is simulated.
+    pub mirrored: bool,
+}
+
+impl Orientations {
+    /// The orientations of a validated fabric; `mirror` asks for the
+    /// half set, granted only when the fabric allows it.
+    pub fn new(f: &Fabric, mirror: bool) -> Self {
+        let n = f.directions;
+        let a = f.anisotropy.amplitude;
+        let ta = f.anisotropy.direction_deg.to_radians();
+        let theta = |i: usize| i as f64 * std::f64::consts::PI / n as f64;
+        let full_weight: Vec<f64> =
+            (0..n).map(|i| (1.0 + a * (2.0 * (theta(i) - ta)).cos()) / n as f64).collect();
+        let mirrored = mirror && Self::mirror_allowed(f);
+        let index: Vec<usize> = if mirrored { (0..=n / 2).collect() } else { (0..n).collect() };
+        let weight = index
+            .iter()
+            .map(|&i| {
+                let partner = Self::partner_of(n, i);
+                if mirrored && partner != i {
+                    full_weight[i] + full_weight[partner]
+                } else {
+                    full_weight[i]
+                }
+            })
+            .collect();
+        Orientations {
+            n,
+            cos: index.iter().map(|&i| theta(i).cos()).collect(),
+            sin: index.iter().map(|&i| theta(i).sin()).collect(),
+            index,
+            weight,
+            full_weight,
+            mirrored,
+        }
+    }
+
+    /// True when the weights are symmetric about the axes (θa a multiple of 90°).
+    pub fn mirror_allowed(f: &Fabric) -> bool {
+        let q = f.anisotropy.direction_deg / 90.0;
+        f.anisotropy.amplitude == 0.0 || (q - q.round()).abs() < 1e-12
+    }
+
+    /// Index of the mirror orientation `π − θ_i`.
+    #[inline]
+    pub fn partner_of(n: usize, i: usize) -> usize {
+        (n - i) % n
+    }
+
+    /// Orientation `θ_i` in degrees.
+    #[inline]
+    pub fn theta_deg(&self, i: usize) -> f64 {
+        i as f64 * 180.0 / self.n as f64
+    }
+
+    /// The simulated cell that represents orientation `i` of the full set.
+    #[inline]
+    pub fn slot_of(&self, i: usize) -> usize {
+        if self.mirrored && i > self.n / 2 {
+            Self::partner_of(self.n, i)
+        } else {
+            i
+        }
+    }
+
+    /// Number of simulated cells.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    /// True when no cell is simulated (never, for a validated fabric).
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.index.is_empty()
+    }
+}
+
+/// Volume of one cell of lengths `l1`, `l2` and opening angle `α` under a convention.
+pub fn cell_volume(kind: CellVolume, l1: f64, l2: f64, alpha: f64, r: f64) -> f64 {
+    match kind {
+        CellVolume::Hexagon => l1 * (l2 - 2.0 * r * alpha.cos()),
+        CellVolume::BoxIn => l1 * l2,
+        CellVolume::BoxOut => (l1 + 2.0 * r) * (l2 + 2.0 * r),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_sum_to_one_with_anisotropy() {
+        let mut f = Fabric::default();
+        f.anisotropy.amplitude = 0.9;
+        f.anisotropy.direction_deg = 30.0;
+        for n in [2, 3, 7, 360] {
+            f.directions = n;
+            let o = Orientations::new(&f, false);
+            let s: f64 = o.full_weight.iter().sum();
+            approx::assert_relative_eq!(s, 1.0, max_relative = 1e-12);
+        }
+    }
+
+    #[test]
+    fn mirror_half_carries_the_whole_weight() {
+        for n in [2, 5, 360, 361] {
+            let f = Fabric { directions: n, ..Fabric::default() };
+            let o = Orientations::new(&f, true);
+            assert!(o.mirrored);
+            assert_eq!(o.len(), n / 2 + 1);
+            let s: f64 = o.weight.iter().sum();
+            approx::assert_relative_eq!(s, 1.0, max_relative = 1e-12);
+        }
+    }
+
+    #[test]
+    fn mirror_refused_for_oblique_anisotropy() {
+        let mut f = Fabric::default();
+        f.anisotropy.amplitude = 0.5;
+        f.anisotropy.direction_deg = 30.0;
+        assert!(!Orientations::new(&f, true).mirrored);
+        f.anisotropy.direction_deg = 90.0;
+        assert!(Orientations::new(&f, true).mirrored);
+    }
+
+    #[test]
+    fn hexagon_volume_of_regular_cell() {
+        // α = 60°, r = 1: l1 = 4, l2 = 2√3, V = 4 (2√3 − 1).
+        let a = 60f64.to_radians();
+        let v = cell_volume(CellVolume::Hexagon, 4.0, 2.0 * 3f64.sqrt(), a, 1.0);
+        approx::assert_relative_eq!(v, 4.0 * (2.0 * 3f64.sqrt() - 1.0), max_relative = 1e-14);
+    }
+}

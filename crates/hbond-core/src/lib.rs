@@ -1,0 +1,56 @@
+//! # hbond-core: the H-bond model of cemented granular materials
+//!
+//! A granular assembly is a statistical set of hexagonal cells of six
+//! grains, one per orientation (Liu, Nicot, Wautier & Darve, *Multiscale
+//! investigation of bonded granular materials: the H-bond model*). Bonds
+//! between grains fail in compression, traction or shear; a broken contact
+//! becomes frictional, and an opened contact makes its cell vanish. The
+//! macroscopic stress is the homogenized sum of the cells' stresses.
+//!
+//! The normative formulation is MODEL.md; module docs cite its sections:
+//!
+//! - [`params`]: validated parameters and loading stages;
+//! - [`contact`]: contact states, failure modes and the contact law (§3);
+//! - [`cell`]: one cell, its 3×3 system and event stepping (§4–6, §8);
+//! - [`cells`]: structure-of-arrays storage and the parallel update;
+//! - [`fabric`]: orientations, weights and volumes (§7);
+//! - [`model`]: the material point, homogenization and the macro tangent (§7, §9);
+//! - [`driver`]: stages, mixed control and Newton (§9);
+//! - [`record`]: histories, failure events and cell views.
+//!
+//! The crate has no I/O: results reach the caller through an
+//! [`driver::Observer`].
+//!
+//! ```
+//! use hbond_core::{driver::{self, Recorder}, params::*, Model};
+//!
+//! let stages = vec![
+//!     Stage::Isotropic { name: None, steps: 20, pressure: 1.0e5 },
+//!     Stage::Biaxial { name: None, steps: 200, lateral_stress: 1.0e5, axial_strain: 0.02 },
+//! ];
+//! let fabric = Fabric { directions: 90, ..Fabric::default() };
+//! let mut model = Model::for_stages(Material::default(), fabric, Numerics::default(), &stages)?;
+//! let mut rec = Recorder::default();
+//! driver::run(&mut model, &stages, &mut rec)?;
+//! let last = rec.history.last().unwrap();
+//! assert!((last.stress[1] - 1.0e5).abs() < 1e-2);          // σ22 held
+//! assert!(!model.failures().is_empty());                    // bonds broke
+//! println!("q = {:.0} Pa after {} failures", last.q, model.failures().len());
+//! # Ok::<(), hbond_core::HbondError>(())
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod cell;
+pub mod cells;
+pub mod contact;
+pub mod driver;
+pub mod error;
+pub mod fabric;
+pub mod model;
+pub mod params;
+pub mod record;
+
+pub use contact::{ContactState, FailureMode, Slip};
+pub use error::{HbondError, Result};
+pub use model::Model;
