@@ -1,0 +1,30 @@
+# The paper's bonded biaxial test (Liu, Nicot, Wautier & Darve, Fig. 9):
+# isotropic consolidation to 100 kPa, then 10 % axial strain at constant
+# lateral stress. Bonds and particles are of the same material.
+name: paper-biaxial-bonded
+material:
+  radius: 1.0
+  particle_stiffness: {normal: 2.0e8, tangential: 1.0e8}   # knp, ktp [N/m]
+  friction_angle_deg: 30.0
+  rotation_constraint: true          # g = 1 (paper); false: 2011 H-model
+  bond:                              # omit, or null, for an unbonded specimen
+    stiffness: {normal: 2.0e8, tangential: 1.0e8}          # knb, ktb [N/m]
+    strength: {compression: 5.0e5, traction: 5.0e5, shear: 6.0e5}   # Rnc, Rnt, Rs [N]
+fabric:
+  opening_angle_deg: 40.0            # alpha0
+  directions: 360
+  anisotropy: {amplitude: 0.0, direction_deg: 0.0}
+  cell_volume: hexagon               # hexagon | box_in | box_out
+numerics:
+  scheme: event                      # event | plain
+  stress_tolerance: 1.0e-8           # relative
+  max_events_per_step: 16
+  recontact: true
+  threads: 0                         # 0: all cores
+stages:
+  - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 100}
+  - {name: shear, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.10, steps: 1000}
+output:
+  dir: hbond-out/paper-biaxial-bonded  # default: hbond-out/<name>
+  every: 1                           # write every n-th step
+  track_orientations_deg: [45, 49, 53.5, 71]
