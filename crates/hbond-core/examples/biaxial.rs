@@ -9,17 +9,39 @@ use hbond_core::{FailureMode, Model};
 
 fn main() -> Result<(), hbond_core::HbondError> {
     let stages = vec![
-        Stage::Isotropic { name: Some("consolidation".into()), steps: 100, pressure: 1.0e5 },
-        Stage::Biaxial { name: Some("shear".into()), steps: 1000, lateral_stress: 1.0e5, axial_strain: 0.10 },
+        Stage::Isotropic {
+            name: Some("consolidation".into()),
+            steps: 100,
+            pressure: 1.0e5,
+        },
+        Stage::Biaxial {
+            name: Some("shear".into()),
+            steps: 1000,
+            lateral_stress: 1.0e5,
+            axial_strain: 0.10,
+        },
     ];
-    let mut model = Model::for_stages(Material::default(), Fabric::default(), Numerics::default(), &stages)?;
+    let mut model = Model::for_stages(
+        Material::default(),
+        Fabric::default(),
+        Numerics::default(),
+        &stages,
+    )?;
     let mut rec = Recorder::default();
     let t = std::time::Instant::now();
     let stats = driver::run(&mut model, &stages, &mut rec)?;
     let wall = t.elapsed();
 
-    let peak = rec.history.iter().max_by(|a, b| a.q.total_cmp(&b.q)).expect("a history");
-    println!("peak q = {:.4e} Pa at eps11 = {:.4}%", peak.q, 100.0 * peak.strain[0]);
+    let peak = rec
+        .history
+        .iter()
+        .max_by(|a, b| a.q.total_cmp(&b.q))
+        .expect("a history");
+    println!(
+        "peak q = {:.4e} Pa at eps11 = {:.4}%",
+        peak.q,
+        100.0 * peak.strain[0]
+    );
     let last = rec.history.last().expect("a history");
     println!(
         "final: eps11 = {:.4}%, q = {:.4e} Pa, eps_v = {:.4}%, active = {:.3}",

@@ -43,6 +43,10 @@ pub struct Cell {
     pub d2: f64,
     /// Opening angle `α` [rad].
     pub alpha: f64,
+    /// `sin α`, kept with `α` (the kernel's hot path avoids recomputing it).
+    pub sa: f64,
+    /// `cos α`.
+    pub ca: f64,
     /// Normal force of contact 1 [N], compression positive.
     pub fn1: f64,
     /// Tangential force of contact 1 [N].
@@ -71,6 +75,9 @@ pub type Failures = [f64; 2];
 
 /// No failure in this increment.
 pub const NO_FAILURES: Failures = [-1.0, -1.0];
+
+/// Relative equilibrium tolerance `|R| / max|F|` of the end-of-increment corrections.
+pub const EQUILIBRIUM_TOL: f64 = 1e-12;
 
 /// Solution `(δd1, δd2, δα)` of the 3×3 system.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,11 +125,17 @@ impl Cell {
     /// The initial cell: `d1 = d2 = 2r`, `α = α0`, no force (§1).
     pub fn initial(law: &ContactLaw, alpha0: f64) -> Cell {
         let two_r = 2.0 * law.radius;
-        let state = if law.bonded { ContactState::Bonded } else { ContactState::Broken(Slip::Stick) };
+        let state = if law.bonded {
+            ContactState::Bonded
+        } else {
+            ContactState::Broken(Slip::Stick)
+        };
         Cell {
             d1: two_r,
             d2: two_r,
             alpha: alpha0,
+            sa: alpha0.sin(),
+            ca: alpha0.cos(),
             fn1: 0.0,
             ft1: 0.0,
             fn2: 0.0,
@@ -136,16 +149,23 @@ impl Cell {
         }
     }
 
+    /// Set `α` and its sine and cosine.
+    #[inline(always)]
+    pub fn set_alpha(&mut self, a: f64) {
+        self.alpha = a;
+        (self.sa, self.ca) = a.sin_cos();
+    }
+
     /// Cell length along `n`: `l1 = d2 + 2 d1 cos α`.
     #[inline]
     pub fn l1(&self) -> f64 {
-        self.d2 + 2.0 * self.d1 * self.alpha.cos()
+        self.d2 + 2.0 * self.d1 * self.ca
     }
 
     /// Cell length along `t`: `l2 = 2 d1 sin α`.
     #[inline]
     pub fn l2(&self) -> f64 {
-        2.0 * self.d1 * self.alpha.sin()
+        2.0 * self.d1 * self.sa
     }
 
     /// Equilibrium residual `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)` (§4).
@@ -154,7 +174,7 @@ impl Cell {
         if self.collapsed {
             return 0.0;
         }
-        let (s, c) = self.alpha.sin_cos();
+        let (s, c) = (self.sa, self.ca);
         self.fn2 - self.fn1 * c - self.ft1 * (s + law.g)
     }
 
@@ -170,7 +190,7 @@ impl Cell {
     pub fn sigma_v(&self, law: &ContactLaw) -> (f64, f64) {
         let (mut nn, mut tt) = (0.0, 0.0);
         if !self.collapsed {
-            let (s, c) = self.alpha.sin_cos();
+            let (s, c) = (self.sa, self.ca);
             nn = 4.0 * self.d1 * (self.fn1 * c * c + self.ft1 * s * c) + 2.0 * self.fn2 * self.d2;
             tt = 4.0 * self.d1 * (self.fn1 * s * s - self.ft1 * s * c);
         }
@@ -196,15 +216,30 @@ impl Cell {
     /// 3 corrected by the residual when `corrected` is set. `None` when the
     /// system is singular (a mechanism).
     #[inline(always)]
-    fn solve(&self, law: &ContactLaw, form: Form, dl1: f64, dl2: f64, corrected: bool) -> Option<Increment> {
+    fn solve(
+        &self,
+        law: &ContactLaw,
+        form: Form,
+        dl1: f64,
+        dl2: f64,
+        corrected: bool,
+    ) -> Option<Increment> {
         let (kn1, kt1, kn2) = self.stiffness(law);
-        let (s, c) = self.alpha.sin_cos();
+        let (s, c) = (self.sa, self.ca);
         let sg = s + law.g;
         let (a31, a33, mut b3) = match form {
-            Form::Stick => (kn1 * c, self.fn1 * s - self.ft1 * c - kt1 * self.d1 * sg, 0.0),
+            Form::Stick => (
+                kn1 * c,
+                self.fn1 * s - self.ft1 * c - kt1 * self.d1 * sg,
+                0.0,
+            ),
             Form::Slide(xi) => {
                 let extra = sg * (xi * law.mu * self.fn1 - self.ft1);
-                (kn1 * (c + xi * law.mu * sg), self.fn1 * s - self.ft1 * c, extra)
+                (
+                    kn1 * (c + xi * law.mu * sg),
+                    self.fn1 * s - self.ft1 * c,
+                    extra,
+                )
             }
         };
         if !corrected {
@@ -223,15 +258,31 @@ impl Cell {
             return None;
         }
         let da = (b3 - a31 * p1 + kn2 * p2) / den;
-        Some(Increment { dd1: p1 + q1 * da, dd2: p2 + q2 * da, da })
+        Some(Increment {
+            dd1: p1 + q1 * da,
+            dd2: p2 + q2 * da,
+            da,
+        })
     }
 
     /// The form of row 3 for the next pass, and the solution. A sliding
     /// contact sticks again when the elastic trial reverses (§5).
     #[inline(always)]
-    fn choose_and_solve(&mut self, law: &ContactLaw, dl1: f64, dl2: f64) -> Option<(Form, Increment)> {
+    fn choose_and_solve(
+        &mut self,
+        law: &ContactLaw,
+        dl1: f64,
+        dl2: f64,
+        restick: bool,
+    ) -> Option<(Form, Increment)> {
         if let ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) = self.c1 {
             let xi = slip.xi();
+            if !restick {
+                return Some((
+                    Form::Slide(xi),
+                    self.solve(law, Form::Slide(xi), dl1, dl2, true)?,
+                ));
+            }
             let stick = self.solve(law, Form::Stick, dl1, dl2, true)?;
             let dft = law.kt_broken * self.d1 * stick.da;
             if xi * dft < 0.0 {
@@ -260,7 +311,12 @@ impl Cell {
 
     /// The first event of the pass, as `(s, event)`, if any occurs in `[0, 1]`.
     #[inline(always)]
-    fn first_event(&self, law: &ContactLaw, form: Form, t: (f64, f64, f64)) -> Option<(f64, Event)> {
+    fn first_event(
+        &self,
+        law: &ContactLaw,
+        form: Form,
+        t: (f64, f64, f64),
+    ) -> Option<(f64, Event)> {
         let (fn1t, ft1t, fn2t) = t;
         let mut best = (f64::INFINITY, Event::Lose(1));
         let mut consider = |s: f64, e: Event| {
@@ -270,25 +326,49 @@ impl Cell {
         };
         match self.c1 {
             ContactState::Bonded => {
-                consider(up(self.fn1, fn1t, law.rnc), Event::Fail(1, FailureMode::Compression));
-                consider(down(self.fn1, fn1t, -law.rnt), Event::Fail(1, FailureMode::Traction));
-                consider(up(self.ft1, ft1t, law.rs), Event::Fail(1, FailureMode::Shear));
-                consider(down(self.ft1, ft1t, -law.rs), Event::Fail(1, FailureMode::Shear));
+                consider(
+                    up(self.fn1, fn1t, law.rnc),
+                    Event::Fail(1, FailureMode::Compression),
+                );
+                consider(
+                    down(self.fn1, fn1t, -law.rnt),
+                    Event::Fail(1, FailureMode::Traction),
+                );
+                consider(
+                    up(self.ft1, ft1t, law.rs),
+                    Event::Fail(1, FailureMode::Shear),
+                );
+                consider(
+                    down(self.ft1, ft1t, -law.rs),
+                    Event::Fail(1, FailureMode::Shear),
+                );
             }
             ContactState::Broken(_) => {
                 consider(down(self.fn1, fn1t, 0.0), Event::Lose(1));
                 if form == Form::Stick {
                     let mu = law.mu;
-                    consider(up(self.ft1 - mu * self.fn1, ft1t - mu * fn1t, 0.0), Event::Coulomb(1.0));
-                    consider(up(-self.ft1 - mu * self.fn1, -ft1t - mu * fn1t, 0.0), Event::Coulomb(-1.0));
+                    consider(
+                        up(self.ft1 - mu * self.fn1, ft1t - mu * fn1t, 0.0),
+                        Event::Coulomb(1.0),
+                    );
+                    consider(
+                        up(-self.ft1 - mu * self.fn1, -ft1t - mu * fn1t, 0.0),
+                        Event::Coulomb(-1.0),
+                    );
                 }
             }
             ContactState::Open => {}
         }
         match self.c2 {
             ContactState::Bonded => {
-                consider(up(self.fn2, fn2t, law.rnc), Event::Fail(2, FailureMode::Compression));
-                consider(down(self.fn2, fn2t, -law.rnt), Event::Fail(2, FailureMode::Traction));
+                consider(
+                    up(self.fn2, fn2t, law.rnc),
+                    Event::Fail(2, FailureMode::Compression),
+                );
+                consider(
+                    down(self.fn2, fn2t, -law.rnt),
+                    Event::Fail(2, FailureMode::Traction),
+                );
             }
             ContactState::Broken(_) => consider(down(self.fn2, fn2t, 0.0), Event::Lose(2)),
             ContactState::Open => {}
@@ -319,7 +399,11 @@ impl Cell {
         if self.ft1.abs() > limit {
             let xi = if self.ft1 > 0.0 { 1.0 } else { -1.0 };
             self.ft1 = xi * limit;
-            self.c1 = ContactState::Broken(if xi > 0.0 { Slip::Positive } else { Slip::Negative });
+            self.c1 = ContactState::Broken(if xi > 0.0 {
+                Slip::Positive
+            } else {
+                Slip::Negative
+            });
         }
     }
 
@@ -330,9 +414,21 @@ impl Cell {
         match ev {
             Event::Fail(k, mode) => {
                 let (fnk, d, d0, state, failed) = if k == 1 {
-                    (&mut self.fn1, self.d1, &mut self.d0_1, &mut self.c1, &mut self.failed1)
+                    (
+                        &mut self.fn1,
+                        self.d1,
+                        &mut self.d0_1,
+                        &mut self.c1,
+                        &mut self.failed1,
+                    )
                 } else {
-                    (&mut self.fn2, self.d2, &mut self.d0_2, &mut self.c2, &mut self.failed2)
+                    (
+                        &mut self.fn2,
+                        self.d2,
+                        &mut self.d0_2,
+                        &mut self.c2,
+                        &mut self.failed2,
+                    )
                 };
                 *failed = Some(mode);
                 match mode {
@@ -370,7 +466,11 @@ impl Cell {
             }
             Event::Coulomb(xi) => {
                 self.ft1 = xi * law.mu * self.fn1;
-                self.c1 = ContactState::Broken(if xi > 0.0 { Slip::Positive } else { Slip::Negative });
+                self.c1 = ContactState::Broken(if xi > 0.0 {
+                    Slip::Positive
+                } else {
+                    Slip::Negative
+                });
                 None
             }
             Event::Lose(k) => {
@@ -388,18 +488,27 @@ impl Cell {
     /// The limits tested on the end state (plain scheme, or the last pass of
     /// the event scheme). `before` are the forces at the start of the pass,
     /// to interpolate the failure fraction for the record.
-    fn settle(&mut self, law: &ContactLaw, before: (f64, f64, f64), done: f64, span: f64, fails: &mut Failures) {
+    fn settle(
+        &mut self,
+        law: &ContactLaw,
+        before: (f64, f64, f64),
+        done: f64,
+        span: f64,
+        fails: &mut Failures,
+    ) {
         for _ in 0..4 {
             if self.collapsed {
                 return;
             }
             let ev = match self.c1 {
-                ContactState::Bonded if self.fn1 >= law.rnc => {
-                    Some((up(before.0, self.fn1, law.rnc), Event::Fail(1, FailureMode::Compression)))
-                }
-                ContactState::Bonded if self.fn1 <= -law.rnt => {
-                    Some((down(before.0, self.fn1, -law.rnt), Event::Fail(1, FailureMode::Traction)))
-                }
+                ContactState::Bonded if self.fn1 >= law.rnc => Some((
+                    up(before.0, self.fn1, law.rnc),
+                    Event::Fail(1, FailureMode::Compression),
+                )),
+                ContactState::Bonded if self.fn1 <= -law.rnt => Some((
+                    down(before.0, self.fn1, -law.rnt),
+                    Event::Fail(1, FailureMode::Traction),
+                )),
                 ContactState::Bonded if self.ft1.abs() >= law.rs => {
                     let s = up(before.1.abs(), self.ft1.abs(), law.rs);
                     Some((s, Event::Fail(1, FailureMode::Shear)))
@@ -411,12 +520,14 @@ impl Cell {
                 _ => None,
             };
             let ev = ev.or(match self.c2 {
-                ContactState::Bonded if self.fn2 >= law.rnc => {
-                    Some((up(before.2, self.fn2, law.rnc), Event::Fail(2, FailureMode::Compression)))
-                }
-                ContactState::Bonded if self.fn2 <= -law.rnt => {
-                    Some((down(before.2, self.fn2, -law.rnt), Event::Fail(2, FailureMode::Traction)))
-                }
+                ContactState::Bonded if self.fn2 >= law.rnc => Some((
+                    up(before.2, self.fn2, law.rnc),
+                    Event::Fail(2, FailureMode::Compression),
+                )),
+                ContactState::Bonded if self.fn2 <= -law.rnt => Some((
+                    down(before.2, self.fn2, -law.rnt),
+                    Event::Fail(2, FailureMode::Traction),
+                )),
                 ContactState::Broken(_) if self.fn2 < 0.0 => Some((1.0, Event::Lose(2))),
                 _ => None,
             });
@@ -431,7 +542,7 @@ impl Cell {
     /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with `δα = 0`.
     #[inline(always)]
     fn collapsed_increment(&self, dl1: f64, dl2: f64) -> (f64, f64) {
-        let (s, c) = self.alpha.sin_cos();
+        let (s, c) = (self.sa, self.ca);
         let dd1 = 0.5 * dl2 / s;
         (dd1, dl1 - 2.0 * c * dd1)
     }
@@ -495,12 +606,40 @@ impl Cell {
 
     /// Advance the cell by the length increments `(δl1, δl2)` (§8). Returns
     /// the fractions of the increment at which its bonds failed.
+    ///
+    /// After the increment, the equilibrium is restored at fixed `(l1, l2)`
+    /// by up to `law.corrections` Newton passes on `R` (each the same
+    /// residual-corrected solve, with `δl = 0`), until
+    /// `|R| ≤ 1e-12 max|F|`. With `corrections = 0` this is exactly the
+    /// one-shot scheme of MODEL.md §4, whose residual is corrected by the next
+    /// increment instead.
     pub fn advance(&mut self, law: &ContactLaw, dl1: f64, dl2: f64) -> Failures {
         let mut fails = NO_FAILURES;
+        self.passes(law, dl1, dl2, &mut fails, false);
+        for _ in 0..law.corrections {
+            if self.collapsed || self.residual(law).abs() <= EQUILIBRIUM_TOL * self.force_scale() {
+                break;
+            }
+            self.passes(law, 0.0, 0.0, &mut fails, true);
+        }
+        fails
+    }
+
+    /// The event loop of one increment. In a `correction`, failures are
+    /// recorded at the end of the increment and sliding is not reconsidered.
+    fn passes(
+        &mut self,
+        law: &ContactLaw,
+        dl1: f64,
+        dl2: f64,
+        fails: &mut Failures,
+        correction: bool,
+    ) {
         let mut done = 0.0; // fraction of the increment consumed
         let mut collapsed_here = false;
         let event_scheme = law.scheme == Scheme::Event;
         let mut pass = 0usize;
+        let at = |done: f64| if correction { 1.0 } else { done };
         loop {
             let last = !event_scheme || pass >= law.max_events;
             pass += 1;
@@ -517,7 +656,7 @@ impl Cell {
                             self.d2 += s * dd2;
                             self.reform();
                             if s >= 1.0 {
-                                return fails;
+                                return;
                             }
                             done += s * span;
                             continue;
@@ -526,18 +665,22 @@ impl Cell {
                 }
                 self.d1 += dd1;
                 self.d2 += dd2;
-                if law.recontact && last && !collapsed_here && self.recontact_fraction(law, 0.0, 0.0).is_some() {
+                if law.recontact
+                    && last
+                    && !collapsed_here
+                    && self.recontact_fraction(law, 0.0, 0.0).is_some()
+                {
                     self.reform();
                 }
-                return fails;
+                return;
             }
-            let Some((form, x)) = self.choose_and_solve(law, pl1, pl2) else {
+            let Some((form, x)) = self.choose_and_solve(law, pl1, pl2, !correction) else {
                 // A singular cell system is a mechanism: the cell vanishes.
                 let (dd1, dd2) = self.collapsed_increment(pl1, pl2);
                 self.d1 += dd1;
                 self.d2 += dd2;
                 self.collapse();
-                return fails;
+                return;
             };
             let before = (self.fn1, self.ft1, self.fn2);
             let trial = self.trial_forces(law, form, &x);
@@ -546,7 +689,7 @@ impl Cell {
                     if s < 1.0 {
                         self.d1 += s * x.dd1;
                         self.d2 += s * x.dd2;
-                        self.alpha += s * x.da;
+                        self.set_alpha(self.alpha + s * x.da);
                         self.fn1 += s * (trial.0 - before.0);
                         self.ft1 = match form {
                             Form::Stick => self.ft1 + s * (trial.1 - before.1),
@@ -555,7 +698,7 @@ impl Cell {
                         self.fn2 += s * (trial.2 - before.2);
                         let was_collapsed = self.collapsed;
                         if let Some(k) = self.apply(law, ev, true) {
-                            fails[k as usize - 1] = done + s * span;
+                            fails[k as usize - 1] = at(done + s * span);
                         }
                         collapsed_here |= self.collapsed && !was_collapsed;
                         done += s * span;
@@ -565,12 +708,13 @@ impl Cell {
             }
             self.d1 += x.dd1;
             self.d2 += x.dd2;
-            self.alpha += x.da;
+            self.set_alpha(self.alpha + x.da);
             self.fn1 = trial.0;
             self.ft1 = trial.1;
             self.fn2 = trial.2;
-            self.settle(law, before, done, span, &mut fails);
-            return fails;
+            let (d, sp) = if correction { (1.0, 0.0) } else { (done, span) };
+            self.settle(law, before, d, sp, fails);
+            return;
         }
     }
 
@@ -580,13 +724,17 @@ impl Cell {
         let mut m = [[0.0; 2]; 2];
         if !self.collapsed {
             let form = match self.c1 {
-                ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => Form::Slide(slip.xi()),
+                ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => {
+                    Form::Slide(slip.xi())
+                }
                 _ => Form::Stick,
             };
             let (kn1, kt1, kn2) = self.stiffness(law);
-            let (s, c) = self.alpha.sin_cos();
+            let (s, c) = (self.sa, self.ca);
             for (j, (dl1, dl2)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
-                let Some(x) = self.solve(law, form, dl1, dl2, false) else { continue };
+                let Some(x) = self.solve(law, form, dl1, dl2, false) else {
+                    continue;
+                };
                 let dfn1 = -kn1 * x.dd1;
                 let dfn2 = -kn2 * x.dd2;
                 let dft1 = match form {
@@ -596,11 +744,15 @@ impl Cell {
                 let (f1, t1) = (self.fn1, self.ft1);
                 let cc = c * c - s * s;
                 m[0][j] = 4.0 * x.dd1 * (f1 * c * c + t1 * s * c)
-                    + 4.0 * self.d1 * (dfn1 * c * c + dft1 * s * c + (-2.0 * f1 * s * c + t1 * cc) * x.da)
+                    + 4.0
+                        * self.d1
+                        * (dfn1 * c * c + dft1 * s * c + (-2.0 * f1 * s * c + t1 * cc) * x.da)
                     + 2.0 * dfn2 * self.d2
                     + 2.0 * self.fn2 * x.dd2;
                 m[1][j] = 4.0 * x.dd1 * (f1 * s * s - t1 * s * c)
-                    + 4.0 * self.d1 * (dfn1 * s * s - dft1 * s * c + (2.0 * f1 * s * c - t1 * cc) * x.da);
+                    + 4.0
+                        * self.d1
+                        * (dfn1 * s * s - dft1 * s * c + (2.0 * f1 * s * c - t1 * cc) * x.da);
             }
         }
         let two_r = 2.0 * law.radius;

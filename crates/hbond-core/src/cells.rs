@@ -65,6 +65,10 @@ soa!(
         d2: f64,
         /// `α` [rad].
         alpha: f64,
+        /// `sin α`.
+        sa: f64,
+        /// `cos α`.
+        ca: f64,
         /// `Fn1` [N].
         fn1: f64,
         /// `Ft1` [N].
@@ -104,6 +108,8 @@ impl CellArrays {
         self.d1.push(c.d1);
         self.d2.push(c.d2);
         self.alpha.push(c.alpha);
+        self.sa.push(c.sa);
+        self.ca.push(c.ca);
         self.fn1.push(c.fn1);
         self.ft1.push(c.ft1);
         self.fn2.push(c.fn2);
@@ -124,6 +130,8 @@ impl CellArrays {
             d1: self.d1[i],
             d2: self.d2[i],
             alpha: self.alpha[i],
+            sa: self.sa[i],
+            ca: self.ca[i],
             fn1: self.fn1[i],
             ft1: self.ft1[i],
             fn2: self.fn2[i],
@@ -144,6 +152,8 @@ impl CellChunk<'_> {
         self.d1[j] = c.d1;
         self.d2[j] = c.d2;
         self.alpha[j] = c.alpha;
+        self.sa[j] = c.sa;
+        self.ca[j] = c.ca;
         self.fn1[j] = c.fn1;
         self.ft1[j] = c.ft1;
         self.fn2[j] = c.fn2;
@@ -186,7 +196,14 @@ impl Sums {
 
 /// Length increments `(δl1, δl2)` of a cell for the strain increment `de` (MODEL.md §2).
 #[inline(always)]
-pub fn length_increments(kin: Kinematics, l1: f64, l2: f64, c: f64, s: f64, de: &[f64; 3]) -> (f64, f64) {
+pub fn length_increments(
+    kin: Kinematics,
+    l1: f64,
+    l2: f64,
+    c: f64,
+    s: f64,
+    de: &[f64; 3],
+) -> (f64, f64) {
     let en = de[0] * c * c + de[1] * s * s + 2.0 * de[2] * c * s;
     let et = de[0] * s * s + de[1] * c * c - 2.0 * de[2] * c * s;
     match kin {
@@ -197,7 +214,15 @@ pub fn length_increments(kin: Kinematics, l1: f64, l2: f64, c: f64, s: f64, de: 
 
 /// Add the contribution of one cell, weight `w`, orientation `(c, s)`.
 #[inline(always)]
-fn accumulate(sums: &mut Sums, law: &ContactLaw, cell: &Cell, w: f64, c: f64, s: f64, tangent: bool) {
+fn accumulate(
+    sums: &mut Sums,
+    law: &ContactLaw,
+    cell: &Cell,
+    w: f64,
+    c: f64,
+    s: f64,
+    tangent: bool,
+) {
     let (nn, tt) = cell.sigma_v(law);
     let (cc, ss, cs) = (c * c, s * s, c * s);
     sums.sigma_v[0] += w * (nn * cc + tt * ss);
@@ -253,7 +278,8 @@ pub fn update(
         sums
     };
     let chunks = out.chunks_mut(CHUNK);
-    let partial: Vec<Sums> = run_chunks(chunks, work, parallel && begin.len() >= PARALLEL_THRESHOLD);
+    let partial: Vec<Sums> =
+        run_chunks(chunks, work, parallel && begin.len() >= PARALLEL_THRESHOLD);
     let mut total = Sums::default();
     for p in &partial {
         total.add(p);
@@ -262,13 +288,26 @@ pub fn update(
 }
 
 /// Sums of the current state, without advancing (the tangent of `cells`).
-pub fn evaluate(law: &ContactLaw, orient: &Orientations, cells: &CellArrays, tangent: bool) -> Sums {
+pub fn evaluate(
+    law: &ContactLaw,
+    orient: &Orientations,
+    cells: &CellArrays,
+    tangent: bool,
+) -> Sums {
     let mut total = Sums::default();
     for start in (0..cells.len()).step_by(CHUNK) {
         let mut sums = Sums::default();
         for i in start..(start + CHUNK).min(cells.len()) {
             let cell = cells.get(i);
-            accumulate(&mut sums, law, &cell, orient.weight[i], orient.cos[i], orient.sin[i], tangent);
+            accumulate(
+                &mut sums,
+                law,
+                &cell,
+                orient.weight[i],
+                orient.cos[i],
+                orient.sin[i],
+                tangent,
+            );
         }
         total.add(&sums);
     }

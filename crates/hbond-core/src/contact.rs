@@ -77,7 +77,11 @@ pub enum FailureMode {
 
 impl FailureMode {
     /// All modes, in the order of the output columns.
-    pub const ALL: [FailureMode; 3] = [FailureMode::Compression, FailureMode::Traction, FailureMode::Shear];
+    pub const ALL: [FailureMode; 3] = [
+        FailureMode::Compression,
+        FailureMode::Traction,
+        FailureMode::Shear,
+    ];
 
     /// `compression`, `traction` or `shear`.
     pub fn as_str(self) -> &'static str {
@@ -126,11 +130,24 @@ pub struct ContactLaw {
     pub max_events: usize,
     /// Re-contact of collapsed cells.
     pub recontact: bool,
+    /// Equilibrium corrections after each increment (0: MODEL.md's one-shot scheme).
+    pub corrections: usize,
 }
 
 impl ContactLaw {
     /// Build the law of a validated material.
     pub fn new(m: &Material, scheme: Scheme, max_events: usize, recontact: bool) -> Self {
+        Self::with_corrections(m, scheme, max_events, recontact, 3)
+    }
+
+    /// As [`ContactLaw::new`], with `corrections` equilibrium corrections per increment.
+    pub fn with_corrections(
+        m: &Material,
+        scheme: Scheme,
+        max_events: usize,
+        recontact: bool,
+        corrections: usize,
+    ) -> Self {
         let knp = m.particle_stiffness.normal;
         let ktp = m.particle_stiffness.tangential;
         let (kn_b, kt_b, rnc, rnt, rs) = match &m.bond {
@@ -141,7 +158,13 @@ impl ContactLaw {
                 b.strength.traction,
                 b.strength.shear,
             ),
-            None => (knp / 2.0, ktp / 2.0, f64::INFINITY, f64::INFINITY, f64::INFINITY),
+            None => (
+                knp / 2.0,
+                ktp / 2.0,
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::INFINITY,
+            ),
         };
         ContactLaw {
             radius: m.radius,
@@ -158,6 +181,7 @@ impl ContactLaw {
             scheme,
             max_events,
             recontact,
+            corrections,
         }
     }
 

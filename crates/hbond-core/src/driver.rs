@@ -27,7 +27,12 @@ use crate::record::{FailureEvent, StepRecord};
 pub trait Observer {
     /// Called after every step (and once for the initial state, step 0),
     /// with the failures committed during that step.
-    fn on_step(&mut self, model: &Model, record: &StepRecord, failures: &[FailureEvent]) -> Result<()>;
+    fn on_step(
+        &mut self,
+        model: &Model,
+        record: &StepRecord,
+        failures: &[FailureEvent],
+    ) -> Result<()>;
 
     /// Polled before every step; `true` stops the run with [`HbondError::Interrupted`].
     fn interrupted(&self) -> bool {
@@ -94,6 +99,7 @@ pub struct Driver<'a> {
     step: usize,
     stats: RunStats,
     guess: [f64; 3],
+    jacobian: Option<Matrix3>,
 }
 
 const COMPONENT: [&str; 3] = ["sigma11", "sigma22", "sigma12"];
@@ -101,7 +107,13 @@ const COMPONENT: [&str; 3] = ["sigma11", "sigma22", "sigma12"];
 impl<'a> Driver<'a> {
     /// A driver on `model`, starting at global step 0.
     pub fn new(model: &'a mut Model) -> Self {
-        Driver { model, step: 0, stats: RunStats::default(), guess: [0.0; 3] }
+        Driver {
+            model,
+            step: 0,
+            stats: RunStats::default(),
+            guess: [0.0; 3],
+            jacobian: None,
+        }
     }
 
     /// Statistics so far.
@@ -132,9 +144,13 @@ impl<'a> Driver<'a> {
         let controls = stage.controls(self.model.stress());
         let n = stage.steps();
         self.guess = [0.0; 3];
+        self.jacobian = None;
         for k in 1..=n {
             if obs.interrupted() {
-                return Err(HbondError::Interrupted { stage: name, step: self.step });
+                return Err(HbondError::Interrupted {
+                    stage: name,
+                    step: self.step,
+                });
             }
             let stop = |model: &Model, step: usize, reason: String| HbondError::StageFailed {
                 stage: name.clone(),
@@ -174,8 +190,17 @@ impl<'a> Driver<'a> {
                 self.stats.max_iterations = self.stats.max_iterations.max(iterations);
             }
             let rec = self.model.record(index, self.step, iterations);
-            if rec.stress.iter().chain(rec.strain.iter()).any(|x| !x.is_finite()) {
-                return Err(stop(self.model, self.step, "the state became non-finite".into()));
+            if rec
+                .stress
+                .iter()
+                .chain(rec.strain.iter())
+                .any(|x| !x.is_finite())
+            {
+                return Err(stop(
+                    self.model,
+                    self.step,
+                    "the state became non-finite".into(),
+                ));
             }
             let new = self.model.failures()[logged..].to_vec();
             obs.on_step(self.model, &rec, &new)?;
@@ -202,7 +227,11 @@ impl<'a> Driver<'a> {
                 }
                 self.stats.cuts += 1;
                 let half = [de[0] * 0.5, de[1] * 0.5, de[2] * 0.5];
-                let mid = [0.5 * (tb[0] + te[0]), 0.5 * (tb[1] + te[1]), 0.5 * (tb[2] + te[2])];
+                let mid = [
+                    0.5 * (tb[0] + te[0]),
+                    0.5 * (tb[1] + te[1]),
+                    0.5 * (tb[2] + te[2]),
+                ];
                 let a = self.increment(&half, stressed, tb, &mid, depth + 1)?;
                 let b = self.increment(&half, stressed, &mid, te, depth + 1)?;
                 Ok(a + b)
@@ -219,18 +248,28 @@ impl<'a> Driver<'a> {
                         Err(Failure::Lost(r)) => return Err(Failure::Lost(r)),
                     }
                 }
-                Err(Failure::Lost("equilibrium could not be restored after 256 relaxations of a failure cascade".into()))
+                Err(Failure::Lost(
+                    "equilibrium could not be restored after 256 relaxations of a failure cascade"
+                        .into(),
+                ))
             }
         }
     }
 
     /// Newton, then bracketing, on the stress-controlled components.
-    fn solve(&mut self, de: &[f64; 3], stressed: &[bool; 3], target: &[f64; 3]) -> std::result::Result<usize, Failure> {
+    fn solve(
+        &mut self,
+        de: &[f64; 3],
+        stressed: &[bool; 3],
+        target: &[f64; 3],
+    ) -> std::result::Result<usize, Failure> {
         let idx: Vec<usize> = (0..3).filter(|&j| stressed[j]).collect();
         if idx.is_empty() {
             let s = self.model.evaluate(*de, false);
             if s.iter().any(|x| !x.is_finite()) {
-                return Err(Failure::Lost("the strain increment gives a non-finite stress".into()));
+                return Err(Failure::Lost(
+                    "the strain increment gives a non-finite stress".into(),
+                ));
             }
             self.model.commit();
             return Ok(1);
@@ -244,12 +283,20 @@ impl<'a> Driver<'a> {
             .fold(0.0, f64::max)
             .max(1e-12 * self.model.material().particle_stiffness.normal);
         let tol = numerics.stress_tolerance * scale;
-        let residual = |s: &[f64; 3]| -> Vec<f64> { idx.iter().map(|&j| s[j] - target[j]).collect() };
+        let residual =
+            |s: &[f64; 3]| -> Vec<f64> { idx.iter().map(|&j| s[j] - target[j]).collect() };
         let norm = |r: &[f64]| r.iter().fold(0.0f64, |a, x| a.max(x.abs()));
 
-        // Predictor from the committed tangent.
-        let d0 = self.model.tangent();
-        let mut x: Vec<f64> = match solve_sub(&d0, &idx, &rhs(&d0, &idx, de, &sigma0, target)) {
+        // Newton with the analytical tangent as Jacobian, improved by secant
+        // (Broyden) updates and kept from step to step while it contracts;
+        // recomputed on the trial state when it does not. The response is
+        // piecewise linear, so the secant Jacobian is usually exact.
+        let mut d = match self.jacobian {
+            Some(d) => d,
+            None => self.model.tangent(),
+        };
+        let mut fresh = self.jacobian.is_none();
+        let mut x: Vec<f64> = match solve_sub(&d, &idx, &rhs(&d, &idx, de, &sigma0, target)) {
             Some(v) if v.iter().all(|a| a.is_finite() && a.abs() < 0.5) => v,
             _ => idx.iter().map(|&j| self.guess[j]).collect(),
         };
@@ -262,10 +309,10 @@ impl<'a> Driver<'a> {
         };
         let mut evals = 0usize;
         let mut best: Option<(f64, Vec<f64>)> = None;
-        let mut prev: Option<(Vec<f64>, f64)> = None;
-        let mut halvings = 0;
+        let mut prev: Option<(Vec<f64>, Vec<f64>, f64)> = None;
+        let mut refreshed = false;
         while evals < numerics.max_iterations {
-            let s = self.model.evaluate(compose(&x), true);
+            let s = self.model.evaluate(compose(&x), false);
             evals += 1;
             let r = residual(&s);
             let nr = norm(&r);
@@ -274,35 +321,71 @@ impl<'a> Driver<'a> {
             }
             if nr <= tol {
                 self.accept(&idx, &x);
+                self.jacobian = Some(d);
                 return Ok(evals);
             }
             if best.as_ref().is_none_or(|b| nr < b.0) {
                 best = Some((nr, x.clone()));
             }
-            if let Some((xp, np)) = &prev {
-                if nr >= *np && halvings < 4 {
-                    halvings += 1;
-                    x = xp.iter().zip(&x).map(|(a, b)| a + 0.5 * (b - a)).collect();
+            if let Some((xp, rp, np)) = &prev {
+                if nr > 0.5 * np && !refreshed {
+                    // Poor contraction: restart from the best iterate with the
+                    // analytical tangent of its trial state.
+                    refreshed = true;
+                    if let Some((_, xb)) = best.clone() {
+                        if xb != x {
+                            let _ = self.model.evaluate(compose(&xb), false);
+                            evals += 1;
+                            x = xb;
+                        }
+                    }
+                    if let Some(t) = self.model.trial_tangent_now() {
+                        d = t;
+                        fresh = true;
+                    }
+                    let r = residual(&self.model.trial_stress());
+                    let neg: Vec<f64> = r.iter().map(|v| -v).collect();
+                    let Some(dx) =
+                        solve_sub(&d, &idx, &neg).filter(|v| v.iter().all(|a| a.is_finite()))
+                    else {
+                        break;
+                    };
+                    prev = Some((x.clone(), r.clone(), norm(&r)));
+                    x = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
                     continue;
                 }
+                broyden(&mut d, &idx, xp, &x, rp, &r);
             }
-            halvings = 0;
-            let Some(d) = self.model.trial_tangent() else { break };
             let neg: Vec<f64> = r.iter().map(|v| -v).collect();
-            let Some(dx) = solve_sub(&d, &idx, &neg) else { break };
-            if dx.iter().any(|v| !v.is_finite()) {
-                break;
-            }
-            prev = Some((x.clone(), nr));
+            let dx = match solve_sub(&d, &idx, &neg) {
+                Some(dx) if dx.iter().all(|v| v.is_finite()) => dx,
+                _ if !fresh => match self.model.trial_tangent_now() {
+                    Some(t) => {
+                        d = t;
+                        fresh = true;
+                        match solve_sub(&d, &idx, &neg) {
+                            Some(dx) if dx.iter().all(|v| v.is_finite()) => dx,
+                            _ => break,
+                        }
+                    }
+                    None => break,
+                },
+                _ => break,
+            };
+            prev = Some((x.clone(), r, nr));
             x = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
         }
+        self.jacobian = None;
         if idx.len() == 1 {
             let start = best.map(|b| b.1[0]).unwrap_or(x[0]);
             return self.bracket(de, idx[0], target[idx[0]], tol, start, evals);
         }
         let reason = format!(
             "Newton on {} did not converge in {} iterations",
-            idx.iter().map(|&j| COMPONENT[j]).collect::<Vec<_>>().join(", "),
+            idx.iter()
+                .map(|&j| COMPONENT[j])
+                .collect::<Vec<_>>()
+                .join(", "),
             numerics.max_iterations
         );
         Err(Failure::Lost(reason))
@@ -332,7 +415,10 @@ impl<'a> Driver<'a> {
             me.model.evaluate(d, false)[j] - target
         };
         let lost = |why: &str| {
-            Failure::Lost(format!("the stress {} = {target:.6e} Pa cannot be held: {why}", COMPONENT[j]))
+            Failure::Lost(format!(
+                "the stress {} = {target:.6e} Pa cannot be held: {why}",
+                COMPONENT[j]
+            ))
         };
         let x0 = start;
         let r0 = f(self, x0, &mut evals);
@@ -368,7 +454,9 @@ impl<'a> Driver<'a> {
             h *= 2.0;
         }
         if !found {
-            return Err(lost("no strain increment within ±0.5 reaches it (has the specimen lost all its cells?)"));
+            return Err(lost(
+                "no strain increment within ±0.5 reaches it (has the specimen lost all its cells?)",
+            ));
         }
         if rb.abs() <= tol {
             let _ = f(self, b, &mut evals);
@@ -428,6 +516,31 @@ impl<'a> Driver<'a> {
         }
         self.accept(&[j], &[x]);
         Err(Failure::Jump(evals))
+    }
+}
+
+/// Broyden's rank-one update of the block `idx × idx` of `d` from the step
+/// `x0 → x1` and the residuals `r0 → r1`.
+fn broyden(d: &mut Matrix3, idx: &[usize], x0: &[f64], x1: &[f64], r0: &[f64], r1: &[f64]) {
+    let n = idx.len();
+    let dx: Vec<f64> = (0..n).map(|k| x1[k] - x0[k]).collect();
+    let dr: Vec<f64> = (0..n).map(|k| r1[k] - r0[k]).collect();
+    let dd: f64 = dx.iter().map(|v| v * v).sum();
+    if dd == 0.0 || !dd.is_finite() {
+        return;
+    }
+    let mut u = vec![0.0; n];
+    for a in 0..n {
+        let jdx: f64 = (0..n).map(|b| d[idx[a]][idx[b]] * dx[b]).sum();
+        u[a] = (dr[a] - jdx) / dd;
+    }
+    for a in 0..n {
+        for b in 0..n {
+            let v = d[idx[a]][idx[b]] + u[a] * dx[b];
+            if v.is_finite() {
+                d[idx[a]][idx[b]] = v;
+            }
+        }
     }
 }
 

@@ -50,7 +50,11 @@ pub enum HbondError {
 
 impl HbondError {
     /// Shorthand for [`HbondError::InvalidParameter`].
-    pub fn invalid(field: impl Into<String>, value: impl ToString, reason: impl Into<String>) -> Self {
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl ToString,
+        reason: impl Into<String>,
+    ) -> Self {
         HbondError::InvalidParameter {
             field: field.into(),
             value: value.to_string(),

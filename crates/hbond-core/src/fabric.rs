@@ -35,10 +35,15 @@ impl Orientations {
         let a = f.anisotropy.amplitude;
         let ta = f.anisotropy.direction_deg.to_radians();
         let theta = |i: usize| i as f64 * std::f64::consts::PI / n as f64;
-        let full_weight: Vec<f64> =
-            (0..n).map(|i| (1.0 + a * (2.0 * (theta(i) - ta)).cos()) / n as f64).collect();
+        let full_weight: Vec<f64> = (0..n)
+            .map(|i| (1.0 + a * (2.0 * (theta(i) - ta)).cos()) / n as f64)
+            .collect();
         let mirrored = mirror && Self::mirror_allowed(f);
-        let index: Vec<usize> = if mirrored { (0..=n / 2).collect() } else { (0..n).collect() };
+        let index: Vec<usize> = if mirrored {
+            (0..=n / 2).collect()
+        } else {
+            (0..n).collect()
+        };
         let weight = index
             .iter()
             .map(|&i| {
@@ -131,7 +136,10 @@ mod tests {
     #[test]
     fn mirror_half_carries_the_whole_weight() {
         for n in [2, 5, 360, 361] {
-            let f = Fabric { directions: n, ..Fabric::default() };
+            let f = Fabric {
+                directions: n,
+                ..Fabric::default()
+            };
             let o = Orientations::new(&f, true);
             assert!(o.mirrored);
             assert_eq!(o.len(), n / 2 + 1);

@@ -74,16 +74,33 @@ impl Model {
     /// A model for a list of stages: the mirror reduction θ ↔ π − θ is used
     /// when `numerics.symmetry` is `auto`, the fabric allows it and no stage
     /// imposes shear.
-    pub fn for_stages(material: Material, fabric: Fabric, numerics: Numerics, stages: &[Stage]) -> Result<Model> {
-        let mirror = numerics.symmetry == Symmetry::Auto && stages.iter().all(Stage::imposes_no_shear);
+    pub fn for_stages(
+        material: Material,
+        fabric: Fabric,
+        numerics: Numerics,
+        stages: &[Stage],
+    ) -> Result<Model> {
+        let mirror =
+            numerics.symmetry == Symmetry::Auto && stages.iter().all(Stage::imposes_no_shear);
         Self::build(material, fabric, numerics, mirror)
     }
 
-    fn build(material: Material, fabric: Fabric, numerics: Numerics, mirror: bool) -> Result<Model> {
+    fn build(
+        material: Material,
+        fabric: Fabric,
+        numerics: Numerics,
+        mirror: bool,
+    ) -> Result<Model> {
         material.validate()?;
         fabric.validate()?;
         numerics.validate()?;
-        let law = ContactLaw::new(&material, numerics.scheme, numerics.max_events_per_step, numerics.recontact);
+        let law = ContactLaw::with_corrections(
+            &material,
+            numerics.scheme,
+            numerics.max_events_per_step,
+            numerics.recontact,
+            numerics.equilibrium_corrections,
+        );
         let orient = Orientations::new(&fabric, mirror);
         let alpha0 = fabric.opening_angle_deg.to_radians();
         let c0 = Cell::initial(&law, alpha0);
@@ -211,7 +228,11 @@ impl Model {
 
     fn stress_of(&self, sums: &Sums, e: &[f64; 3]) -> [f64; 3] {
         let v = self.volume_at(e);
-        let mut s = [sums.sigma_v[0] / v, sums.sigma_v[1] / v, sums.sigma_v[2] / v];
+        let mut s = [
+            sums.sigma_v[0] / v,
+            sums.sigma_v[1] / v,
+            sums.sigma_v[2] / v,
+        ];
         if self.orient.mirrored {
             s[2] = 0.0;
         }
@@ -220,7 +241,11 @@ impl Model {
 
     fn tangent_of(&self, sums: &Sums, e: &[f64; 3], sigma: &[f64; 3]) -> Matrix3 {
         let v = self.volume_at(e);
-        let dv = [-(1.0 - e[1]) * self.v0, -(1.0 - e[0]) * self.v0, -2.0 * e[2] * self.v0];
+        let dv = [
+            -(1.0 - e[1]) * self.v0,
+            -(1.0 - e[0]) * self.v0,
+            -2.0 * e[2] * self.v0,
+        ];
         let mut d = [[0.0; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
@@ -245,7 +270,8 @@ impl Model {
         let law = self.law;
         let kin = self.numerics.kinematics;
         let (orient, state, trial) = (&self.orient, &self.state, &mut self.trial);
-        let mut run = move || cells::update(&law, kin, orient, state, trial, &de, tangent, parallel);
+        let mut run =
+            move || cells::update(&law, kin, orient, state, trial, &de, tangent, parallel);
         #[cfg(feature = "parallel")]
         let sums = match &self.pool {
             Some(pool) => pool.install(run),
@@ -254,7 +280,11 @@ impl Model {
         #[cfg(not(feature = "parallel"))]
         let sums = run();
         self.cell_updates += self.state.len() as u64;
-        let e = [self.strain[0] + de[0], self.strain[1] + de[1], self.strain[2] + de[2]];
+        let e = [
+            self.strain[0] + de[0],
+            self.strain[1] + de[1],
+            self.strain[2] + de[2],
+        ];
         self.trial_stress = self.stress_of(&sums, &e);
         self.trial_tangent = tangent.then(|| self.tangent_of(&sums, &e, &self.trial_stress));
         self.trial_sums = sums;
@@ -265,6 +295,24 @@ impl Model {
 
     /// Tangent of the last evaluation, when it was asked for.
     pub fn trial_tangent(&self) -> Option<Matrix3> {
+        self.trial_tangent
+    }
+
+    /// Tangent of the trial state of the last evaluation, computed now if
+    /// the evaluation did not ask for it.
+    pub fn trial_tangent_now(&mut self) -> Option<Matrix3> {
+        if !self.trial_valid {
+            return None;
+        }
+        if self.trial_tangent.is_none() {
+            let sums = cells::evaluate(&self.law, &self.orient, &self.trial, true);
+            let e = [
+                self.strain[0] + self.trial_de[0],
+                self.strain[1] + self.trial_de[1],
+                self.strain[2] + self.trial_de[2],
+            ];
+            self.trial_tangent = Some(self.tangent_of(&sums, &e, &self.trial_stress));
+        }
         self.trial_tangent
     }
 
@@ -304,9 +352,17 @@ impl Model {
                 if *frac < 0.0 {
                     continue;
                 }
-                let mode = if k == 0 { self.state.failed1[slot] } else { self.state.failed2[slot] };
+                let mode = if k == 0 {
+                    self.state.failed1[slot]
+                } else {
+                    self.state.failed2[slot]
+                };
                 let Some(mode) = mode else { continue };
-                let strain = [begin[0] + frac * de[0], begin[1] + frac * de[1], begin[2] + frac * de[2]];
+                let strain = [
+                    begin[0] + frac * de[0],
+                    begin[1] + frac * de[1],
+                    begin[2] + frac * de[2],
+                ];
                 let mut push = |i: usize| {
                     self.failures.push(FailureEvent {
                         stage: self.label.0,
@@ -331,7 +387,9 @@ impl Model {
             if d == 0.0 {
                 0.0
             } else {
-                let k = (0..3).max_by(|&a, &b| de[a].abs().total_cmp(&de[b].abs())).unwrap_or(0);
+                let k = (0..3)
+                    .max_by(|&a, &b| de[a].abs().total_cmp(&de[b].abs()))
+                    .unwrap_or(0);
                 (e.strain[k] - begin[k]) / de[k]
             }
         };
@@ -347,7 +405,11 @@ impl Model {
     pub fn strain_increment(&mut self, de: [f64; 3]) -> Result<[f64; 3]> {
         for (k, v) in de.iter().enumerate() {
             if !v.is_finite() {
-                return Err(HbondError::invalid(format!("strain_increment[{k}]"), v, "must be finite"));
+                return Err(HbondError::invalid(
+                    format!("strain_increment[{k}]"),
+                    v,
+                    "must be finite",
+                ));
             }
             if v.abs() >= 0.5 {
                 return Err(HbondError::invalid(
@@ -474,7 +536,11 @@ impl Model {
 
     /// Number of cells whose contact is in `state` (simulated cells only).
     pub fn count_contacts(&self, contact: u8, state: ContactState) -> usize {
-        let v = if contact == 1 { &self.state.c1 } else { &self.state.c2 };
+        let v = if contact == 1 {
+            &self.state.c1
+        } else {
+            &self.state.c2
+        };
         v.iter().filter(|s| **s == state).count()
     }
 }

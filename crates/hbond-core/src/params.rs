@@ -88,12 +88,22 @@ impl Default for Material {
     fn default() -> Self {
         Material {
             radius: 1.0,
-            particle_stiffness: Stiffness { normal: 2.0e8, tangential: 1.0e8 },
+            particle_stiffness: Stiffness {
+                normal: 2.0e8,
+                tangential: 1.0e8,
+            },
             friction_angle_deg: 30.0,
             rotation_constraint: true,
             bond: Some(Bond {
-                stiffness: Stiffness { normal: 2.0e8, tangential: 1.0e8 },
-                strength: Strength { compression: 5.0e5, traction: 5.0e5, shear: 6.0e5 },
+                stiffness: Stiffness {
+                    normal: 2.0e8,
+                    tangential: 1.0e8,
+                },
+                strength: Strength {
+                    compression: 5.0e5,
+                    traction: 5.0e5,
+                    shear: 6.0e5,
+                },
             }),
         }
     }
@@ -111,7 +121,10 @@ pub struct Anisotropy {
 
 impl Default for Anisotropy {
     fn default() -> Self {
-        Anisotropy { amplitude: 0.0, direction_deg: 0.0 }
+        Anisotropy {
+            amplitude: 0.0,
+            direction_deg: 0.0,
+        }
     }
 }
 
@@ -205,6 +218,9 @@ pub struct Numerics {
     pub kinematics: Kinematics,
     /// Mirror symmetry of the orientations.
     pub symmetry: Symmetry,
+    /// Newton corrections of each cell's equilibrium at the end of an
+    /// increment (0: the one-shot residual-corrected scheme of MODEL.md §4).
+    pub equilibrium_corrections: usize,
 }
 
 impl Default for Numerics {
@@ -219,6 +235,7 @@ impl Default for Numerics {
             max_step_cuts: 12,
             kinematics: Kinematics::Euler,
             symmetry: Symmetry::Auto,
+            equilibrium_corrections: 3,
         }
     }
 }
@@ -318,7 +335,8 @@ impl Stage {
             | Stage::Proportional { name, .. }
             | Stage::General { name, .. } => name,
         };
-        name.clone().unwrap_or_else(|| format!("stage{}", index + 1))
+        name.clone()
+            .unwrap_or_else(|| format!("stage{}", index + 1))
     }
 
     /// The number of increments of the stage.
@@ -334,17 +352,28 @@ impl Stage {
     /// Resolve the three component controls against the stress at the start.
     pub fn controls(&self, stress: [f64; 3]) -> [Control; 3] {
         let n = self.steps().max(1) as f64;
-        let ramp = |j: usize, end: f64| Control::Stress { start: stress[j], end };
+        let ramp = |j: usize, end: f64| Control::Stress {
+            start: stress[j],
+            end,
+        };
         match self {
             Stage::Isotropic { pressure, .. } => {
                 [ramp(0, *pressure), ramp(1, *pressure), Control::Strain(0.0)]
             }
-            Stage::Biaxial { lateral_stress, axial_strain, .. } => [
+            Stage::Biaxial {
+                lateral_stress,
+                axial_strain,
+                ..
+            } => [
                 Control::Strain(axial_strain / n),
                 ramp(1, *lateral_stress),
                 Control::Strain(0.0),
             ],
-            Stage::Proportional { lambda, axial_strain, .. } => [
+            Stage::Proportional {
+                lambda,
+                axial_strain,
+                ..
+            } => [
                 Control::Strain(axial_strain / n),
                 Control::Strain(lambda * axial_strain / n),
                 Control::Strain(0.0),
@@ -383,12 +412,20 @@ impl Stage {
         let finite = |key: &str, v: f64| finite(&format!("{path}.{key}"), v);
         match self {
             Stage::Isotropic { pressure, .. } => finite("pressure", *pressure)?,
-            Stage::Biaxial { lateral_stress, axial_strain, .. } => {
+            Stage::Biaxial {
+                lateral_stress,
+                axial_strain,
+                ..
+            } => {
                 finite("lateral_stress", *lateral_stress)?;
                 finite("axial_strain", *axial_strain)?;
                 strain_range(&format!("{path}.axial_strain"), *axial_strain)?;
             }
-            Stage::Proportional { lambda, axial_strain, .. } => {
+            Stage::Proportional {
+                lambda,
+                axial_strain,
+                ..
+            } => {
                 finite("lambda", *lambda)?;
                 finite("axial_strain", *axial_strain)?;
                 strain_range(&format!("{path}.axial_strain"), *axial_strain)?;
@@ -449,8 +486,14 @@ impl Material {
     /// Check every field; errors name the field as `material.…`.
     pub fn validate(&self) -> Result<()> {
         positive("material.radius", self.radius)?;
-        positive("material.particle_stiffness.normal", self.particle_stiffness.normal)?;
-        positive("material.particle_stiffness.tangential", self.particle_stiffness.tangential)?;
+        positive(
+            "material.particle_stiffness.normal",
+            self.particle_stiffness.normal,
+        )?;
+        positive(
+            "material.particle_stiffness.tangential",
+            self.particle_stiffness.tangential,
+        )?;
         finite("material.friction_angle_deg", self.friction_angle_deg)?;
         if !(self.friction_angle_deg > 0.0 && self.friction_angle_deg < 90.0) {
             return Err(HbondError::invalid(
@@ -469,7 +512,11 @@ impl Material {
             ] {
                 let field = format!("material.bond.strength.{k}");
                 if v.is_nan() || v == f64::NEG_INFINITY {
-                    return Err(HbondError::invalid(field, v, "must be a number ≥ 0 (or .inf)"));
+                    return Err(HbondError::invalid(
+                        field,
+                        v,
+                        "must be a number ≥ 0 (or .inf)",
+                    ));
                 }
                 if v < 0.0 {
                     return Err(HbondError::invalid(
@@ -523,7 +570,10 @@ impl Fabric {
             ));
         }
         finite("fabric.anisotropy.amplitude", self.anisotropy.amplitude)?;
-        finite("fabric.anisotropy.direction_deg", self.anisotropy.direction_deg)?;
+        finite(
+            "fabric.anisotropy.direction_deg",
+            self.anisotropy.direction_deg,
+        )?;
         let amp = self.anisotropy.amplitude;
         if !(0.0..1.0).contains(&amp) {
             return Err(HbondError::invalid(
@@ -568,8 +618,19 @@ impl Numerics {
                 "must lie in [0, 40]",
             ));
         }
+        if self.equilibrium_corrections > 20 {
+            return Err(HbondError::invalid(
+                "numerics.equilibrium_corrections",
+                self.equilibrium_corrections,
+                "must lie in [0, 20]",
+            ));
+        }
         if self.threads > 1024 {
-            return Err(HbondError::invalid("numerics.threads", self.threads, "must lie in [0, 1024]"));
+            return Err(HbondError::invalid(
+                "numerics.threads",
+                self.threads,
+                "must lie in [0, 1024]",
+            ));
         }
         Ok(())
     }
@@ -578,7 +639,11 @@ impl Numerics {
 /// Check a list of stages (at least one).
 pub fn validate_stages(stages: &[Stage]) -> Result<()> {
     if stages.is_empty() {
-        return Err(HbondError::invalid("stages", "[]", "at least one stage is needed"));
+        return Err(HbondError::invalid(
+            "stages",
+            "[]",
+            "at least one stage is needed",
+        ));
     }
     for (i, s) in stages.iter().enumerate() {
         s.validate(&format!("stages[{i}]"))?;
