@@ -11,7 +11,7 @@ use crate::scene::Scene;
 use hbond_core::driver::RunStats;
 use hbond_core::record::{CellView, FailureEvent, StepRecord};
 use hbond_core::FailureMode;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -39,8 +39,16 @@ pub const HISTORY_COLUMNS: [&str; 18] = [
 ];
 
 /// Columns of `failures.csv`.
-pub const FAILURE_COLUMNS: [&str; 8] =
-    ["stage", "step", "orientation_deg", "contact", "mode", "eps11", "eps22", "eps12"];
+pub const FAILURE_COLUMNS: [&str; 8] = [
+    "stage",
+    "step",
+    "orientation_deg",
+    "contact",
+    "mode",
+    "eps11",
+    "eps22",
+    "eps12",
+];
 
 /// Columns of `cells.csv`.
 pub const CELL_COLUMNS: [&str; 14] = [
@@ -88,17 +96,35 @@ pub enum OutputError {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
-    move |source| OutputError::Io { path: path.to_path_buf(), source }
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 fn csv_err(path: &Path) -> impl Fn(csv::Error) -> OutputError + '_ {
-    move |e| OutputError::Io { path: path.to_path_buf(), source: io::Error::other(e) }
+    move |e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: io::Error::other(e),
+    }
 }
 
-fn check(file: &'static str, columns: &[&'static str], values: &[(usize, f64)], step: usize, cell: Option<f64>) -> Result<(), OutputError> {
+fn check(
+    file: &'static str,
+    columns: &[&'static str],
+    values: &[(usize, f64)],
+    step: usize,
+    cell: Option<f64>,
+) -> Result<(), OutputError> {
     for &(k, v) in values {
         if !v.is_finite() {
-            return Err(OutputError::NonFinite { file, column: columns[k], step, cell, value: v });
+            return Err(OutputError::NonFinite {
+                file,
+                column: columns[k],
+                step,
+                cell,
+                value: v,
+            });
         }
     }
     Ok(())
@@ -133,8 +159,19 @@ pub fn history_row(stage: &str, r: &StepRecord) -> Result<Vec<String>, OutputErr
 
 /// A row of `failures.csv`.
 pub fn failure_row(stage: &str, f: &FailureEvent) -> Result<Vec<String>, OutputError> {
-    let v = [(2, f.orientation_deg), (5, f.strain[0]), (6, f.strain[1]), (7, f.strain[2])];
-    check("failures.csv", &FAILURE_COLUMNS, &v, f.step, Some(f.orientation_deg))?;
+    let v = [
+        (2, f.orientation_deg),
+        (5, f.strain[0]),
+        (6, f.strain[1]),
+        (7, f.strain[2]),
+    ];
+    check(
+        "failures.csv",
+        &FAILURE_COLUMNS,
+        &v,
+        f.step,
+        Some(f.orientation_deg),
+    )?;
     Ok(vec![
         stage.to_string(),
         f.step.to_string(),
@@ -149,11 +186,25 @@ pub fn failure_row(stage: &str, f: &FailureEvent) -> Result<Vec<String>, OutputE
 
 /// A row of `cells.csv`.
 pub fn cell_row(stage: &str, step: usize, c: &CellView) -> Result<Vec<String>, OutputError> {
-    let v = [c.orientation_deg, c.d1, c.d2, c.alpha_deg, c.fn1, c.ft1, c.fn2];
+    let v = [
+        c.orientation_deg,
+        c.d1,
+        c.d2,
+        c.alpha_deg,
+        c.fn1,
+        c.ft1,
+        c.fn2,
+    ];
     let mut idx: Vec<(usize, f64)> = v.iter().enumerate().map(|(i, x)| (i + 2, *x)).collect();
     idx.push((11, c.eps_n));
     idx.push((12, c.eps_t));
-    check("cells.csv", &CELL_COLUMNS, &idx, step, Some(c.orientation_deg))?;
+    check(
+        "cells.csv",
+        &CELL_COLUMNS,
+        &idx,
+        step,
+        Some(c.orientation_deg),
+    )?;
     let mut row = vec![stage.to_string(), step.to_string()];
     row.extend(v.iter().map(|x| x.to_string()));
     row.push(c.contact1.as_str().to_string());
@@ -165,7 +216,7 @@ pub fn cell_row(stage: &str, step: usize, c: &CellView) -> Result<Vec<String>, O
 }
 
 /// A tracked cell at one output step.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CellRow {
     /// Stage index.
     pub stage: usize,
@@ -176,7 +227,7 @@ pub struct CellRow {
 }
 
 /// The peak of `q`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Peak {
     /// Peak deviatoric stress [Pa].
     pub q: f64,
@@ -187,7 +238,7 @@ pub struct Peak {
 }
 
 /// Failure counts by contact and mode.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct FailureCounts {
     /// Bond 1 (the four inclined contacts), by mode.
     pub contact1: ModeCounts,
@@ -198,7 +249,7 @@ pub struct FailureCounts {
 }
 
 /// Counts by failure mode.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ModeCounts {
     /// Compression failures.
     pub compression: usize,
@@ -210,7 +261,11 @@ pub struct ModeCounts {
 
 impl FailureCounts {
     fn add(&mut self, f: &FailureEvent) {
-        let m = if f.contact == 1 { &mut self.contact1 } else { &mut self.contact2 };
+        let m = if f.contact == 1 {
+            &mut self.contact1
+        } else {
+            &mut self.contact2
+        };
         match f.mode {
             FailureMode::Compression => m.compression += 1,
             FailureMode::Traction => m.traction += 1,
@@ -231,7 +286,7 @@ impl FailureCounts {
 }
 
 /// Newton statistics of a run.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct NewtonSummary {
     /// Mean evaluations per stress-controlled step.
     pub mean_iterations: f64,
@@ -244,7 +299,7 @@ pub struct NewtonSummary {
 }
 
 /// `summary.json`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Scene name.
     pub name: String,
@@ -279,7 +334,7 @@ pub struct Summary {
 }
 
 /// Everything a run produced, as written to the files.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
     /// The resolved scene.
     pub scene: Scene,
@@ -341,17 +396,27 @@ impl Files {
     ) -> Result<(), OutputError> {
         let d = self.dir.clone();
         for row in failures {
-            self.failures.write_record(row).map_err(csv_err(&d.join("failures.csv")))?;
+            self.failures
+                .write_record(row)
+                .map_err(csv_err(&d.join("failures.csv")))?;
         }
         for row in cells {
-            self.cells.write_record(row).map_err(csv_err(&d.join("cells.csv")))?;
+            self.cells
+                .write_record(row)
+                .map_err(csv_err(&d.join("cells.csv")))?;
         }
         if let Some(h) = history {
-            self.history.write_record(h).map_err(csv_err(&d.join("history.csv")))?;
+            self.history
+                .write_record(h)
+                .map_err(csv_err(&d.join("history.csv")))?;
         }
-        self.failures.flush().map_err(io_err(&d.join("failures.csv")))?;
+        self.failures
+            .flush()
+            .map_err(io_err(&d.join("failures.csv")))?;
         self.cells.flush().map_err(io_err(&d.join("cells.csv")))?;
-        self.history.flush().map_err(io_err(&d.join("history.csv")))?;
+        self.history
+            .flush()
+            .map_err(io_err(&d.join("history.csv")))?;
         Ok(())
     }
 
@@ -364,7 +429,10 @@ impl Files {
 /// Write `summary.json` into `dir`.
 pub fn write_summary(dir: &Path, s: &Summary) -> Result<(), OutputError> {
     let p = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(s).map_err(|e| OutputError::Io { path: p.clone(), source: io::Error::other(e) })?;
+    let text = serde_json::to_string_pretty(s).map_err(|e| OutputError::Io {
+        path: p.clone(),
+        source: io::Error::other(e),
+    })?;
     let mut f = File::create(&p).map_err(io_err(&p))?;
     f.write_all(text.as_bytes()).map_err(io_err(&p))?;
     f.write_all(b"\n").map_err(io_err(&p))?;
@@ -385,24 +453,44 @@ pub fn write_result(dir: &Path, r: &RunResult) -> Result<(), OutputError> {
         }
         let mut crows = Vec::new();
         while ci < r.cells.len() && r.cells[ci].step <= h.step {
-            crows.push(cell_row(name(r.cells[ci].stage), r.cells[ci].step, &r.cells[ci].cell)?);
+            crows.push(cell_row(
+                name(r.cells[ci].stage),
+                r.cells[ci].step,
+                &r.cells[ci].cell,
+            )?);
             ci += 1;
         }
         files.write(Some(&history_row(name(h.stage), h)?), &frows, &crows)?;
     }
-    let frows: Vec<Vec<String>> =
-        r.failures[fi..].iter().map(|f| failure_row(name(f.stage), f)).collect::<Result<_, _>>()?;
+    let frows: Vec<Vec<String>> = r.failures[fi..]
+        .iter()
+        .map(|f| failure_row(name(f.stage), f))
+        .collect::<Result<_, _>>()?;
     files.write(None, &frows, &[])?;
     files.write_summary(&r.summary)
 }
 
 /// The summary of a run from its rows.
-pub fn summarize(scene: &Scene, history: &[StepRecord], failures: &[FailureEvent], stats: &RunStats, wall: f64, mirrored: bool) -> Summary {
-    let mut peak = Peak { q: f64::NEG_INFINITY, ..Peak::default() };
+pub fn summarize(
+    scene: &Scene,
+    history: &[StepRecord],
+    failures: &[FailureEvent],
+    stats: &RunStats,
+    wall: f64,
+    mirrored: bool,
+) -> Summary {
+    let mut peak = Peak {
+        q: f64::NEG_INFINITY,
+        ..Peak::default()
+    };
     let mut tension = 0.0f64;
     for h in history {
         if h.q > peak.q {
-            peak = Peak { q: h.q, eps11: h.strain[0], step: h.step };
+            peak = Peak {
+                q: h.q,
+                eps11: h.strain[0],
+                step: h.step,
+            };
         }
         tension = tension.max(-h.stress[0]);
     }
