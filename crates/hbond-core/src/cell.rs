@@ -37,25 +37,25 @@ use crate::params::Scheme;
 /// kernel loads one cell into this struct, advances it and stores it back.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cell {
-    /// Branch length of contact 1 [m].
+    /// Branch length of contact 1 \[m\].
     pub d1: f64,
-    /// Branch length of contact 2 [m].
+    /// Branch length of contact 2 \[m\].
     pub d2: f64,
-    /// Opening angle `α` [rad].
+    /// Opening angle `α` \[rad\].
     pub alpha: f64,
     /// `sin α`, kept with `α` (the kernel's hot path avoids recomputing it).
     pub sa: f64,
     /// `cos α`.
     pub ca: f64,
-    /// Normal force of contact 1 [N], compression positive.
+    /// Normal force of contact 1 \[N\], compression positive.
     pub fn1: f64,
-    /// Tangential force of contact 1 [N].
+    /// Tangential force of contact 1 \[N\].
     pub ft1: f64,
-    /// Normal force of contact 2 [N].
+    /// Normal force of contact 2 \[N\].
     pub fn2: f64,
-    /// Zero-force length of contact 1 when Broken or Open [m].
+    /// Zero-force length of contact 1 when Broken or Open \[m\].
     pub d0_1: f64,
-    /// Zero-force length of contact 2 when Broken or Open [m].
+    /// Zero-force length of contact 2 when Broken or Open \[m\].
     pub d0_2: f64,
     /// State of contact 1.
     pub c1: ContactState,

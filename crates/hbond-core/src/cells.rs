@@ -59,25 +59,25 @@ soa!(
     /// Every cell's state, one array per field of [`Cell`], plus the
     /// failures of the last update.
     CellArrays, CellChunk {
-        /// `d1` [m].
+        /// `d1` \[m\].
         d1: f64,
-        /// `d2` [m].
+        /// `d2` \[m\].
         d2: f64,
-        /// `α` [rad].
+        /// `α` \[rad\].
         alpha: f64,
         /// `sin α`.
         sa: f64,
         /// `cos α`.
         ca: f64,
-        /// `Fn1` [N].
+        /// `Fn1` \[N\].
         fn1: f64,
-        /// `Ft1` [N].
+        /// `Ft1` \[N\].
         ft1: f64,
-        /// `Fn2` [N].
+        /// `Fn2` \[N\].
         fn2: f64,
-        /// Zero-force length of contact 1 [m].
+        /// Zero-force length of contact 1 \[m\].
         d0_1: f64,
-        /// Zero-force length of contact 2 [m].
+        /// Zero-force length of contact 2 \[m\].
         d0_2: f64,
         /// State of contact 1.
         c1: ContactState,

@@ -184,7 +184,7 @@ impl Model {
     pub fn strain(&self) -> [f64; 3] {
         self.strain
     }
-    /// Committed stress `[σ11, σ22, σ12]` [Pa].
+    /// Committed stress `[σ11, σ22, σ12]` \[Pa\].
     pub fn stress(&self) -> [f64; 3] {
         self.stress
     }

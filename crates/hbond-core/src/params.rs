@@ -21,7 +21,7 @@ pub struct Stiffness {
     pub tangential: f64,
 }
 
-/// Bond strengths [N] (MODEL.md §3). Omitted strengths are infinite.
+/// Bond strengths \[N\] (MODEL.md §3). Omitted strengths are infinite.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Strength {
@@ -63,7 +63,7 @@ mod inf_as_null {
 pub struct Bond {
     /// Bond stiffness `knb`, `ktb` [N/m].
     pub stiffness: Stiffness,
-    /// Strengths `Rnc`, `Rnt`, `Rs` [N].
+    /// Strengths `Rnc`, `Rnt`, `Rs` \[N\].
     pub strength: Strength,
 }
 
@@ -71,11 +71,11 @@ pub struct Bond {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Material {
-    /// Grain radius `r` [m].
+    /// Grain radius `r` \[m\].
     pub radius: f64,
     /// Particle stiffness `knp`, `ktp` [N/m].
     pub particle_stiffness: Stiffness,
-    /// Inter-particle friction angle `φ` [deg]; `μ = tan φ`.
+    /// Inter-particle friction angle `φ` \[deg\]; `μ = tan φ`.
     pub friction_angle_deg: f64,
     /// The flag `g` of MODEL.md §4: `true` (g = 1) is the H-bond paper's
     /// model; `false` (g = 0) is the original 2011 H-model.
@@ -115,7 +115,7 @@ impl Default for Material {
 pub struct Anisotropy {
     /// Amplitude `a ∈ [0, 1)` of `w(θ) ∝ 1 + a cos 2(θ − θa)`.
     pub amplitude: f64,
-    /// Direction `θa` [deg] of the most populated orientation.
+    /// Direction `θa` \[deg\] of the most populated orientation.
     pub direction_deg: f64,
 }
 
@@ -144,7 +144,7 @@ pub enum CellVolume {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Fabric {
-    /// Initial opening angle `α0` [deg], in the admissible range (30°, 90°).
+    /// Initial opening angle `α0` \[deg\], in the admissible range (30°, 90°).
     pub opening_angle_deg: f64,
     /// Number `N` of orientations `θ_i = iπ/N`.
     pub directions: usize,
@@ -246,7 +246,7 @@ impl Default for Numerics {
 pub enum Component {
     /// Strain-controlled: the total increment over the stage.
     Strain(f64),
-    /// Stress-controlled: the target at the end of the stage [Pa], ramped linearly.
+    /// Stress-controlled: the target at the end of the stage \[Pa\], ramped linearly.
     Stress(f64),
 }
 
@@ -264,7 +264,7 @@ pub enum Stage {
         name: Option<String>,
         /// Number of equal increments.
         steps: usize,
-        /// Target mean stress [Pa].
+        /// Target mean stress \[Pa\].
         pressure: f64,
     },
     /// Add `axial_strain` to ε11, hold `σ22 = lateral_stress`, keep `ε12 = 0`.
@@ -274,7 +274,7 @@ pub enum Stage {
         name: Option<String>,
         /// Number of equal increments.
         steps: usize,
-        /// Lateral stress held [Pa] (ramped from the current value).
+        /// Lateral stress held \[Pa\] (ramped from the current value).
         lateral_stress: f64,
         /// Axial strain added over the stage.
         axial_strain: f64,
@@ -531,9 +531,9 @@ impl Material {
     }
 }
 
-/// Smallest admissible opening angle [deg]: below 30° grains 2 and 6 overlap (`l2 < 2r`).
+/// Smallest admissible opening angle \[deg\]: below 30° grains 2 and 6 overlap (`l2 < 2r`).
 pub const MIN_OPENING_ANGLE_DEG: f64 = 30.0;
-/// Largest admissible opening angle [deg]: at 90° grains 1 and 4 touch (`l1 = 2r`).
+/// Largest admissible opening angle \[deg\]: at 90° grains 1 and 4 touch (`l1 = 2r`).
 pub const MAX_OPENING_ANGLE_DEG: f64 = 90.0;
 
 impl Fabric {

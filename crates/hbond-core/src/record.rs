@@ -13,7 +13,7 @@ pub struct StepRecord {
     pub step: usize,
     /// Strain `[ε11, ε22, ε12]` (tensor components, compression positive).
     pub strain: [f64; 3],
-    /// Stress `[σ11, σ22, σ12]` [Pa], compression positive.
+    /// Stress `[σ11, σ22, σ12]` \[Pa\], compression positive.
     pub stress: [f64; 3],
     /// Mean stress `p = (σ11 + σ22)/2`.
     pub p: f64,
@@ -42,7 +42,7 @@ pub struct FailureEvent {
     pub step: usize,
     /// Orientation index `i` of the cell (`θ_i = iπ/N`).
     pub orientation_index: usize,
-    /// Orientation `θ_i` [deg].
+    /// Orientation `θ_i` \[deg\].
     pub orientation_deg: f64,
     /// Contact 1 or 2.
     pub contact: u8,
@@ -57,19 +57,19 @@ pub struct FailureEvent {
 pub struct CellView {
     /// Orientation index.
     pub orientation_index: usize,
-    /// Orientation `θ` [deg].
+    /// Orientation `θ` \[deg\].
     pub orientation_deg: f64,
-    /// `d1` [m].
+    /// `d1` \[m\].
     pub d1: f64,
-    /// `d2` [m].
+    /// `d2` \[m\].
     pub d2: f64,
-    /// Opening angle [deg].
+    /// Opening angle \[deg\].
     pub alpha_deg: f64,
-    /// `Fn1` [N].
+    /// `Fn1` \[N\].
     pub fn1: f64,
-    /// `Ft1` [N].
+    /// `Ft1` \[N\].
     pub ft1: f64,
-    /// `Fn2` [N].
+    /// `Fn2` \[N\].
     pub fn2: f64,
     /// State of contact 1.
     pub contact1: ContactState,
