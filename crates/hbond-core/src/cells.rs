@@ -177,6 +177,8 @@ pub struct Sums {
     pub tangent: [[f64; 3]; 3],
     /// Cells with a bond failure in this update.
     pub failures: usize,
+    /// Cells that collapsed in this update.
+    pub collapses: usize,
     /// Largest `|R| / max|F|` over the cells.
     pub residual: f64,
 }
@@ -190,6 +192,7 @@ impl Sums {
             }
         }
         self.failures += o.failures;
+        self.collapses += o.collapses;
         self.residual = self.residual.max(o.residual);
     }
 }
@@ -262,11 +265,15 @@ pub fn update(
         for j in 0..ch.d1.len() {
             let i = start + j;
             let mut cell = begin.get(i);
+            let was_collapsed = cell.collapsed;
             let (c, s) = (orient.cos[i], orient.sin[i]);
             let (dl1, dl2) = length_increments(kin, cell.l1(), cell.l2(), c, s, de);
             let f = cell.advance(law, dl1, dl2);
             if f[0] >= 0.0 || f[1] >= 0.0 {
                 sums.failures += 1;
+            }
+            if cell.collapsed && !was_collapsed {
+                sums.collapses += 1;
             }
             let scale = cell.force_scale();
             if scale > 0.0 {

@@ -498,13 +498,14 @@ impl<'a> Driver<'a> {
                 side = 1;
             }
         }
-        // The bracket closed on a jump: commit the side past the failures.
+        // The bracket closed on a jump: commit the side past the events
+        // (bond failures, collapses).
         let fa = {
             let _ = f(self, a, &mut evals);
-            self.model.trial_failures()
+            self.model.trial_events()
         };
         let _ = f(self, b, &mut evals);
-        let fb = self.model.trial_failures();
+        let fb = self.model.trial_events();
         let x = if fa > fb {
             let _ = f(self, a, &mut evals);
             a
@@ -512,7 +513,9 @@ impl<'a> Driver<'a> {
             b
         };
         if fa == fb {
-            return Err(lost("the response jumps across it without a bond failure"));
+            return Err(lost(
+                "the response jumps across it without a bond failure or a collapse",
+            ));
         }
         self.accept(&[j], &[x]);
         Err(Failure::Jump(evals))

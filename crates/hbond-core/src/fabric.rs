@@ -35,10 +35,30 @@ impl Orientations {
         let a = f.anisotropy.amplitude;
         let ta = f.anisotropy.direction_deg.to_radians();
         let theta = |i: usize| i as f64 * std::f64::consts::PI / n as f64;
+        let symmetric = Self::mirror_allowed(f);
+        // With a symmetric fabric, the orientations past 90° take their
+        // mirror partner's weight, sine and cosine exactly (cos(π − θ) =
+        // −cos θ): mirror pairs then evolve bitwise alike, with or without the
+        // mirror reduction.
+        let base = |i: usize| {
+            if symmetric && i > n / 2 {
+                Self::partner_of(n, i)
+            } else {
+                i
+            }
+        };
         let full_weight: Vec<f64> = (0..n)
-            .map(|i| (1.0 + a * (2.0 * (theta(i) - ta)).cos()) / n as f64)
+            .map(|i| (1.0 + a * (2.0 * (theta(base(i)) - ta)).cos()) / n as f64)
             .collect();
-        let mirrored = mirror && Self::mirror_allowed(f);
+        let trig = |i: usize| {
+            let (s, c) = theta(base(i)).sin_cos();
+            if base(i) != i {
+                (s, -c)
+            } else {
+                (s, c)
+            }
+        };
+        let mirrored = mirror && symmetric;
         let index: Vec<usize> = if mirrored {
             (0..=n / 2).collect()
         } else {
@@ -57,8 +77,8 @@ impl Orientations {
             .collect();
         Orientations {
             n,
-            cos: index.iter().map(|&i| theta(i).cos()).collect(),
-            sin: index.iter().map(|&i| theta(i).sin()).collect(),
+            cos: index.iter().map(|&i| trig(i).1).collect(),
+            sin: index.iter().map(|&i| trig(i).0).collect(),
             index,
             weight,
             full_weight,

@@ -212,6 +212,12 @@ impl Model {
     pub fn trial_failures(&self) -> usize {
         self.trial_sums.failures
     }
+
+    /// Number of cells with a bond failure or a collapse in the last
+    /// evaluation: the events that make the response jump.
+    pub fn trial_events(&self) -> usize {
+        self.trial_sums.failures + self.trial_sums.collapses
+    }
     /// Stress of the last evaluation.
     pub fn trial_stress(&self) -> [f64; 3] {
         self.trial_stress

@@ -1,0 +1,351 @@
+//! Material-point tests of issue 2: tolerances of the event scheme, the
+//! Coulomb and equilibrium invariants, the unbonded limit, the g flag, the
+//! macro tangent, the mirror reduction and thread-count determinism.
+
+use hbond_core::driver::{self, Observer, Recorder};
+use hbond_core::params::*;
+use hbond_core::record::{FailureEvent, StepRecord};
+use hbond_core::{ContactState, HbondError, Model};
+
+fn fabric(n: usize) -> Fabric {
+    Fabric {
+        directions: n,
+        ..Fabric::default()
+    }
+}
+
+fn biaxial(steps: usize, strain: f64) -> Vec<Stage> {
+    vec![
+        Stage::Isotropic {
+            name: None,
+            steps: 20,
+            pressure: 1.0e5,
+        },
+        Stage::Biaxial {
+            name: None,
+            steps,
+            lateral_stress: 1.0e5,
+            axial_strain: strain,
+        },
+    ]
+}
+
+fn run(m: Material, f: Fabric, n: Numerics, stages: &[Stage]) -> (Model, Recorder) {
+    let mut model = Model::for_stages(m, f, n, stages).expect("valid");
+    let mut rec = Recorder::default();
+    if let Err(e) = driver::run(&mut model, stages, &mut rec) {
+        panic!("run failed: {e}");
+    }
+    (model, rec)
+}
+
+/// On a strain-controlled path, failure strains agree within 1e-6 between
+/// 100 and 10000 steps (event location).
+#[test]
+fn failure_strains_converge_with_event_location() {
+    let stages = |n| {
+        vec![Stage::Proportional {
+            name: None,
+            steps: n,
+            lambda: -1.0,
+            axial_strain: 0.02,
+        }]
+    };
+    let (_, coarse) = run(
+        Material::default(),
+        fabric(90),
+        Numerics::default(),
+        &stages(100),
+    );
+    let (_, fine) = run(
+        Material::default(),
+        fabric(90),
+        Numerics::default(),
+        &stages(10000),
+    );
+    assert!(
+        coarse.failures.len() > 50,
+        "{} failures",
+        coarse.failures.len()
+    );
+    assert_eq!(coarse.failures.len(), fine.failures.len());
+    let key = |f: &FailureEvent| (f.orientation_index, f.contact);
+    let mut worst = 0.0f64;
+    for c in &coarse.failures {
+        let f = fine
+            .failures
+            .iter()
+            .find(|f| key(f) == key(c))
+            .expect("same bond fails");
+        assert_eq!(c.mode, f.mode);
+        worst = worst.max((c.strain[0] - f.strain[0]).abs());
+    }
+    eprintln!("largest failure-strain difference, 100 vs 10000 steps: {worst:.3e}");
+    assert!(worst < 1e-6, "{worst}");
+}
+
+struct Invariants {
+    mu: f64,
+    steps: usize,
+    worst_coulomb: f64,
+    worst_residual: f64,
+}
+
+impl Observer for Invariants {
+    fn on_step(
+        &mut self,
+        m: &Model,
+        _r: &StepRecord,
+        _f: &[FailureEvent],
+    ) -> hbond_core::Result<()> {
+        let a = m.cell_arrays();
+        for i in 0..a.len() {
+            if a.collapsed[i] {
+                continue;
+            }
+            if let ContactState::Broken(_) = a.c1[i] {
+                let ratio = a.ft1[i].abs() / (self.mu * a.fn1[i]);
+                if a.fn1[i] > 0.0 {
+                    self.worst_coulomb = self.worst_coulomb.max(ratio);
+                }
+                assert!(
+                    a.ft1[i].abs() <= self.mu * a.fn1[i] * (1.0 + 1e-12) + 1e-300,
+                    "Coulomb violated"
+                );
+            }
+            let c = a.get(i);
+            let scale = c.force_scale();
+            if scale > 0.0 {
+                let r = c.residual(m.law()).abs() / scale;
+                self.worst_residual = self.worst_residual.max(r);
+                assert!(r <= 1e-9, "residual {r} at cell {i}");
+            }
+        }
+        self.steps += 1;
+        Ok(())
+    }
+}
+
+/// `|Ft1| ≤ μ Fn1 (1 + 1e-12)` for every Broken contact and `|R| ≤ 1e-9 max|F|`
+/// after every step of the bonded biaxial test.
+#[test]
+fn coulomb_and_equilibrium_hold_after_every_step() {
+    let m = Material::default();
+    let stages = biaxial(300, 0.06);
+    let mut model = Model::for_stages(m.clone(), fabric(90), Numerics::default(), &stages).unwrap();
+    let mut obs = Invariants {
+        mu: m.friction_angle_deg.to_radians().tan(),
+        steps: 0,
+        worst_coulomb: 0.0,
+        worst_residual: 0.0,
+    };
+    driver::run(&mut model, &stages, &mut obs).unwrap();
+    eprintln!(
+        "{} steps: max |Ft|/(mu Fn) = {:.15}, max |R|/max|F| = {:.3e}",
+        obs.steps, obs.worst_coulomb, obs.worst_residual
+    );
+    assert!(obs.worst_coulomb > 0.999, "some contact slid");
+}
+
+/// Bonds of strength 1e-9 N break at once: the same history as the unbonded
+/// specimen to a relative 1e-6.
+#[test]
+fn negligible_bonds_equal_the_unbonded_specimen() {
+    let stages = biaxial(200, 0.04);
+    let mut weak = Material::default();
+    weak.bond = weak.bond.map(|mut b| {
+        b.strength = Strength {
+            compression: 1e-9,
+            traction: 1e-9,
+            shear: 1e-9,
+        };
+        b
+    });
+    let unbonded = Material {
+        bond: None,
+        ..Material::default()
+    };
+    let (_, a) = run(weak, fabric(90), Numerics::default(), &stages);
+    let (_, b) = run(unbonded, fabric(90), Numerics::default(), &stages);
+    assert_eq!(a.history.len(), b.history.len());
+    let scale = b
+        .history
+        .iter()
+        .map(|h| h.stress[0].abs())
+        .fold(0.0, f64::max);
+    let mut worst = 0.0f64;
+    for (x, y) in a.history.iter().zip(&b.history) {
+        for k in 0..3 {
+            worst = worst.max((x.stress[k] - y.stress[k]).abs() / scale);
+            worst = worst.max((x.strain[k] - y.strain[k]).abs() / 0.04);
+        }
+    }
+    eprintln!("weak bonds vs unbonded: largest relative difference {worst:.3e}");
+    assert!(worst < 1e-6, "{worst}");
+    assert!(a.history.last().unwrap().bond_failure_ratio > 0.99);
+}
+
+/// `rotation_constraint: false` (g = 0) changes the response of a sliding
+/// scene: the g term is wired into the cell system.
+#[test]
+fn rotation_constraint_flag_changes_a_sliding_response() {
+    let stages = biaxial(100, 0.03);
+    let unbonded = Material {
+        bond: None,
+        ..Material::default()
+    };
+    let g0 = Material {
+        rotation_constraint: false,
+        ..unbonded.clone()
+    };
+    let (_, a) = run(unbonded, fabric(36), Numerics::default(), &stages);
+    let (_, b) = run(g0, fabric(36), Numerics::default(), &stages);
+    let (qa, qb) = (a.history.last().unwrap().q, b.history.last().unwrap().q);
+    assert!(
+        a.history.iter().any(|h| h.sliding_fraction > 0.0),
+        "the scene slides"
+    );
+    assert!(
+        ((qa - qb) / qa).abs() > 1e-3,
+        "g has no effect: q = {qa} vs {qb}"
+    );
+}
+
+/// The macro tangent agrees with central finite differences of the stress.
+#[test]
+fn macro_tangent_matches_finite_differences() {
+    let mut model = Model::new(Material::default(), fabric(36), Numerics::default()).unwrap();
+    for _ in 0..10 {
+        model.strain_increment([1e-4, -2e-5, 3e-5]).unwrap();
+    }
+    let d = model.tangent();
+    let h = 1e-9;
+    for j in 0..3 {
+        let mut p = model.clone();
+        let mut q = model.clone();
+        let mut e = [0.0; 3];
+        e[j] = h;
+        let sp = p.evaluate(e, false);
+        e[j] = -h;
+        let sq = q.evaluate(e, false);
+        for i in 0..3 {
+            let fd = (sp[i] - sq[i]) / (2.0 * h);
+            let scale = d.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(
+                (d[i][j] - fd).abs() < 1e-5 * scale,
+                "D[{i}][{j}] = {} vs fd {fd}",
+                d[i][j]
+            );
+        }
+    }
+}
+
+/// The mirror reduction gives the full computation's results to 1e-12.
+#[test]
+fn mirror_reduction_matches_the_full_set() {
+    let stages = biaxial(200, 0.05);
+    let full = Numerics {
+        symmetry: Symmetry::Off,
+        ..Numerics::default()
+    };
+    let (mm, a) = run(
+        Material::default(),
+        fabric(90),
+        Numerics::default(),
+        &stages,
+    );
+    let (mf, b) = run(Material::default(), fabric(90), full, &stages);
+    assert!(mm.orientations().mirrored && !mf.orientations().mirrored);
+    let scale = b
+        .history
+        .iter()
+        .map(|h| h.stress[0].abs())
+        .fold(0.0, f64::max);
+    for (x, y) in a.history.iter().zip(&b.history) {
+        for k in 0..3 {
+            assert!(
+                (x.stress[k] - y.stress[k]).abs() <= 1e-12 * scale,
+                "step {}: {:?} vs {:?}",
+                x.step,
+                x.stress,
+                y.stress
+            );
+            assert!(
+                (x.strain[k] - y.strain[k]).abs() <= 1e-12,
+                "step {}",
+                x.step
+            );
+        }
+        assert!((x.bond_failure_ratio - y.bond_failure_ratio).abs() <= 1e-12);
+    }
+    assert_eq!(a.failures.len(), b.failures.len());
+    for (x, y) in a.failures.iter().zip(&b.failures) {
+        assert_eq!(
+            (x.orientation_index, x.contact, x.mode),
+            (y.orientation_index, y.contact, y.mode)
+        );
+    }
+}
+
+/// Results are bitwise identical for 1, 2 and 4 threads (with enough cells
+/// for the parallel path to be taken).
+#[test]
+fn bitwise_identical_across_thread_counts() {
+    let stages = biaxial(60, 0.02);
+    let runs: Vec<Recorder> = [1usize, 2, 4]
+        .iter()
+        .map(|&t| {
+            run(
+                Material::default(),
+                fabric(2048),
+                Numerics {
+                    threads: t,
+                    ..Numerics::default()
+                },
+                &stages,
+            )
+            .1
+        })
+        .collect();
+    for r in &runs[1..] {
+        assert_eq!(r.history, runs[0].history);
+        assert_eq!(r.failures, runs[0].failures);
+    }
+}
+
+/// A stage that cannot be held stops with an error naming the stage and the
+/// strain; the steps before it are kept.
+#[test]
+fn lost_stress_control_is_a_clean_error() {
+    // A lateral tension held while the specimen is pulled axially: the
+    // bonds fail in traction until no cell is left to carry it.
+    let stages = vec![Stage::Biaxial {
+        name: Some("pull".into()),
+        steps: 200,
+        lateral_stress: -1.0e5,
+        axial_strain: -0.05,
+    }];
+    let mut model = Model::for_stages(
+        Material::default(),
+        fabric(36),
+        Numerics::default(),
+        &stages,
+    )
+    .unwrap();
+    let mut rec = Recorder::default();
+    let err = driver::run(&mut model, &stages, &mut rec).unwrap_err();
+    match &err {
+        HbondError::StageFailed { stage, strain, .. } => {
+            assert_eq!(stage, "pull");
+            assert!(strain[0] < 0.0);
+        }
+        other => panic!("unexpected {other}"),
+    }
+    let msg = err.to_string();
+    assert!(msg.contains("pull") && msg.contains("eps11"), "{msg}");
+    assert!(rec.history.len() > 10, "the steps before are kept");
+    assert!(rec
+        .history
+        .iter()
+        .all(|h| h.stress.iter().all(|s| s.is_finite())));
+}
