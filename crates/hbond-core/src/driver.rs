@@ -99,7 +99,6 @@ pub struct Driver<'a> {
     step: usize,
     stats: RunStats,
     guess: [f64; 3],
-    jacobian: Option<Matrix3>,
 }
 
 const COMPONENT: [&str; 3] = ["sigma11", "sigma22", "sigma12"];
@@ -112,7 +111,6 @@ impl<'a> Driver<'a> {
             step: 0,
             stats: RunStats::default(),
             guess: [0.0; 3],
-            jacobian: None,
         }
     }
 
@@ -144,7 +142,6 @@ impl<'a> Driver<'a> {
         let controls = stage.controls(self.model.stress());
         let n = stage.steps();
         self.guess = [0.0; 3];
-        self.jacobian = None;
         for k in 1..=n {
             if obs.interrupted() {
                 return Err(HbondError::Interrupted {
@@ -287,15 +284,13 @@ impl<'a> Driver<'a> {
             |s: &[f64; 3]| -> Vec<f64> { idx.iter().map(|&j| s[j] - target[j]).collect() };
         let norm = |r: &[f64]| r.iter().fold(0.0f64, |a, x| a.max(x.abs()));
 
-        // Newton with the analytical tangent as Jacobian, improved by secant
-        // (Broyden) updates and kept from step to step while it contracts;
+        // Newton with the analytical tangent of the begin state as Jacobian
+        // (its predictor leaves a residual of second order in the step),
+        // improved by secant (Broyden) updates while it contracts, and
         // recomputed on the trial state when it does not. The response is
         // piecewise linear, so the secant Jacobian is usually exact.
-        let mut d = match self.jacobian {
-            Some(d) => d,
-            None => self.model.tangent(),
-        };
-        let mut fresh = self.jacobian.is_none();
+        let mut d = self.model.tangent();
+        let mut fresh = true;
         let mut x: Vec<f64> = match solve_sub(&d, &idx, &rhs(&d, &idx, de, &sigma0, target)) {
             Some(v) if v.iter().all(|a| a.is_finite() && a.abs() < 0.5) => v,
             _ => idx.iter().map(|&j| self.guess[j]).collect(),
@@ -321,7 +316,6 @@ impl<'a> Driver<'a> {
             }
             if nr <= tol {
                 self.accept(&idx, &x);
-                self.jacobian = Some(d);
                 return Ok(evals);
             }
             if best.as_ref().is_none_or(|b| nr < b.0) {
@@ -375,7 +369,6 @@ impl<'a> Driver<'a> {
             prev = Some((x.clone(), r, nr));
             x = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
         }
-        self.jacobian = None;
         if idx.len() == 1 {
             let start = best.map(|b| b.1[0]).unwrap_or(x[0]);
             return self.bracket(de, idx[0], target[idx[0]], tol, start, evals);
