@@ -156,6 +156,24 @@ impl Cell {
         (self.sa, self.ca) = a.sin_cos();
     }
 
+    /// Turn `α` by `δ`, updating its sine and cosine by the addition
+    /// formulas (a Taylor series for small `δ`: exact to rounding for
+    /// `|δ| < 1e-2`, and no call to `sin_cos` in the hot path).
+    #[inline(always)]
+    pub fn turn_alpha(&mut self, d: f64) {
+        if d.abs() < 1e-2 {
+            let d2 = d * d;
+            let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+            let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+            let (s, c) = (self.sa, self.ca);
+            self.sa = s * cd + c * sd;
+            self.ca = c * cd - s * sd;
+            self.alpha += d;
+        } else {
+            self.set_alpha(self.alpha + d);
+        }
+    }
+
     /// Cell length along `n`: `l1 = d2 + 2 d1 cos α`.
     #[inline]
     pub fn l1(&self) -> f64 {
@@ -620,9 +638,34 @@ impl Cell {
             if self.collapsed || self.residual(law).abs() <= EQUILIBRIUM_TOL * self.force_scale() {
                 break;
             }
-            self.passes(law, 0.0, 0.0, &mut fails, true);
+            if !self.correct(law) {
+                self.passes(law, 0.0, 0.0, &mut fails, true);
+            }
         }
         fails
+    }
+
+    /// One equilibrium correction at fixed `(l1, l2)` when it crosses no
+    /// limit (the common case); `false` leaves the cell unchanged for the
+    /// general event loop.
+    #[inline(always)]
+    fn correct(&mut self, law: &ContactLaw) -> bool {
+        let form = match self.c1 {
+            ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => Form::Slide(slip.xi()),
+            _ => Form::Stick,
+        };
+        let Some(x) = self.solve(law, form, 0.0, 0.0, true) else {
+            return false;
+        };
+        let trial = self.trial_forces(law, form, &x);
+        if self.first_event(law, form, trial).is_some() {
+            return false;
+        }
+        self.d1 += x.dd1;
+        self.d2 += x.dd2;
+        self.turn_alpha(x.da);
+        (self.fn1, self.ft1, self.fn2) = trial;
+        true
     }
 
     /// The event loop of one increment. In a `correction`, failures are
@@ -689,7 +732,7 @@ impl Cell {
                     if s < 1.0 {
                         self.d1 += s * x.dd1;
                         self.d2 += s * x.dd2;
-                        self.set_alpha(self.alpha + s * x.da);
+                        self.turn_alpha(s * x.da);
                         self.fn1 += s * (trial.0 - before.0);
                         self.ft1 = match form {
                             Form::Stick => self.ft1 + s * (trial.1 - before.1),
@@ -708,7 +751,7 @@ impl Cell {
             }
             self.d1 += x.dd1;
             self.d2 += x.dd2;
-            self.set_alpha(self.alpha + x.da);
+            self.turn_alpha(x.da);
             self.fn1 = trial.0;
             self.ft1 = trial.1;
             self.fn2 = trial.2;

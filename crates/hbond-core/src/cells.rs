@@ -179,8 +179,7 @@ pub struct Sums {
     pub failures: usize,
     /// Cells that collapsed in this update.
     pub collapses: usize,
-    /// Largest `|R| / max|F|` over the cells.
-    pub residual: f64,
+
 }
 
 impl Sums {
@@ -193,7 +192,6 @@ impl Sums {
         }
         self.failures += o.failures;
         self.collapses += o.collapses;
-        self.residual = self.residual.max(o.residual);
     }
 }
 
@@ -275,10 +273,6 @@ pub fn update(
             if cell.collapsed && !was_collapsed {
                 sums.collapses += 1;
             }
-            let scale = cell.force_scale();
-            if scale > 0.0 {
-                sums.residual = sums.residual.max(cell.residual(law).abs() / scale);
-            }
             accumulate(&mut sums, law, &cell, orient.weight[i], c, s, tangent);
             ch.set(j, &cell, f);
         }
@@ -292,6 +286,21 @@ pub fn update(
         total.add(p);
     }
     total
+}
+
+/// Largest `|R| / max|F|` over the cells (0 for cells without force).
+pub fn max_residual(law: &ContactLaw, cells: &CellArrays) -> f64 {
+    (0..cells.len())
+        .map(|i| {
+            let c = cells.get(i);
+            let scale = c.force_scale();
+            if scale > 0.0 {
+                c.residual(law).abs() / scale
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Sums of the current state, without advancing (the tangent of `cells`).

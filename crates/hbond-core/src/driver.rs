@@ -16,7 +16,13 @@
 //! frozen strain-controlled components: the failure cascade of the paper's
 //! "massive traction failure". A stress that cannot be held (every cell
 //! collapsed, a vanishing tangent) stops the stage with
-//! [`HbondError::StageFailed`]; the steps before are kept.
+//! [`HbondError::StageFailed`]; the steps before are kept, and so is the
+//! part of the failed step committed before it stopped (sub-increments of a
+//! cut step, a relaxed jump), reported as a last, partial step. A
+//! strain-controlled path has no such limit: when every cell has collapsed
+//! it continues at exactly zero stress. A strain that would invert the
+//! specimen (`I − ε` not positive definite, [`crate::model::strain_admissible`])
+//! stops the stage too.
 
 use crate::error::{HbondError, Result};
 use crate::model::{Matrix3, Model};
@@ -172,10 +178,22 @@ impl<'a> Driver<'a> {
                     }
                 }
             }
+            let begin = (self.model.strain(), self.model.stress());
             let iterations = match self.increment(&de, &stressed, &tb, &te, 0) {
                 Ok(it) => it,
                 Err(Failure::Lost(reason)) => {
-                    self.step -= 1;
+                    let moved = (self.model.strain(), self.model.stress()) != begin
+                        || self.model.failures().len() > logged;
+                    if moved {
+                        // Part of the step was committed (cut halves, a
+                        // relaxed jump): report it, so that the history, the
+                        // failure log and the message agree on the state reached.
+                        let rec = self.model.record(index, self.step, 0);
+                        let new = self.model.failures()[logged..].to_vec();
+                        obs.on_step(self.model, &rec, &new)?;
+                    } else {
+                        self.step -= 1;
+                    }
                     return Err(stop(self.model, self.step, reason));
                 }
                 Err(Failure::Jump(_)) => unreachable!("jumps are relaxed inside `increment`"),
@@ -264,10 +282,12 @@ impl<'a> Driver<'a> {
         if idx.is_empty() {
             let s = self.model.evaluate(*de, false);
             if s.iter().any(|x| !x.is_finite()) {
-                return Err(Failure::Lost(
-                    "the strain increment gives a non-finite stress".into(),
-                ));
+                let why = crate::model::non_finite_reason(&self.model.trial_strain());
+                return Err(Failure::Lost(why));
             }
+            // Under full strain control a specimen whose cells have all
+            // collapsed carries exactly zero stress (MODEL.md §6): the path
+            // goes on at σ = 0, and the cells re-form if their contacts close.
             self.model.commit();
             return Ok(1);
         }
@@ -447,9 +467,11 @@ impl<'a> Driver<'a> {
             h *= 2.0;
         }
         if !found {
-            return Err(lost(
-                "no strain increment within ±0.5 reaches it (has the specimen lost all its cells?)",
-            ));
+            return Err(lost(if all_collapsed(self.model) {
+                "every cell has collapsed, so the specimen carries no stress"
+            } else {
+                "no strain increment within ±0.5 reaches it (has the specimen lost all its cells?)"
+            }));
         }
         if rb.abs() <= tol {
             let _ = f(self, b, &mut evals);
@@ -538,6 +560,12 @@ fn broyden(d: &mut Matrix3, idx: &[usize], x0: &[f64], x1: &[f64], r0: &[f64], r
             }
         }
     }
+}
+
+/// True when every cell of the committed state is collapsed (and no
+/// secondary contact carries stress either: the stress is exactly zero).
+fn all_collapsed(model: &Model) -> bool {
+    model.active_fraction() == 0.0 && model.stress() == [0.0; 3]
 }
 
 /// Right-hand side of the predictor: `(target − σ)_c − D_cs de_s`.

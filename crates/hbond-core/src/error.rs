@@ -28,9 +28,12 @@ pub enum HbondError {
     StageFailed {
         /// The stage's name.
         stage: String,
-        /// The last step completed (global step counter).
+        /// The last step reported (global step counter): the last one
+        /// completed, or the failed step itself when part of it was committed
+        /// and reported as a partial step.
         step: usize,
-        /// The macroscopic strain reached `[e11, e22, e12]`.
+        /// The macroscopic strain reached `[e11, e22, e12]`: that of the last
+        /// step reported.
         strain: [f64; 3],
         /// Why the stage could not be held.
         reason: String,

@@ -26,6 +26,31 @@ use std::sync::Arc;
 /// A 3×3 matrix over the components 11, 22, 12.
 pub type Matrix3 = [[f64; 3]; 3];
 
+/// True when `I − ε` is positive definite: the volume `V = V0 det(I − ε)`
+/// of MODEL.md §7 is positive and has stayed so along any straight path from
+/// `ε = 0`. Beyond it (for example `ε11 ≥ 1` in compression) the specimen
+/// would be inverted and the homogenized stress has no meaning, although the
+/// cells' multiplicative kinematics (§2) would still give finite lengths:
+/// the model's stress is then NaN, and the driver stops the stage.
+pub fn strain_admissible(e: &[f64; 3]) -> bool {
+    let (a, b) = (1.0 - e[0], 1.0 - e[1]);
+    a > 0.0 && a * b - e[2] * e[2] > 0.0
+}
+
+/// Why a trial state at the total strain `e` has a non-finite stress.
+pub(crate) fn non_finite_reason(e: &[f64; 3]) -> String {
+    if strain_admissible(e) {
+        "the strain increment gives a non-finite stress".into()
+    } else {
+        format!(
+            "the strain increment would invert the specimen: I − ε is no longer positive \
+             definite (eps11 = {:.6e}, eps22 = {:.6e}, eps12 = {:.6e}), so V = V0 det(I − ε) \
+             vanishes",
+            e[0], e[1], e[2]
+        )
+    }
+}
+
 /// The H-bond material point.
 #[derive(Clone)]
 pub struct Model {
@@ -204,9 +229,15 @@ impl Model {
     pub fn failures(&self) -> &[FailureEvent] {
         &self.failures
     }
-    /// Largest `|R|/max|F|` over the cells of the last evaluation.
+    /// Largest `|R|/max|F|` over the cells of the last evaluation (computed
+    /// on demand: the hot path does not pay for it).
     pub fn trial_residual(&self) -> f64 {
-        self.trial_sums.residual
+        cells::max_residual(&self.law, &self.trial)
+    }
+
+    /// Largest `|R|/max|F|` over the committed cells.
+    pub fn residual(&self) -> f64 {
+        cells::max_residual(&self.law, &self.state)
     }
     /// Number of cells whose bonds failed in the last evaluation.
     pub fn trial_failures(&self) -> usize {
@@ -232,7 +263,12 @@ impl Model {
         self.v0 * ((1.0 - e[0]) * (1.0 - e[1]) - e[2] * e[2])
     }
 
+    /// The homogenized stress at the total strain `e`: NaN when `e` is not
+    /// [`strain_admissible`], which the driver refuses.
     fn stress_of(&self, sums: &Sums, e: &[f64; 3]) -> [f64; 3] {
+        if !strain_admissible(e) {
+            return [f64::NAN; 3];
+        }
         let v = self.volume_at(e);
         let mut s = [
             sums.sigma_v[0] / v,
@@ -297,6 +333,15 @@ impl Model {
         self.trial_de = de;
         self.trial_valid = true;
         self.trial_stress
+    }
+
+    /// Total strain of the last evaluation: the committed strain plus its increment.
+    pub fn trial_strain(&self) -> [f64; 3] {
+        [
+            self.strain[0] + self.trial_de[0],
+            self.strain[1] + self.trial_de[1],
+            self.strain[2] + self.trial_de[2],
+        ]
     }
 
     /// Tangent of the last evaluation, when it was asked for.
@@ -432,7 +477,7 @@ impl Model {
                 stage: "strain_increment".into(),
                 step: self.label.1,
                 strain: self.strain,
-                reason: "the increment gives a non-finite stress".into(),
+                reason: non_finite_reason(&self.trial_strain()),
             });
         }
         self.commit();

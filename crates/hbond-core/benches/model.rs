@@ -1,0 +1,118 @@
+//! Benchmarks of issue 6: cell updates per second on one core, the whole
+//! default scene, scaling with directions and threads, and the mirror
+//! reduction.
+//!
+//! `cargo bench -p hbond-core` runs them all; `cargo bench -p hbond-core -- updates`
+//! one group.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use hbond_core::driver::{self, Recorder};
+use hbond_core::params::*;
+use hbond_core::Model;
+use std::hint::black_box;
+use std::time::Duration;
+
+fn paper_stages(shear_steps: usize, strain: f64) -> Vec<Stage> {
+    vec![
+        Stage::Isotropic { name: None, steps: 100, pressure: 1.0e5 },
+        Stage::Biaxial { name: None, steps: shear_steps, lateral_stress: 1.0e5, axial_strain: strain },
+    ]
+}
+
+fn numerics(threads: usize, symmetry: Symmetry) -> Numerics {
+    Numerics { threads, symmetry, ..Numerics::default() }
+}
+
+/// A bonded biaxial state with a mix of bonded, broken, sliding and collapsed cells.
+fn biaxial_state(directions: usize, threads: usize) -> Model {
+    let stages = paper_stages(150, 0.015);
+    let f = Fabric { directions, ..Fabric::default() };
+    let mut m = Model::for_stages(Material::default(), f, numerics(threads, Symmetry::Off), &stages).unwrap();
+    driver::run(&mut m, &stages, &mut Recorder::default()).unwrap();
+    m
+}
+
+/// Cell updates per second on one core: one evaluation of every cell.
+fn updates(c: &mut Criterion) {
+    let mut g = c.benchmark_group("updates");
+    g.measurement_time(Duration::from_secs(3));
+    for n in [1440usize] {
+        let mut m = biaxial_state(n, 1);
+        let de = [1e-4, -4e-5, 0.0];
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_with_input(BenchmarkId::new("evaluate_1_thread", n), &n, |b, _| {
+            b.iter(|| black_box(m.evaluate(black_box(de), false)))
+        });
+        g.bench_with_input(BenchmarkId::new("evaluate_with_tangent_1_thread", n), &n, |b, _| {
+            b.iter(|| black_box(m.evaluate(black_box(de), true)))
+        });
+    }
+    g.finish();
+}
+
+fn run_scene(directions: usize, threads: usize, symmetry: Symmetry, stages: &[Stage]) -> f64 {
+    let f = Fabric { directions, ..Fabric::default() };
+    let mut m = Model::for_stages(Material::default(), f, numerics(threads, symmetry), stages).unwrap();
+    let mut rec = Recorder::default();
+    driver::run(&mut m, stages, &mut rec).unwrap();
+    rec.history.last().unwrap().q
+}
+
+/// The default scene: 360 directions, 100 + 1000 steps.
+fn default_scene(c: &mut Criterion) {
+    let mut g = c.benchmark_group("default_scene");
+    g.sample_size(10).measurement_time(Duration::from_secs(4));
+    let stages = paper_stages(1000, 0.10);
+    for (label, threads, sym) in [
+        ("all_threads_mirror", 0, Symmetry::Auto),
+        ("1_thread_mirror", 1, Symmetry::Auto),
+        ("1_thread_full", 1, Symmetry::Off),
+    ] {
+        g.bench_function(label, |b| b.iter(|| black_box(run_scene(360, threads, sym, &stages))));
+    }
+    g.finish();
+}
+
+/// Scaling with directions (90 to 5760) and threads (1, 2), full set.
+fn scaling(c: &mut Criterion) {
+    let mut g = c.benchmark_group("scaling");
+    g.sample_size(10).measurement_time(Duration::from_secs(2));
+    let stages = paper_stages(100, 0.01);
+    for n in [90usize, 360, 1440, 5760] {
+        g.throughput(Throughput::Elements(n as u64));
+        for threads in [1usize, 2] {
+            g.bench_with_input(BenchmarkId::new(format!("{threads}_threads"), n), &n, |b, &n| {
+                b.iter(|| black_box(run_scene(n, threads, Symmetry::Off, &stages)))
+            });
+        }
+    }
+    g.finish();
+}
+
+/// Scaling with steps, 360 directions, one thread.
+fn steps(c: &mut Criterion) {
+    let mut g = c.benchmark_group("steps");
+    g.sample_size(10).measurement_time(Duration::from_secs(2));
+    for s in [250usize, 1000, 4000] {
+        let stages = paper_stages(s, 0.04);
+        g.throughput(Throughput::Elements(s as u64));
+        g.bench_with_input(BenchmarkId::from_parameter(s), &s, |b, _| {
+            b.iter(|| black_box(run_scene(360, 1, Symmetry::Off, &stages)))
+        });
+    }
+    g.finish();
+}
+
+/// The mirror reduction against the full set, 1440 directions, one thread.
+fn mirror(c: &mut Criterion) {
+    let mut g = c.benchmark_group("mirror");
+    g.sample_size(10).measurement_time(Duration::from_secs(3));
+    let stages = paper_stages(200, 0.02);
+    for (label, sym) in [("full", Symmetry::Off), ("mirror", Symmetry::Auto)] {
+        g.bench_function(label, |b| b.iter(|| black_box(run_scene(1440, 1, sym, &stages))));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, updates, default_scene, scaling, steps, mirror);
+criterion_main!(benches);
