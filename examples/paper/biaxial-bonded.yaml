@@ -1,0 +1,22 @@
+# Fig. 9: biaxial test of the bonded (cemented) specimen.
+# Parameters: see docs/paper.md (Table 1 of the paper is lost; these are
+# hbond's choices, recorded there with the reasons).
+name: paper-biaxial-bonded
+material:
+  radius: 1.0
+  particle_stiffness: {normal: 2.0e8, tangential: 1.0e8}   # knp, ktp [N/m]
+  friction_angle_deg: 30.0
+  rotation_constraint: true
+  bond:
+    stiffness: {normal: 2.0e8, tangential: 1.0e8}          # knb = knp, ktb = ktp
+    strength: {compression: 5.0e5, traction: 5.0e5, shear: 6.0e5}
+fabric:
+  opening_angle_deg: 40.0            # dense specimen (see docs/paper.md)
+  directions: 360
+  cell_volume: hexagon
+stages:
+  - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 100}
+  - {name: shear, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.10, steps: 1000}
+output:
+  every: 1
+  track_orientations_deg: [45, 47, 49, 53, 53.5, 55, 71]
