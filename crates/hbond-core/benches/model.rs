@@ -14,20 +14,42 @@ use std::time::Duration;
 
 fn paper_stages(shear_steps: usize, strain: f64) -> Vec<Stage> {
     vec![
-        Stage::Isotropic { name: None, steps: 100, pressure: 1.0e5 },
-        Stage::Biaxial { name: None, steps: shear_steps, lateral_stress: 1.0e5, axial_strain: strain },
+        Stage::Isotropic {
+            name: None,
+            steps: 100,
+            pressure: 1.0e5,
+        },
+        Stage::Biaxial {
+            name: None,
+            steps: shear_steps,
+            lateral_stress: 1.0e5,
+            axial_strain: strain,
+        },
     ]
 }
 
 fn numerics(threads: usize, symmetry: Symmetry) -> Numerics {
-    Numerics { threads, symmetry, ..Numerics::default() }
+    Numerics {
+        threads,
+        symmetry,
+        ..Numerics::default()
+    }
 }
 
 /// A bonded biaxial state with a mix of bonded, broken, sliding and collapsed cells.
 fn biaxial_state(directions: usize, threads: usize) -> Model {
     let stages = paper_stages(150, 0.015);
-    let f = Fabric { directions, ..Fabric::default() };
-    let mut m = Model::for_stages(Material::default(), f, numerics(threads, Symmetry::Off), &stages).unwrap();
+    let f = Fabric {
+        directions,
+        ..Fabric::default()
+    };
+    let mut m = Model::for_stages(
+        Material::default(),
+        f,
+        numerics(threads, Symmetry::Off),
+        &stages,
+    )
+    .unwrap();
     driver::run(&mut m, &stages, &mut Recorder::default()).unwrap();
     m
 }
@@ -43,16 +65,22 @@ fn updates(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("evaluate_1_thread", n), &n, |b, _| {
             b.iter(|| black_box(m.evaluate(black_box(de), false)))
         });
-        g.bench_with_input(BenchmarkId::new("evaluate_with_tangent_1_thread", n), &n, |b, _| {
-            b.iter(|| black_box(m.evaluate(black_box(de), true)))
-        });
+        g.bench_with_input(
+            BenchmarkId::new("evaluate_with_tangent_1_thread", n),
+            &n,
+            |b, _| b.iter(|| black_box(m.evaluate(black_box(de), true))),
+        );
     }
     g.finish();
 }
 
 fn run_scene(directions: usize, threads: usize, symmetry: Symmetry, stages: &[Stage]) -> f64 {
-    let f = Fabric { directions, ..Fabric::default() };
-    let mut m = Model::for_stages(Material::default(), f, numerics(threads, symmetry), stages).unwrap();
+    let f = Fabric {
+        directions,
+        ..Fabric::default()
+    };
+    let mut m =
+        Model::for_stages(Material::default(), f, numerics(threads, symmetry), stages).unwrap();
     let mut rec = Recorder::default();
     driver::run(&mut m, stages, &mut rec).unwrap();
     rec.history.last().unwrap().q
@@ -68,7 +96,9 @@ fn default_scene(c: &mut Criterion) {
         ("1_thread_mirror", 1, Symmetry::Auto),
         ("1_thread_full", 1, Symmetry::Off),
     ] {
-        g.bench_function(label, |b| b.iter(|| black_box(run_scene(360, threads, sym, &stages))));
+        g.bench_function(label, |b| {
+            b.iter(|| black_box(run_scene(360, threads, sym, &stages)))
+        });
     }
     g.finish();
 }
@@ -81,9 +111,11 @@ fn scaling(c: &mut Criterion) {
     for n in [90usize, 360, 1440, 5760] {
         g.throughput(Throughput::Elements(n as u64));
         for threads in [1usize, 2] {
-            g.bench_with_input(BenchmarkId::new(format!("{threads}_threads"), n), &n, |b, &n| {
-                b.iter(|| black_box(run_scene(n, threads, Symmetry::Off, &stages)))
-            });
+            g.bench_with_input(
+                BenchmarkId::new(format!("{threads}_threads"), n),
+                &n,
+                |b, &n| b.iter(|| black_box(run_scene(n, threads, Symmetry::Off, &stages))),
+            );
         }
     }
     g.finish();
@@ -109,7 +141,9 @@ fn mirror(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(3));
     let stages = paper_stages(200, 0.02);
     for (label, sym) in [("full", Symmetry::Off), ("mirror", Symmetry::Auto)] {
-        g.bench_function(label, |b| b.iter(|| black_box(run_scene(1440, 1, sym, &stages))));
+        g.bench_function(label, |b| {
+            b.iter(|| black_box(run_scene(1440, 1, sym, &stages)))
+        });
     }
     g.finish();
 }

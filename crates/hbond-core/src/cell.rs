@@ -651,7 +651,9 @@ impl Cell {
     #[inline(always)]
     fn correct(&mut self, law: &ContactLaw) -> bool {
         let form = match self.c1 {
-            ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => Form::Slide(slip.xi()),
+            ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => {
+                Form::Slide(slip.xi())
+            }
             _ => Form::Stick,
         };
         let Some(x) = self.solve(law, form, 0.0, 0.0, true) else {

@@ -179,7 +179,6 @@ pub struct Sums {
     pub failures: usize,
     /// Cells that collapsed in this update.
     pub collapses: usize,
-
 }
 
 impl Sums {
