@@ -1,0 +1,303 @@
+//! Conversions between Python objects and the Rust types of hbond.
+//!
+//! - Python → scene values: dicts, lists, strings, numbers, booleans and
+//!   `None` become a `serde_yaml::Value`, which the CLI's scene parser then
+//!   reads, so a dict is checked exactly like a YAML file and its errors
+//!   carry the same messages.
+//! - Rust → Python: serde types become dicts through `pythonize`; the rows of
+//!   a run become dicts of 1-D numpy arrays whose keys are the CSV columns.
+
+use crate::errors::hbond_error;
+use hbond_cli::output::{CellRow, CELL_COLUMNS, FAILURE_COLUMNS, HISTORY_COLUMNS};
+use hbond_core::record::{CellView, FailureEvent, StepRecord};
+use hbond_core::FailureMode;
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyMapping, PySequence, PyString};
+use serde_yaml::{Mapping, Value};
+
+/// A Python object as a scene value; `path` names it in errors (`fabric.directions`).
+pub(crate) fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    let at = |p: &str| {
+        if p.is_empty() {
+            "scene".to_string()
+        } else {
+            format!("`{p}`")
+        }
+    };
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(obj.extract::<bool>()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return int_value(obj, path);
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(Value::Number(obj.extract::<f64>()?.into()));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::String(s.to_str()?.to_string()));
+    }
+    if let Ok(map) = obj.cast::<PyMapping>() {
+        let mut out = Mapping::new();
+        for item in map.items()?.iter() {
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
+            let Ok(key) = k.cast::<PyString>() else {
+                return Err(hbond_error(format!(
+                    "{}: the key {} is a {}; keys must be strings",
+                    at(path),
+                    k.repr()?,
+                    k.get_type().name()?
+                )));
+            };
+            let key = key.to_str()?.to_string();
+            let sub = if path.is_empty() {
+                key.clone()
+            } else {
+                format!("{path}.{key}")
+            };
+            out.insert(Value::String(key), to_value(&v, &sub)?);
+        }
+        return Ok(Value::Mapping(out));
+    }
+    // numpy arrays and scalars, through their plain Python form.
+    if obj.hasattr("tolist")? {
+        let plain = obj.call_method0("tolist")?;
+        if !plain.get_type().is(obj.get_type()) {
+            return to_value(&plain, path);
+        }
+    }
+    if let Ok(seq) = obj.cast::<PySequence>() {
+        let mut out = Vec::new();
+        for (i, v) in seq.try_iter()?.enumerate() {
+            out.push(to_value(&v?, &format!("{path}[{i}]"))?);
+        }
+        return Ok(Value::Sequence(out));
+    }
+    if obj.hasattr("__index__")? {
+        return int_value(obj, path);
+    }
+    if obj.hasattr("__float__")? {
+        return Ok(Value::Number(obj.extract::<f64>()?.into()));
+    }
+    Err(hbond_error(format!(
+        "{}: invalid type: a Python {} is not a scene value (expected a dict, a list, a string, a number, a bool or None)",
+        at(path),
+        obj.get_type().name()?
+    )))
+}
+
+fn int_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    if let Ok(i) = obj.extract::<i64>() {
+        return Ok(Value::Number(i.into()));
+    }
+    if let Ok(u) = obj.extract::<u64>() {
+        return Ok(Value::Number(u.into()));
+    }
+    Err(hbond_error(format!(
+        "`{path}`: the integer {obj} is out of range"
+    )))
+}
+
+/// A serde value (a scene, a summary) as plain Python objects.
+pub(crate) fn to_python<'py, T: serde::Serialize + ?Sized>(
+    py: Python<'py>,
+    v: &T,
+) -> PyResult<Bound<'py, PyAny>> {
+    pythonize::pythonize(py, v).map_err(|e| hbond_error(format!("cannot convert to Python: {e}")))
+}
+
+fn floats<'py>(py: Python<'py>, v: impl Iterator<Item = f64>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, v.collect()).into_any()
+}
+
+fn ints<'py>(py: Python<'py>, v: impl Iterator<Item = usize>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, v.map(|x| x as i64).collect()).into_any()
+}
+
+fn bools<'py>(py: Python<'py>, v: impl Iterator<Item = bool>) -> Bound<'py, PyAny> {
+    PyArray1::from_vec(py, v.collect()).into_any()
+}
+
+/// An object array of Python strings (`None` for `None`).
+fn strings<'py, S: AsRef<str>>(
+    py: Python<'py>,
+    v: impl Iterator<Item = Option<S>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let objs: Vec<Py<PyAny>> = v
+        .map(|s| match s {
+            Some(s) => PyString::new(py, s.as_ref()).into_any().unbind(),
+            None => py.None(),
+        })
+        .collect();
+    Ok(PyArray1::from_vec(py, objs).into_any())
+}
+
+/// A dict `column -> array`, keys in the order of `columns`.
+fn table<'py>(
+    py: Python<'py>,
+    columns: &[&str],
+    arrays: Vec<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    debug_assert_eq!(columns.len(), arrays.len());
+    let d = PyDict::new(py);
+    for (c, a) in columns.iter().zip(arrays) {
+        d.set_item(*c, a)?;
+    }
+    Ok(d)
+}
+
+/// The columns of `history.csv`; `stage` maps a stage index to its name.
+pub(crate) fn history<'py>(
+    py: Python<'py>,
+    rows: &[StepRecord],
+    stage: &dyn Fn(usize) -> String,
+) -> PyResult<Bound<'py, PyDict>> {
+    let f = |g: &dyn Fn(&StepRecord) -> f64| floats(py, rows.iter().map(g));
+    let arrays = vec![
+        strings(py, rows.iter().map(|r| Some(stage(r.stage))))?,
+        ints(py, rows.iter().map(|r| r.step)),
+        f(&|r| r.strain[0]),
+        f(&|r| r.strain[1]),
+        f(&|r| r.strain[2]),
+        f(&|r| r.stress[0]),
+        f(&|r| r.stress[1]),
+        f(&|r| r.stress[2]),
+        f(&|r| r.p),
+        f(&|r| r.q),
+        f(&|r| r.eps_v),
+        f(&|r| r.bond_failure_ratio),
+        f(&|r| r.failed[0]),
+        f(&|r| r.failed[1]),
+        f(&|r| r.failed[2]),
+        f(&|r| r.active_fraction),
+        f(&|r| r.sliding_fraction),
+        ints(py, rows.iter().map(|r| r.iterations)),
+    ];
+    table(py, &HISTORY_COLUMNS, arrays)
+}
+
+/// The columns of `failures.csv`.
+pub(crate) fn failures<'py>(
+    py: Python<'py>,
+    rows: &[FailureEvent],
+    stage: &dyn Fn(usize) -> String,
+) -> PyResult<Bound<'py, PyDict>> {
+    let f = |g: &dyn Fn(&FailureEvent) -> f64| floats(py, rows.iter().map(g));
+    let arrays = vec![
+        strings(py, rows.iter().map(|r| Some(stage(r.stage))))?,
+        ints(py, rows.iter().map(|r| r.step)),
+        f(&|r| r.orientation_deg),
+        ints(py, rows.iter().map(|r| r.contact as usize)),
+        strings(py, rows.iter().map(|r| Some(r.mode.as_str())))?,
+        f(&|r| r.strain[0]),
+        f(&|r| r.strain[1]),
+        f(&|r| r.strain[2]),
+    ];
+    table(py, &FAILURE_COLUMNS, arrays)
+}
+
+/// The columns of `cells.csv`.
+pub(crate) fn cell_rows<'py>(
+    py: Python<'py>,
+    rows: &[CellRow],
+    stage: &dyn Fn(usize) -> String,
+) -> PyResult<Bound<'py, PyDict>> {
+    let f = |g: &dyn Fn(&CellView) -> f64| floats(py, rows.iter().map(|r| g(&r.cell)));
+    let arrays = vec![
+        strings(py, rows.iter().map(|r| Some(stage(r.stage))))?,
+        ints(py, rows.iter().map(|r| r.step)),
+        f(&|c| c.orientation_deg),
+        f(&|c| c.d1),
+        f(&|c| c.d2),
+        f(&|c| c.alpha_deg),
+        f(&|c| c.fn1),
+        f(&|c| c.ft1),
+        f(&|c| c.fn2),
+        strings(py, rows.iter().map(|r| Some(r.cell.contact1.as_str())))?,
+        strings(py, rows.iter().map(|r| Some(r.cell.contact2.as_str())))?,
+        f(&|c| c.eps_n),
+        f(&|c| c.eps_t),
+        bools(py, rows.iter().map(|r| r.cell.collapsed)),
+    ];
+    table(py, &CELL_COLUMNS, arrays)
+}
+
+/// Columns of [`cell_views`].
+pub(crate) const CELL_VIEW_COLUMNS: [&str; 15] = [
+    "orientation_index",
+    "orientation_deg",
+    "d1",
+    "d2",
+    "alpha_deg",
+    "fn1",
+    "ft1",
+    "fn2",
+    "contact1",
+    "contact2",
+    "eps_n",
+    "eps_t",
+    "collapsed",
+    "failed1",
+    "failed2",
+];
+
+/// Every orientation of a model, one entry per column of [`CELL_VIEW_COLUMNS`].
+pub(crate) fn cell_views<'py>(py: Python<'py>, cells: &[CellView]) -> PyResult<Bound<'py, PyDict>> {
+    let f = |g: &dyn Fn(&CellView) -> f64| floats(py, cells.iter().map(g));
+    let mode = |m: &Option<FailureMode>| m.map(FailureMode::as_str);
+    let arrays = vec![
+        ints(py, cells.iter().map(|c| c.orientation_index)),
+        f(&|c| c.orientation_deg),
+        f(&|c| c.d1),
+        f(&|c| c.d2),
+        f(&|c| c.alpha_deg),
+        f(&|c| c.fn1),
+        f(&|c| c.ft1),
+        f(&|c| c.fn2),
+        strings(py, cells.iter().map(|c| Some(c.contact1.as_str())))?,
+        strings(py, cells.iter().map(|c| Some(c.contact2.as_str())))?,
+        f(&|c| c.eps_n),
+        f(&|c| c.eps_t),
+        bools(py, cells.iter().map(|c| c.collapsed)),
+        strings(py, cells.iter().map(|c| mode(&c.failed1)))?,
+        strings(py, cells.iter().map(|c| mode(&c.failed2)))?,
+    ];
+    table(py, &CELL_VIEW_COLUMNS, arrays)
+}
+
+/// A 3-vector as a numpy array.
+pub(crate) fn vector3<'py>(py: Python<'py>, v: [f64; 3]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, &v)
+}
+
+/// A 3×3 matrix as a numpy array.
+pub(crate) fn matrix3<'py>(py: Python<'py>, m: [[f64; 3]; 3]) -> PyResult<Bound<'py, PyAny>> {
+    let flat: Vec<f64> = m.iter().flatten().copied().collect();
+    Ok(PyArray1::from_vec(py, flat).reshape([3, 3])?.into_any())
+}
+
+/// Three numbers `[d11, d22, d12]` from any sequence (a list, a tuple, a numpy array).
+pub(crate) fn three(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 3]> {
+    let bad = || {
+        hbond_error(format!(
+            "invalid value for `{what}`: {}: expected three numbers [d11, d22, d12]",
+            obj.repr()
+                .map(|r| r.to_string())
+                .unwrap_or_else(|_| "?".into())
+        ))
+    };
+    if obj.is_instance_of::<PyString>() {
+        return Err(bad());
+    }
+    let v: Vec<f64> = if obj.hasattr("tolist").unwrap_or(false) {
+        obj.call_method0("tolist")
+            .and_then(|l| l.extract())
+            .map_err(|_| bad())?
+    } else {
+        obj.extract().map_err(|_| bad())?
+    };
+    v.try_into().map_err(|_| bad())
+}

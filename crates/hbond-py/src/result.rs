@@ -1,0 +1,202 @@
+//! `hbond.run` and `hbond.Result`.
+
+use crate::conv;
+use crate::errors::{detached, hbond_error, output_error, run_error};
+use crate::scene::{scene_from, PyScene};
+use hbond_cli::output::{write_result, RunResult};
+use hbond_cli::run::{run_scene, Progress, RunOptions};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyType};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Everything a run produced: the tables of ``history.csv``,
+/// ``failures.csv`` and ``cells.csv`` as dicts of 1-D numpy arrays, and the
+/// summary of ``summary.json``.
+///
+/// The dicts have exactly the CSV column names as keys, in the CSV order.
+/// Number columns are ``float64`` (``int64`` for ``step``, ``contact`` and
+/// ``iterations``, ``bool`` for ``collapsed``); text columns (``stage``,
+/// ``mode``, ``contact1``, ``contact2``) are object arrays of ``str``. Each
+/// access builds new arrays. Results pickle.
+#[pyclass(frozen, module = "hbond", name = "Result")]
+pub struct PyRunResult {
+    pub(crate) inner: RunResult,
+}
+
+impl PyRunResult {
+    fn stage_name(&self) -> impl Fn(usize) -> String + '_ {
+        |i| {
+            self.inner
+                .stage_names
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("stage{}", i + 1))
+        }
+    }
+}
+
+#[pymethods]
+impl PyRunResult {
+    /// The rows of ``history.csv``: one per written step (step 0 is the
+    /// initial state), as ``{column: numpy.ndarray}``.
+    #[getter]
+    fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        conv::history(py, &self.inner.history, &self.stage_name())
+    }
+
+    /// The rows of ``failures.csv``: one per bond failure, in order, as
+    /// ``{column: numpy.ndarray}``.
+    #[getter]
+    fn failures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        conv::failures(py, &self.inner.failures, &self.stage_name())
+    }
+
+    /// The rows of ``cells.csv``: the cells of ``output.track_orientations_deg``
+    /// at every written step, as ``{column: numpy.ndarray}``.
+    #[getter]
+    fn cells<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        conv::cell_rows(py, &self.inner.cells, &self.stage_name())
+    }
+
+    /// The content of ``summary.json`` as a dict: ``status`` (``completed``,
+    /// ``failed`` or ``interrupted``), ``peak``, ``final``, failure counts,
+    /// Newton statistics, wall time and the resolved scene.
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        conv::to_python(py, &self.inner.summary)
+    }
+
+    /// The resolved scene that was run.
+    #[getter]
+    fn scene(&self) -> PyScene {
+        PyScene {
+            inner: self.inner.scene.clone(),
+        }
+    }
+
+    /// The tables as pandas DataFrames: ``{"history": ..., "failures": ...,
+    /// "cells": ...}``. Raises ``ImportError`` when pandas is not installed.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let pandas = py.import("pandas").map_err(|e| {
+            let err = pyo3::exceptions::PyImportError::new_err(
+                "hbond.Result.to_pandas() needs pandas, which is not installed: `pip install pandas`",
+            );
+            err.set_cause(py, Some(e));
+            err
+        })?;
+        let frame = pandas.getattr("DataFrame")?;
+        let out = PyDict::new(py);
+        out.set_item("history", frame.call1((self.history(py)?,))?)?;
+        out.set_item("failures", frame.call1((self.failures(py)?,))?)?;
+        out.set_item("cells", frame.call1((self.cells(py)?,))?)?;
+        Ok(out)
+    }
+
+    /// Write the files the CLI writes (``history.csv``, ``failures.csv``,
+    /// ``cells.csv``, ``summary.json``, ``scene.yaml``) into ``dir``, which
+    /// is created if needed. The CSV and YAML files are byte for byte those
+    /// of ``hbond run`` on the same scene.
+    fn save(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+        let inner = &self.inner;
+        detached(py, || write_result(&dir, inner))?.map_err(|e| output_error(&e))
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.inner.summary;
+        format!(
+            "hbond.Result(name={:?}, status={:?}, steps={}, failures={}, peak_q={:e})",
+            s.name, s.status, s.steps, s.failures.total, s.peak.q
+        )
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
+        let py = slf.py();
+        let inner = &slf.get().inner;
+        let state = detached(py, || serde_json::to_vec(inner))?
+            .map_err(|e| hbond_error(format!("cannot pickle the result: {e}")))?;
+        Ok((
+            slf.get_type().getattr("_from_state")?,
+            (PyBytes::new(py, &state),),
+        ))
+    }
+
+    /// Rebuild a pickled result (used by ``pickle``).
+    #[classmethod]
+    fn _from_state(cls: &Bound<'_, PyType>, state: &[u8]) -> PyResult<Self> {
+        let inner: RunResult = detached(cls.py(), || serde_json::from_slice(state))?
+            .map_err(|e| hbond_error(format!("cannot unpickle the result: {e}")))?;
+        Ok(PyRunResult { inner })
+    }
+}
+
+/// Run a scene and return its :class:`Result`.
+///
+/// ``scene`` is a dict in the scene format of the CLI, YAML text, a path to
+/// a YAML file, an :class:`hbond.Scene`, or ``None`` for the built-in
+/// default scene (the paper's bonded biaxial test, as ``hbond run``).
+/// Nothing is written to disk; call :meth:`Result.save` for the CLI's
+/// files.
+///
+/// The GIL is released while the model runs, so runs in a
+/// ``ThreadPoolExecutor`` use several cores; Ctrl-C interrupts the run.
+///
+/// Raises ``hbond.HbondError`` for an invalid scene, naming the field. When a
+/// stage cannot be held, the ``HbondError`` carries the results computed up
+/// to then as its ``result`` attribute.
+///
+/// >>> r = hbond.run({"fabric": {"directions": 90},
+/// ...                "stages": [{"type": "isotropic", "pressure": 1e5, "steps": 10}]})
+/// >>> r.history["sig11"][-1]
+/// 100000.0...
+#[pyfunction]
+#[pyo3(signature = (scene = None))]
+pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunResult> {
+    let scene = crate::errors::guarded(|| scene_from(scene))?;
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let signal: Mutex<Option<PyErr>> = Mutex::new(None);
+    let (result, outcome) = detached(py, || {
+        // Poll Python's signal handlers (Ctrl-C) a few times a second.
+        let mut last = Instant::now();
+        let mut on_progress = |_: &Progress<'_>| {
+            if last.elapsed() < Duration::from_millis(100) {
+                return;
+            }
+            last = Instant::now();
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                if let Ok(mut slot) = signal.lock() {
+                    *slot = Some(e);
+                }
+                interrupt.store(true, Ordering::SeqCst);
+            }
+        };
+        let opts = RunOptions {
+            dir: None,
+            progress: Some(&mut on_progress),
+            interrupt: Some(interrupt.clone()),
+        };
+        run_scene(&scene, opts)
+    })?;
+    if let Some(e) = signal.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    match outcome {
+        Ok(()) => match result {
+            Some(inner) => Ok(PyRunResult { inner }),
+            None => Err(hbond_error("the run produced no result")),
+        },
+        Err(e) => {
+            let err = run_error(&e);
+            let partial = match result {
+                Some(inner) => Py::new(py, PyRunResult { inner })?.into_any(),
+                None => py.None(),
+            };
+            err.value(py).setattr("result", partial)?;
+            Err(err)
+        }
+    }
+}

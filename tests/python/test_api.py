@@ -1,0 +1,68 @@
+"""The package surface: docstrings, stubs, py.typed, pandas."""
+
+import ast
+import inspect
+import pathlib
+import sys
+
+import pytest
+
+import hbond
+
+PUBLIC = ["HbondError", "Model", "Result", "Scene", "default_scene", "run"]
+
+
+def test_every_public_item_has_a_docstring():
+    assert sorted(hbond.__all__) == sorted(PUBLIC + ["__version__"])
+    assert hbond.__doc__
+    for name in PUBLIC:
+        obj = getattr(hbond, name)
+        assert obj.__doc__ and len(obj.__doc__) > 40, name
+        if inspect.isclass(obj) and obj is not hbond.HbondError:
+            assert obj.__module__ == "hbond", name
+            for attr, member in vars(obj).items():
+                if not attr.startswith("_"):
+                    assert member.__doc__, f"{name}.{attr}"
+    assert "Result" in hbond.run.__doc__ and "GIL" in hbond.run.__doc__
+
+
+def test_stubs_and_py_typed_are_installed_and_complete():
+    pkg = pathlib.Path(hbond.__file__).parent
+    assert (pkg / "py.typed").is_file()
+    tree = ast.parse((pkg / "__init__.pyi").read_text())
+    stubbed = {n.name: n for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef))}
+    for name in PUBLIC:
+        assert name in stubbed, name
+    for name, node in stubbed.items():
+        if isinstance(node, ast.ClassDef):
+            runtime = {a for a in dir(getattr(hbond, name)) if not a.startswith("_")} - set(dir(ValueError))
+            declared = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+            declared |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
+            assert runtime <= declared, f"{name}: not in the stub: {runtime - declared}"
+
+
+def test_to_pandas(scene):
+    pd = pytest.importorskip("pandas")
+    frames = hbond.run(scene).to_pandas()
+    assert list(frames) == ["history", "failures", "cells"]
+    h = frames["history"]
+    assert isinstance(h, pd.DataFrame) and list(h.columns)[:3] == ["stage", "step", "eps11"]
+    assert h["stage"].iloc[-1] == "shear"
+
+
+def test_to_pandas_without_pandas_is_a_clear_import_error(scene, monkeypatch):
+    r = hbond.run(scene)
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ImportError, match="pip install pandas"):
+        r.to_pandas()
+
+
+def test_scene_sources_agree(scene, tmp_path):
+    s = hbond.Scene(scene)
+    path = tmp_path / "s.yaml"
+    path.write_text(s.to_yaml())
+    assert hbond.Scene(path) == s
+    assert hbond.Scene(str(path)) == s
+    assert hbond.Scene(s.to_yaml()) == s
+    assert hbond.Scene(s.to_dict()) == s
+    assert hbond.Scene(None) == hbond.default_scene() == hbond.Scene.builtin(hbond.Scene.builtins()[0])

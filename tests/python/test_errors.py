@@ -1,0 +1,94 @@
+"""Bad input raises `hbond.HbondError` (a ValueError) naming the field."""
+
+import math
+
+import pytest
+
+import hbond
+
+
+def stages():
+    return [{"type": "isotropic", "pressure": 1e5, "steps": 2}]
+
+
+@pytest.mark.parametrize(
+    "scene, field, words",
+    [
+        ({"fabrik": {"directions": 90}, "stages": stages()}, "fabrik", ["unknown key", "did you mean `fabric`"]),
+        ({"material": {"particle_stiffness": {"normal": -2e8, "tangential": 1e8}}, "stages": stages()},
+         "material.particle_stiffness.normal", ["must be > 0"]),
+        ({"material": {"radius": math.nan}, "stages": stages()}, "material.radius", ["NaN", "finite"]),
+        ({"fabric": {"directions": "many"}, "stages": stages()}, "fabric.directions", ["invalid type"]),
+        ({"stages": [{"type": "biaxial", "steps": 10, "lateral_stress": 1e5}]}, "stages[0]", ["axial_strain"]),
+    ],
+    ids=["unknown key", "negative stiffness", "NaN", "wrong type", "missing key"],
+)
+def test_bad_scene_names_the_field(scene, field, words):
+    with pytest.raises(hbond.HbondError) as info:
+        hbond.run(scene)
+    msg = str(info.value)
+    assert f"`{field}`" in msg, msg
+    for w in words:
+        assert w in msg, msg
+    assert isinstance(info.value, ValueError)
+    assert info.value.result is None
+
+
+def test_yaml_errors_have_the_cli_message_with_line():
+    with pytest.raises(hbond.HbondError, match=r"`fabric(\.directionz)?` \(line 1, column \d+\): unknown key `directionz`"):
+        hbond.Scene("fabric: {directionz: 90}\nstages: []\n")
+
+
+def test_missing_file_is_named(tmp_path):
+    with pytest.raises(hbond.HbondError, match="nope.yaml"):
+        hbond.run(str(tmp_path / "nope.yaml"))
+
+
+def test_wrong_python_type_is_named():
+    with pytest.raises(hbond.HbondError, match=r"`material.radius`.*Python object"):
+        hbond.Scene({"material": {"radius": object()}, "stages": stages()})
+    with pytest.raises(hbond.HbondError, match="not a scene"):
+        hbond.run(42)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"material": {"bond": {"stiffness": {"normal": -1.0, "tangential": 1e8}, "strength": {}}}},
+         "material.bond.stiffness.normal"),
+        ({"fabric": {"opening_angle_deg": math.nan}}, "fabric.opening_angle_deg"),
+        ({"numerics": {"threads": "two"}}, "numerics.threads"),
+        ({"fabric": {"direction": 90}}, "fabric(\\.direction)?"),
+    ],
+)
+def test_bad_model_arguments_name_the_field(kwargs, field):
+    with pytest.raises(hbond.HbondError, match=f"`{field}`"):
+        hbond.Model(**kwargs)
+
+
+def test_bad_model_calls():
+    m = hbond.Model(fabric={"directions": 90})
+    with pytest.raises(hbond.HbondError, match="strain_increment"):
+        m.strain_increment([1e-4, 0.0])
+    with pytest.raises(hbond.HbondError, match=r"strain_increment\[1\].*finite"):
+        m.strain_increment([1e-4, math.nan, 0.0])
+    with pytest.raises(hbond.HbondError, match=r"`stage.steps`"):
+        m.run_stage({"type": "isotropic", "pressure": 1e5, "steps": -3})
+    with pytest.raises(hbond.HbondError, match=r"`stage(\.type)?`.*unknown value `triaxial`"):
+        m.run_stage({"type": "triaxial", "steps": 3})
+    assert m.strain.tolist() == [0.0, 0.0, 0.0]
+
+
+def test_stage_that_cannot_be_held_keeps_the_partial_result():
+    # Isotropic traction beyond what the bonds carry.
+    scene = {
+        "fabric": {"directions": 90},
+        "stages": [{"name": "pull", "type": "isotropic", "pressure": -1e6, "steps": 20}],
+    }
+    with pytest.raises(hbond.HbondError, match="stage `pull` stopped") as info:
+        hbond.run(scene)
+    r = info.value.result
+    assert isinstance(r, hbond.Result)
+    assert r.summary["status"] == "failed" and r.summary["message"] == str(info.value)
+    assert r.history["step"][0] == 0 and len(r.history["step"]) > 1
+    assert r.history["sig11"][-1] < 0

@@ -1,0 +1,70 @@
+"""Runs release the GIL, and runs from threads give the serial results."""
+
+import concurrent.futures
+import threading
+import time
+
+import hbond
+
+from conftest import small_scene
+
+
+def tables(r):
+    return {name: {k: (list(v) if v.dtype == object else v.tobytes()) for k, v in t.items()}
+            for name, t in [("history", r.history), ("failures", r.failures), ("cells", r.cells)]}
+
+
+def test_two_threads_give_the_serial_results():
+    scenes = [small_scene(name="a"), small_scene(name="b", directions=120, axial_strain=0.03)]
+    serial = [tables(hbond.run(s)) for s in scenes]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        for _ in range(2):
+            threaded = [tables(r) for r in pool.map(hbond.run, scenes)]
+            assert threaded == serial
+
+
+def test_run_releases_the_gil():
+    # A run long enough to notice: every orientation (no mirror), 1100 steps.
+    s = hbond.default_scene().to_dict()
+    s["numerics"]["symmetry"] = "off"
+    s["fabric"]["directions"] = 720
+    t0 = time.perf_counter()
+    hbond.run(s)
+    alone = time.perf_counter() - t0
+
+    done = threading.Event()
+    worker = threading.Thread(target=lambda: (hbond.run(s), done.set()))
+    ticks = [time.perf_counter()]
+    worker.start()
+    while not done.is_set():
+        time.sleep(0.001)
+        ticks.append(time.perf_counter())
+    worker.join()
+    gaps = [b - a for a, b in zip(ticks, ticks[1:])]
+    # With the GIL held, the main thread would stall for the whole run.
+    assert alone > 0.05, f"the run is too short ({alone:.3f} s) to tell"
+    assert max(gaps) < 0.5 * alone, f"the main thread stalled {max(gaps):.3f} s during a {alone:.3f} s run"
+
+
+def test_ctrl_c_interrupts_a_run():
+    import _thread
+
+    s = hbond.default_scene().to_dict()
+    s["numerics"]["symmetry"] = "off"
+    s["fabric"]["directions"] = 720
+    t0 = time.perf_counter()
+    hbond.run(s)
+    alone = time.perf_counter() - t0
+    timer = threading.Timer(0.05, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    timer.start()
+    try:
+        hbond.run(s)
+    except KeyboardInterrupt:
+        interrupted = time.perf_counter() - t0
+    else:
+        raise AssertionError("the run was not interrupted")
+    finally:
+        timer.cancel()
+    # Without the signal polling the run would finish first, then raise.
+    assert interrupted < 0.5 * alone, f"interrupted after {interrupted:.3f} s of a {alone:.3f} s run"
