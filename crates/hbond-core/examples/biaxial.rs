@@ -65,7 +65,8 @@ fn main() -> Result<(), hbond_core::HbondError> {
         }
     }
     println!(
-        "{} steps in {:.1} ms; Newton: mean {:.2}, max {} evaluations per controlled step; {} cuts, {} relaxations",
+        "{} cell updates; {} steps in {:.1} ms; Newton: mean {:.2}, max {} evaluations per controlled step; {} cuts, {} relaxations",
+        model.cell_updates(),
         stats.steps,
         wall.as_secs_f64() * 1e3,
         stats.mean_iterations(),

@@ -729,8 +729,12 @@ impl Cell {
             };
             let before = (self.fn1, self.ft1, self.fn2);
             let trial = self.trial_forces(law, form, &x);
+            // The limits are tested on the end state only when an event may
+            // sit exactly at its end (s = 1), or when the cap is reached.
+            let mut at_end = last;
             if !last {
                 if let Some((s, ev)) = self.first_event(law, form, trial) {
+                    at_end = true;
                     if s < 1.0 {
                         self.d1 += s * x.dd1;
                         self.d2 += s * x.dd2;
@@ -757,8 +761,10 @@ impl Cell {
             self.fn1 = trial.0;
             self.ft1 = trial.1;
             self.fn2 = trial.2;
-            let (d, sp) = if correction { (1.0, 0.0) } else { (done, span) };
-            self.settle(law, before, d, sp, fails);
+            if at_end {
+                let (d, sp) = if correction { (1.0, 0.0) } else { (done, span) };
+                self.settle(law, before, d, sp, fails);
+            }
             return;
         }
     }

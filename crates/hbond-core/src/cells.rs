@@ -144,6 +144,72 @@ impl CellArrays {
             failed2: self.failed2[i],
         }
     }
+
+    /// The cells `start..start + len` as sub-slices of equal length, so that
+    /// the hot loop indexes them without bounds checks.
+    #[inline(always)]
+    fn window(&self, start: usize, len: usize) -> Window<'_> {
+        let r = start..start + len;
+        Window {
+            d1: &self.d1[r.clone()],
+            d2: &self.d2[r.clone()],
+            alpha: &self.alpha[r.clone()],
+            sa: &self.sa[r.clone()],
+            ca: &self.ca[r.clone()],
+            fn1: &self.fn1[r.clone()],
+            ft1: &self.ft1[r.clone()],
+            fn2: &self.fn2[r.clone()],
+            d0_1: &self.d0_1[r.clone()],
+            d0_2: &self.d0_2[r.clone()],
+            c1: &self.c1[r.clone()],
+            c2: &self.c2[r.clone()],
+            collapsed: &self.collapsed[r.clone()],
+            failed1: &self.failed1[r.clone()],
+            failed2: &self.failed2[r],
+        }
+    }
+}
+
+/// Read-only equal-length slices of every state array.
+struct Window<'a> {
+    d1: &'a [f64],
+    d2: &'a [f64],
+    alpha: &'a [f64],
+    sa: &'a [f64],
+    ca: &'a [f64],
+    fn1: &'a [f64],
+    ft1: &'a [f64],
+    fn2: &'a [f64],
+    d0_1: &'a [f64],
+    d0_2: &'a [f64],
+    c1: &'a [ContactState],
+    c2: &'a [ContactState],
+    collapsed: &'a [bool],
+    failed1: &'a [Option<FailureMode>],
+    failed2: &'a [Option<FailureMode>],
+}
+
+impl Window<'_> {
+    #[inline(always)]
+    fn get(&self, j: usize) -> Cell {
+        Cell {
+            d1: self.d1[j],
+            d2: self.d2[j],
+            alpha: self.alpha[j],
+            sa: self.sa[j],
+            ca: self.ca[j],
+            fn1: self.fn1[j],
+            ft1: self.ft1[j],
+            fn2: self.fn2[j],
+            d0_1: self.d0_1[j],
+            d0_2: self.d0_2[j],
+            c1: self.c1[j],
+            c2: self.c2[j],
+            collapsed: self.collapsed[j],
+            failed1: self.failed1[j],
+            failed2: self.failed2[j],
+        }
+    }
 }
 
 impl CellChunk<'_> {
@@ -259,11 +325,17 @@ pub fn update(
     let work = |(k, mut ch): (usize, CellChunk<'_>)| -> Sums {
         let mut sums = Sums::default();
         let start = k * CHUNK;
-        for j in 0..ch.d1.len() {
-            let i = start + j;
-            let mut cell = begin.get(i);
+        let len = ch.d1.len();
+        let b = begin.window(start, len);
+        let (cos, sin, weight) = (
+            &orient.cos[start..start + len],
+            &orient.sin[start..start + len],
+            &orient.weight[start..start + len],
+        );
+        for j in 0..len {
+            let mut cell = b.get(j);
             let was_collapsed = cell.collapsed;
-            let (c, s) = (orient.cos[i], orient.sin[i]);
+            let (c, s) = (cos[j], sin[j]);
             let (dl1, dl2) = length_increments(kin, cell.l1(), cell.l2(), c, s, de);
             let f = cell.advance(law, dl1, dl2);
             if f[0] >= 0.0 || f[1] >= 0.0 {
@@ -272,7 +344,7 @@ pub fn update(
             if cell.collapsed && !was_collapsed {
                 sums.collapses += 1;
             }
-            accumulate(&mut sums, law, &cell, orient.weight[i], c, s, tangent);
+            accumulate(&mut sums, law, &cell, weight[j], c, s, tangent);
             ch.set(j, &cell, f);
         }
         sums
@@ -312,15 +384,21 @@ pub fn evaluate(
     let mut total = Sums::default();
     for start in (0..cells.len()).step_by(CHUNK) {
         let mut sums = Sums::default();
-        for i in start..(start + CHUNK).min(cells.len()) {
-            let cell = cells.get(i);
+        let len = CHUNK.min(cells.len() - start);
+        let w = cells.window(start, len);
+        let (cos, sin, weight) = (
+            &orient.cos[start..start + len],
+            &orient.sin[start..start + len],
+            &orient.weight[start..start + len],
+        );
+        for j in 0..len {
             accumulate(
                 &mut sums,
                 law,
-                &cell,
-                orient.weight[i],
-                orient.cos[i],
-                orient.sin[i],
+                &w.get(j),
+                weight[j],
+                cos[j],
+                sin[j],
                 tangent,
             );
         }
