@@ -349,3 +349,31 @@ fn lost_stress_control_is_a_clean_error() {
         .iter()
         .all(|h| h.stress.iter().all(|s| s.is_finite())));
 }
+
+/// Writes a digest of a run's bits for the `parallel` feature parity check:
+/// `scripts/check` runs this test with the feature on and off and compares
+/// the two digests (bitwise identity with or without rayon).
+#[test]
+fn digest_for_feature_parity() {
+    let stages = biaxial(60, 0.02);
+    let n = Numerics { threads: 2, ..Numerics::default() };
+    let (model, rec) = run(Material::default(), fabric(1024), n, &stages);
+    let mut h: u64 = 0xcbf29ce484222325;
+    let mut eat = |x: f64| {
+        for b in x.to_bits().to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x100000001b3);
+        }
+    };
+    for r in &rec.history {
+        r.stress.iter().chain(r.strain.iter()).for_each(|x| eat(*x));
+        eat(r.bond_failure_ratio);
+    }
+    for f in model.failures() {
+        f.strain.iter().for_each(|x| eat(*x));
+    }
+    let feature = if cfg!(feature = "parallel") { "parallel" } else { "serial" };
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("hbond-digest-{feature}.txt"));
+    std::fs::write(&path, format!("{h:016x}\n")).unwrap();
+    assert!(rec.failures.len() > 100, "the run exercises failures");
+}
