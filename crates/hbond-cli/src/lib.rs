@@ -4,10 +4,16 @@
 //!
 //! - [`scene`]: YAML scenes, `--set` overrides and validation;
 //! - [`output`]: the CSV and JSON files of a run;
-//! - [`run`]: running a scene with streaming output and progress.
+//! - [`run`]: running a scene with streaming output and progress;
+//! - [`plot`]: SVG figures of a run or a sweep, read back from its files;
+//! - [`sweep`]: parameter sweeps, run in parallel;
+//! - [`schema`]: the reference of every scene key.
 
 #![warn(missing_docs)]
 
 pub mod output;
+pub mod plot;
 pub mod run;
 pub mod scene;
+pub mod schema;
+pub mod sweep;

@@ -229,7 +229,7 @@ pub struct CellRow {
 /// The peak of `q`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Peak {
-    /// Peak deviatoric stress [Pa].
+    /// Peak deviatoric stress \[Pa\].
     pub q: f64,
     /// Axial strain at the peak.
     pub eps11: f64,
@@ -310,7 +310,7 @@ pub struct Summary {
     pub message: Option<String>,
     /// Peak `q`.
     pub peak: Peak,
-    /// Largest tensile axial stress reached, `max(−σ11)` [Pa], when positive:
+    /// Largest tensile axial stress reached, `max(−σ11)` \[Pa\], when positive:
     /// the tensile strength of the specimen in a tension test.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tensile_strength: Option<f64>,
@@ -323,7 +323,7 @@ pub struct Summary {
     pub steps: usize,
     /// Newton statistics.
     pub newton: NewtonSummary,
-    /// Wall time of the computation [s].
+    /// Wall time of the computation \[s\].
     pub wall_time_s: f64,
     /// Mirror symmetry used (half the cells simulated).
     pub mirrored: bool,

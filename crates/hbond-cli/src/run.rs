@@ -1,6 +1,8 @@
 //! Running a scene: the model, the driver, the streaming files and the summary.
 
-use crate::output::{self, cell_row, failure_row, history_row, CellRow, Files, OutputError, RunResult};
+use crate::output::{
+    self, cell_row, failure_row, history_row, CellRow, Files, OutputError, RunResult,
+};
 use crate::scene::{Scene, SceneError};
 use hbond_core::driver::{Driver, Observer};
 use hbond_core::record::{FailureEvent, StepRecord};
@@ -57,6 +59,9 @@ pub struct RunOptions<'a> {
     pub interrupt: Option<Arc<AtomicBool>>,
 }
 
+/// The rows of one step: history (if written), failures and cells.
+type StepRows = (Option<Vec<String>>, Vec<Vec<String>>, Vec<Vec<String>>);
+
 struct Session<'a, 'b> {
     files: Option<Files>,
     names: Vec<String>,
@@ -74,11 +79,19 @@ struct Session<'a, 'b> {
 }
 
 impl Observer for Session<'_, '_> {
-    fn on_step(&mut self, model: &Model, r: &StepRecord, new: &[FailureEvent]) -> hbond_core::Result<()> {
+    fn on_step(
+        &mut self,
+        model: &Model,
+        r: &StepRecord,
+        new: &[FailureEvent],
+    ) -> hbond_core::Result<()> {
         let written = r.step == 0 || r.step % self.every == 0 || self.stage_end.contains(&r.step);
         let name = self.names[r.stage].clone();
-        let mut rows = || -> Result<(Option<Vec<String>>, Vec<Vec<String>>, Vec<Vec<String>>), OutputError> {
-            let frows = new.iter().map(|f| failure_row(&self.names[f.stage], f)).collect::<Result<Vec<_>, _>>()?;
+        let mut rows = || -> Result<StepRows, OutputError> {
+            let frows = new
+                .iter()
+                .map(|f| failure_row(&self.names[f.stage], f))
+                .collect::<Result<Vec<_>, _>>()?;
             let mut crows = Vec::new();
             let mut h = None;
             if written {
@@ -86,7 +99,11 @@ impl Observer for Session<'_, '_> {
                 for &i in &self.tracked {
                     let cell = model.cell(i);
                     crows.push(cell_row(&name, r.step, &cell)?);
-                    self.cells.push(CellRow { stage: r.stage, step: r.step, cell });
+                    self.cells.push(CellRow {
+                        stage: r.stage,
+                        step: r.step,
+                        cell,
+                    });
                 }
             }
             Ok((h, frows, crows))
@@ -106,13 +123,21 @@ impl Observer for Session<'_, '_> {
         self.all_history.push(r.clone());
         self.failures.extend_from_slice(new);
         if let Some(p) = self.progress.as_mut() {
-            p(&Progress { stage: &name, step: r.step, total_steps: self.total, record: r, failures: self.failures.len() });
+            p(&Progress {
+                stage: &name,
+                step: r.step,
+                total_steps: self.total,
+                record: r,
+                failures: self.failures.len(),
+            });
         }
         Ok(())
     }
 
     fn interrupted(&self) -> bool {
-        self.interrupt.as_ref().is_some_and(|f| f.load(Ordering::SeqCst))
+        self.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
     }
 }
 
@@ -139,17 +164,25 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         },
         None => None,
     };
-    let names: Vec<String> = scene.stages.iter().enumerate().map(|(i, s)| s.display_name(i)).collect();
+    let names: Vec<String> = scene
+        .stages
+        .iter()
+        .enumerate()
+        .map(|(i, s)| s.display_name(i))
+        .collect();
     let mut stage_end = Vec::new();
     let mut acc = 0;
     for s in &scene.stages {
         acc += s.steps();
         stage_end.push(acc);
     }
-    let mut tracked: Vec<usize> =
-        scene.output.track_orientations_deg.iter().map(|&d| model.nearest_orientation(d)).collect();
+    let mut tracked: Vec<usize> = scene
+        .output
+        .track_orientations_deg
+        .iter()
+        .map(|&d| model.nearest_orientation(d))
+        .collect();
     tracked.dedup();
-    let mut progress = opts.progress;
     let mut session = Session {
         files,
         names: names.clone(),
@@ -162,7 +195,7 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         failures: Vec::new(),
         cells: Vec::new(),
         error: None,
-        progress: progress.as_deref_mut(),
+        progress: opts.progress,
         interrupt: opts.interrupt,
     };
     let mut driver = Driver::new(&mut model);
@@ -185,7 +218,11 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
                     Ok(r) => crows.push(r),
                     Err(e) => rows_ok = Err(e),
                 }
-                session.cells.push(CellRow { stage: last.stage, step: last.step, cell });
+                session.cells.push(CellRow {
+                    stage: last.stage,
+                    step: last.step,
+                    cell,
+                });
             }
             if let (Ok(h), Some(f)) = (&rows_ok, session.files.as_mut()) {
                 if let Err(e) = f.write(h.as_deref(), &[], &crows) {
@@ -210,7 +247,12 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         (Err(e), None) => Err(RunError::Model(e)),
     };
     if let Err(e) = &err {
-        summary.status = if e.is_interrupt() { "interrupted" } else { "failed" }.into();
+        summary.status = if e.is_interrupt() {
+            "interrupted"
+        } else {
+            "failed"
+        }
+        .into();
         summary.message = Some(e.to_string());
     }
     let mut err = err;

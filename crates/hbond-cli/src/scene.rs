@@ -20,13 +20,17 @@ pub struct Output {
     pub dir: Option<PathBuf>,
     /// Write every n-th step (the last step of each stage is always written).
     pub every: usize,
-    /// Orientations [deg] whose cells are written to `cells.csv`.
+    /// Orientations \[deg\] whose cells are written to `cells.csv`.
     pub track_orientations_deg: Vec<f64>,
 }
 
 impl Default for Output {
     fn default() -> Self {
-        Output { dir: None, every: 1, track_orientations_deg: Vec::new() }
+        Output {
+            dir: None,
+            every: 1,
+            track_orientations_deg: Vec::new(),
+        }
     }
 }
 
@@ -85,16 +89,23 @@ impl SceneError {
     }
 
     fn plain(path: impl Into<String>, message: impl Into<String>) -> Self {
-        SceneError { path: path.into(), line: None, column: None, message: message.into() }
+        SceneError {
+            path: path.into(),
+            line: None,
+            column: None,
+            message: message.into(),
+        }
     }
 }
 
 impl From<HbondError> for SceneError {
     fn from(e: HbondError) -> Self {
         match e {
-            HbondError::InvalidParameter { field, value, reason } => {
-                SceneError::plain(field, format!("{value} is invalid: {reason}"))
-            }
+            HbondError::InvalidParameter {
+                field,
+                value,
+                reason,
+            } => SceneError::plain(field, format!("{value} is invalid: {reason}")),
             other => SceneError::plain("", other.to_string()),
         }
     }
@@ -109,7 +120,11 @@ fn distance(a: &str, b: &str) -> usize {
         row[0] = i + 1;
         for (j, cb) in b.iter().enumerate() {
             let cur = row[j + 1];
-            row[j + 1] = if ca == *cb { prev } else { 1 + prev.min(row[j]).min(row[j + 1]) };
+            row[j + 1] = if ca == *cb {
+                prev
+            } else {
+                1 + prev.min(row[j]).min(row[j + 1])
+            };
             prev = cur;
         }
     }
@@ -121,7 +136,11 @@ pub fn suggest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> 
     candidates
         .into_iter()
         .map(|c| {
-            let d = if c.starts_with(key) || key.starts_with(c) { 1 } else { distance(key, c) };
+            let d = if c.starts_with(key) || key.starts_with(c) {
+                1
+            } else {
+                distance(key, c)
+            };
             (d, c)
         })
         .filter(|(d, c)| *d <= (c.len().max(key.len()) / 2).max(2))
@@ -131,9 +150,16 @@ pub fn suggest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> 
 
 /// Rewrite serde's message into ours, with a suggestion for unknown keys.
 fn humanize(msg: &str) -> String {
+    // serde_yaml may prefix its own path ("fabric: unknown field …") and
+    // suffix a location (" at line 3 column 3"): both are ours to render.
+    let mut msg = msg.to_string();
+    if let Some(i) = msg.find(" at line ") {
+        msg.truncate(i);
+    }
     // serde: "unknown field `x`, expected one of `a`, `b`" or "expected `a` or `b`"
     for (prefix, what) in [("unknown field `", "key"), ("unknown variant `", "value")] {
-        if let Some(rest) = msg.strip_prefix(prefix) {
+        if let Some(at) = msg.find(prefix) {
+            let rest = &msg[at + prefix.len()..];
             let Some(end) = rest.find('`') else { break };
             let key = &rest[..end];
             let expected: Vec<&str> = rest[end + 1..].split('`').skip(1).step_by(2).collect();
@@ -144,64 +170,442 @@ fn humanize(msg: &str) -> String {
             if !expected.is_empty() {
                 out.push_str(&format!(
                     " (valid: {})",
-                    expected.iter().map(|e| format!("`{e}`")).collect::<Vec<_>>().join(", ")
+                    expected
+                        .iter()
+                        .map(|e| format!("`{e}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ));
             }
             return out;
         }
     }
-    if let Some(rest) = msg.strip_prefix("missing field `") {
+    if let Some(at) = msg.find("missing field `") {
+        let rest = &msg[at + "missing field `".len()..];
         if let Some(end) = rest.find('`') {
             return format!("missing required key `{}`", &rest[..end]);
         }
     }
-    msg.to_string()
+    if msg.contains("expected map with a single key") || msg.contains("Value::Tagged enum") {
+        return "expected exactly one of `{strain: …}` or `{stress: …}`".into();
+    }
+    // Strip serde_yaml's own path prefix ("material.radius: invalid type …").
+    if let Some((head, tail)) = msg.split_once(": ") {
+        if !head.contains(' ') {
+            return tail.to_string();
+        }
+    }
+    msg
+}
+
+/// One segment of a scene path: a mapping key or a list index.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+/// Split a scene path (`stages[1].e11.strain`, `stages.1.steps`) into segments.
+fn segments(path: &str) -> Vec<Seg> {
+    let mut out = Vec::new();
+    for part in path.replace('[', ".").replace(']', "").split('.') {
+        if part.is_empty() || part == "?" {
+            continue;
+        }
+        match part.parse::<usize>() {
+            Ok(i) => out.push(Seg::Index(i)),
+            Err(_) => out.push(Seg::Key(part.to_string())),
+        }
+    }
+    out
+}
+
+/// Render segments as a scene path, `stages[1].steps`.
+fn render_path(segs: &[Seg]) -> String {
+    let mut s = String::new();
+    for seg in segs {
+        match seg {
+            Seg::Key(k) => {
+                if !s.is_empty() {
+                    s.push('.');
+                }
+                s.push_str(k);
+            }
+            Seg::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+/// Finding the line and column of a path in YAML text: a deserializer seed
+/// that walks down the path and fails on purpose at its node, so that
+/// serde_yaml attaches the node's location to the error.
+mod locate {
+    use super::Seg;
+    use serde::de::{self, DeserializeSeed, IgnoredAny, MapAccess, SeqAccess, Visitor};
+    use std::fmt;
+
+    const FOUND: &str = "hbond-locate-found";
+
+    /// Fails at whatever node it is given.
+    struct Here;
+
+    impl<'de> Visitor<'de> for Here {
+        type Value = ();
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("any node")
+        }
+        fn visit_bool<E: de::Error>(self, _: bool) -> Result<(), E> {
+            Err(E::custom(FOUND))
+        }
+        fn visit_i64<E: de::Error>(self, _: i64) -> Result<(), E> {
+            Err(E::custom(FOUND))
+        }
+        fn visit_u64<E: de::Error>(self, _: u64) -> Result<(), E> {
+            Err(E::custom(FOUND))
+        }
+        fn visit_f64<E: de::Error>(self, _: f64) -> Result<(), E> {
+            Err(E::custom(FOUND))
+        }
+        fn visit_str<E: de::Error>(self, _: &str) -> Result<(), E> {
+            Err(E::custom(FOUND))
+        }
+        fn visit_unit<E: de::Error>(self) -> Result<(), E> {
+            Err(E::custom(FOUND))
+        }
+        fn visit_none<E: de::Error>(self) -> Result<(), E> {
+            Err(E::custom(FOUND))
+        }
+        fn visit_some<D: de::Deserializer<'de>>(self, _: D) -> Result<(), D::Error> {
+            Err(de::Error::custom(FOUND))
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<(), A::Error> {
+            Err(de::Error::custom(FOUND))
+        }
+        fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<(), A::Error> {
+            Err(de::Error::custom(FOUND))
+        }
+        fn visit_enum<A: de::EnumAccess<'de>>(self, _: A) -> Result<(), A::Error> {
+            Err(de::Error::custom(FOUND))
+        }
+    }
+
+    /// Walks down `.0`; at its end, fails at the node.
+    struct Walk<'a>(&'a [Seg]);
+
+    impl<'de> DeserializeSeed<'de> for Walk<'_> {
+        type Value = ();
+        fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+            if self.0.is_empty() {
+                d.deserialize_any(Here)
+            } else {
+                d.deserialize_any(self)
+            }
+        }
+    }
+
+    /// A mapping key: fails at the key itself when it is the last segment.
+    struct Key<'a> {
+        want: &'a str,
+        last: bool,
+    }
+
+    impl<'de> DeserializeSeed<'de> for Key<'_> {
+        type Value = bool;
+        fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<bool, D::Error> {
+            d.deserialize_any(self)
+        }
+    }
+
+    impl<'de> Visitor<'de> for Key<'_> {
+        type Value = bool;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a key")
+        }
+        fn visit_str<E: de::Error>(self, k: &str) -> Result<bool, E> {
+            let hit = k == self.want;
+            if hit && self.last {
+                // Fail inside the key's own deserializer, so the key's location is attached.
+                return Err(E::custom(FOUND));
+            }
+            Ok(hit)
+        }
+        fn visit_bool<E: de::Error>(self, _: bool) -> Result<bool, E> {
+            Ok(false)
+        }
+        fn visit_i64<E: de::Error>(self, _: i64) -> Result<bool, E> {
+            Ok(false)
+        }
+        fn visit_u64<E: de::Error>(self, _: u64) -> Result<bool, E> {
+            Ok(false)
+        }
+        fn visit_f64<E: de::Error>(self, _: f64) -> Result<bool, E> {
+            Ok(false)
+        }
+        fn visit_unit<E: de::Error>(self) -> Result<bool, E> {
+            Ok(false)
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<bool, A::Error> {
+            while seq.next_element::<IgnoredAny>()?.is_some() {}
+            Ok(false)
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<bool, A::Error> {
+            while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
+            Ok(false)
+        }
+    }
+
+    impl<'de> Visitor<'de> for Walk<'_> {
+        type Value = ();
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a mapping or a list")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+            let Some(Seg::Key(want)) = self.0.first() else {
+                while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
+                return Ok(());
+            };
+            let last = self.0.len() == 1;
+            while let Some(hit) = map.next_key_seed(Key { want, last })? {
+                if hit {
+                    map.next_value_seed(Walk(&self.0[1..]))?;
+                } else {
+                    map.next_value::<IgnoredAny>()?;
+                }
+            }
+            Ok(())
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
+            let Some(Seg::Index(want)) = self.0.first() else {
+                while seq.next_element::<IgnoredAny>()?.is_some() {}
+                return Ok(());
+            };
+            let mut i = 0;
+            loop {
+                let found = if i == *want {
+                    seq.next_element_seed(Walk(&self.0[1..]))?
+                } else {
+                    seq.next_element::<IgnoredAny>()?.map(|_| ())
+                };
+                if found.is_none() {
+                    return Ok(());
+                }
+                i += 1;
+            }
+        }
+        fn visit_bool<E: de::Error>(self, _: bool) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_i64<E: de::Error>(self, _: i64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_u64<E: de::Error>(self, _: u64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_f64<E: de::Error>(self, _: f64) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_str<E: de::Error>(self, _: &str) -> Result<(), E> {
+            Ok(())
+        }
+        fn visit_unit<E: de::Error>(self) -> Result<(), E> {
+            Ok(())
+        }
+    }
+
+    /// The 1-based line and column of the node at `path` in `text`; the
+    /// node's key when the path ends in a key.
+    pub(super) fn find(text: &str, path: &[Seg]) -> Option<(usize, usize)> {
+        if path.is_empty() {
+            return None;
+        }
+        let de = serde_yaml::Deserializer::from_str(text);
+        match Walk(path).deserialize(de) {
+            Err(e) if e.to_string().contains(FOUND) => e.location().map(|l| (l.line(), l.column())),
+            _ => None,
+        }
+    }
+}
+
+/// The stages as an externally tagged enum: serde loses the path inside an
+/// internally tagged enum, so a stage that fails to parse is parsed again
+/// through this mirror of [`Stage`] to name the offending key.
+mod stage_check {
+    use hbond_core::params::Component;
+    use serde::Deserialize;
+
+    #[allow(dead_code)]
+    #[derive(Deserialize)]
+    #[serde(rename_all = "snake_case", deny_unknown_fields)]
+    pub(super) enum StageCheck {
+        Isotropic {
+            #[serde(default)]
+            name: Option<String>,
+            steps: usize,
+            pressure: f64,
+        },
+        Biaxial {
+            #[serde(default)]
+            name: Option<String>,
+            steps: usize,
+            lateral_stress: f64,
+            axial_strain: f64,
+        },
+        Proportional {
+            #[serde(default)]
+            name: Option<String>,
+            steps: usize,
+            lambda: f64,
+            axial_strain: f64,
+        },
+        General {
+            #[serde(default)]
+            name: Option<String>,
+            steps: usize,
+            #[serde(default, alias = "s11")]
+            e11: Option<Component>,
+            #[serde(default, alias = "s22")]
+            e22: Option<Component>,
+            #[serde(default, alias = "s12")]
+            e12: Option<Component>,
+        },
+    }
+}
+
+/// A better path and message for an error inside the stage `stage`.
+fn refine_stage_error(stage: &serde_yaml::Value) -> Option<(Vec<Seg>, String)> {
+    use serde_yaml::Value;
+    let Value::Mapping(m) = stage else {
+        return None;
+    };
+    let ty = m.get("type")?.as_str()?.to_string();
+    let mut rest = m.clone();
+    rest.remove("type");
+    // A component `{strain: x}` is read by the mirror as the tag `!strain x`.
+    for (k, v) in rest.iter_mut() {
+        let is_component = k
+            .as_str()
+            .is_some_and(|k| matches!(k, "e11" | "e22" | "e12" | "s11" | "s22" | "s12"));
+        if let (true, Value::Mapping(c)) = (is_component, &*v) {
+            if let (1, Some((Value::String(tag), x))) = (c.len(), c.iter().next()) {
+                *v = Value::Tagged(Box::new(serde_yaml::value::TaggedValue {
+                    tag: serde_yaml::value::Tag::new(tag.clone()),
+                    value: x.clone(),
+                }));
+            }
+        }
+    }
+    let tagged = Value::Tagged(Box::new(serde_yaml::value::TaggedValue {
+        tag: serde_yaml::value::Tag::new(ty),
+        value: Value::Mapping(rest),
+    }));
+    let r: Result<stage_check::StageCheck, _> = serde_path_to_error::deserialize(tagged);
+    let e = r.err()?;
+    let segs: Vec<Seg> = segments(&e.path().to_string())
+        .into_iter()
+        .skip(1)
+        .collect();
+    Some((segs, humanize(&e.into_inner().to_string())))
+}
+
+/// Deserialize a scene from a YAML value; the error has a path but no location.
+fn deserialize_scene(value: &serde_yaml::Value) -> Result<Scene, (Vec<Seg>, String)> {
+    serde_path_to_error::deserialize::<_, Scene>(value.clone()).map_err(|e| {
+        let mut segs = segments(&e.path().to_string());
+        let mut message = humanize(&e.into_inner().to_string());
+        if let [Seg::Key(k), Seg::Index(i)] = segs.as_slice() {
+            if k == "stages" {
+                if let Some((sub, msg)) = value
+                    .get("stages")
+                    .and_then(|s| s.get(*i))
+                    .and_then(refine_stage_error)
+                {
+                    segs.extend(sub);
+                    message = msg;
+                }
+            }
+        }
+        (segs, message)
+    })
+}
+
+/// Locate an error at `segs`: in `--set` when an override set that path
+/// (or a key under or above it), else in the text.
+fn located(
+    segs: &[Seg],
+    message: String,
+    text: Option<&str>,
+    overrides: &[(String, String)],
+) -> SceneError {
+    let path = render_path(segs);
+    for (k, v) in overrides {
+        let ks = segments(k);
+        let n = ks.len().min(segs.len());
+        if n > 0 && ks[..n] == segs[..n] {
+            return SceneError {
+                path,
+                line: None,
+                column: None,
+                message: format!("{message} (from `--set {k}={v}`)"),
+            };
+        }
+    }
+    let loc = text.and_then(|t| locate::find(t, segs));
+    SceneError {
+        path,
+        line: loc.map(|l| l.0),
+        column: loc.map(|l| l.1),
+        message,
+    }
+}
+
+/// Deserialize and validate a YAML value; errors are located in `text`
+/// (the value's source, if any) or in the overrides.
+fn resolve(
+    value: &serde_yaml::Value,
+    text: Option<&str>,
+    overrides: &[(String, String)],
+) -> Result<Scene, SceneError> {
+    // A `material` given without `bond` is an unbonded specimen, as
+    // `bond: null` is; a scene without `material` takes the core's default
+    // material, which is bonded.
+    let mut value = value.clone();
+    if let Some(serde_yaml::Value::Mapping(m)) = value.get_mut("material") {
+        m.entry("bond".into()).or_insert(serde_yaml::Value::Null);
+    }
+    let value = &value;
+    let scene =
+        deserialize_scene(value).map_err(|(segs, msg)| located(&segs, msg, text, overrides))?;
+    validate(&scene).map_err(|e| {
+        if e.path.is_empty() {
+            e
+        } else {
+            located(&segments(&e.path), e.message, text, overrides)
+        }
+    })?;
+    Ok(scene)
 }
 
 /// Parse a YAML value into a validated scene.
 pub fn from_value(value: serde_yaml::Value) -> Result<Scene, SceneError> {
-    let scene: Scene = serde_path_to_error::deserialize(value).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        SceneError { path, line: None, column: None, message: humanize(&inner.to_string()) }
-    })?;
-    validate(&scene)?;
-    Ok(scene)
+    resolve(&value, None, &[])
 }
 
 /// Parse YAML text into a validated scene, with `--set` overrides applied.
+///
+/// An error names the scene path of the offending key, its line and column
+/// in `text` (or the `--set` that put it there), and the reason.
 pub fn from_str_with(text: &str, overrides: &[(String, String)]) -> Result<Scene, SceneError> {
-    if overrides.is_empty() {
-        // Parse straight from the text to keep line and column numbers.
-        let de = serde_yaml::Deserializer::from_str(text);
-        let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner();
-            let loc = inner.location();
-            let mut message = inner.to_string();
-            if let Some(i) = message.find(" at line ") {
-                message.truncate(i);
-            }
-            SceneError {
-                path,
-                line: loc.as_ref().map(|l| l.line()),
-                column: loc.as_ref().map(|l| l.column()),
-                message: humanize(&message),
-            }
-        })?;
-        validate(&scene)?;
-        return Ok(scene);
-    }
     let mut value: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| SceneError {
         path: String::new(),
         line: e.location().map(|l| l.line()),
         column: e.location().map(|l| l.column()),
-        message: e.to_string(),
+        message: humanize(&e.to_string()),
     })?;
     for (k, v) in overrides {
         apply_override(&mut value, k, v)?;
     }
-    from_value(value)
+    resolve(&value, Some(text), overrides)
 }
 
 /// Parse YAML text into a validated scene.
@@ -218,7 +622,9 @@ pub fn from_path(path: &Path, overrides: &[(String, String)]) -> Result<Scene, S
 
 /// Split `KEY=VALUE`.
 pub fn parse_assignment(s: &str) -> Result<(String, String), String> {
-    let (k, v) = s.split_once('=').ok_or_else(|| format!("`{s}` is not KEY=VALUE"))?;
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}` is not KEY=VALUE"))?;
     if k.trim().is_empty() {
         return Err(format!("`{s}` has an empty key"));
     }
@@ -227,24 +633,39 @@ pub fn parse_assignment(s: &str) -> Result<(String, String), String> {
 
 /// Set the scalar at a dotted path (`material.bond.strength.shear`,
 /// `stages[1].steps` or `stages.1.steps`) to a YAML scalar.
-pub fn apply_override(root: &mut serde_yaml::Value, key: &str, value: &str) -> Result<(), SceneError> {
+pub fn apply_override(
+    root: &mut serde_yaml::Value,
+    key: &str,
+    value: &str,
+) -> Result<(), SceneError> {
     use serde_yaml::Value;
     let parsed: Value = serde_yaml::from_str(value)
         .map_err(|e| SceneError::plain(key, format!("`{value}` is not a YAML value: {e}")))?;
     if matches!(parsed, Value::Mapping(_) | Value::Sequence(_)) && !value.starts_with('[') {
         return Err(SceneError::plain(key, format!("`{value}` is not a scalar")));
     }
-    let parts: Vec<String> = key.replace('[', ".").replace(']', "").split('.').map(str::to_string).collect();
+    let parts: Vec<String> = key
+        .replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .map(str::to_string)
+        .collect();
     let mut cur = root;
     for (n, part) in parts.iter().enumerate() {
         let last = n + 1 == parts.len();
         if let Ok(i) = part.parse::<usize>() {
             let Value::Sequence(seq) = cur else {
-                return Err(SceneError::plain(key, format!("`{part}` indexes something that is not a list")));
+                return Err(SceneError::plain(
+                    key,
+                    format!("`{part}` indexes something that is not a list"),
+                ));
             };
             let len = seq.len();
             let Some(slot) = seq.get_mut(i) else {
-                return Err(SceneError::plain(key, format!("index {i} is out of range (the list has {len} items)")));
+                return Err(SceneError::plain(
+                    key,
+                    format!("index {i} is out of range (the list has {len} items)"),
+                ));
             };
             if last {
                 *slot = parsed;
@@ -256,7 +677,10 @@ pub fn apply_override(root: &mut serde_yaml::Value, key: &str, value: &str) -> R
                 *cur = Value::Mapping(Default::default());
             }
             let Value::Mapping(map) = cur else {
-                return Err(SceneError::plain(key, format!("`{part}` is inside a value that is not a mapping")));
+                return Err(SceneError::plain(
+                    key,
+                    format!("`{part}` is inside a value that is not a mapping"),
+                ));
             };
             let k = Value::String(part.clone());
             if last {
@@ -278,8 +702,12 @@ pub fn validate(s: &Scene) -> Result<(), SceneError> {
     s.fabric.validate()?;
     s.numerics.validate()?;
     hbond_core::params::validate_stages(&s.stages)?;
+    hbond_core::params::validate_reachable(&s.material, &s.stages)?;
     if s.output.every == 0 {
-        return Err(SceneError::plain("output.every", "0 is invalid: write every n-th step, n ≥ 1"));
+        return Err(SceneError::plain(
+            "output.every",
+            "0 is invalid: write every n-th step, n ≥ 1",
+        ));
     }
     for (i, t) in s.output.track_orientations_deg.iter().enumerate() {
         if !t.is_finite() {
@@ -295,19 +723,54 @@ pub fn validate(s: &Scene) -> Result<(), SceneError> {
 impl Scene {
     /// The output directory: `output.dir`, or `hbond-out/<name>`.
     pub fn output_dir(&self) -> PathBuf {
-        self.output.dir.clone().unwrap_or_else(|| PathBuf::from("hbond-out").join(&self.name))
+        self.output
+            .dir
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("hbond-out").join(&self.name))
     }
 
     /// The resolved scene as YAML, every default filled in.
+    ///
+    /// A `general` stage's components are written in the flow form of the
+    /// scene format, `e11: {strain: 0.01}`, rather than as YAML tags.
     pub fn to_yaml(&self) -> String {
-        serde_yaml::to_string(self).unwrap_or_else(|e| format!("# cannot serialize the scene: {e}\n"))
+        fn untag(v: &mut serde_yaml::Value) {
+            use serde_yaml::Value;
+            match v {
+                Value::Tagged(t) => {
+                    let mut inner = std::mem::replace(&mut t.value, Value::Null);
+                    untag(&mut inner);
+                    let tag = t.tag.to_string();
+                    let mut m = serde_yaml::Mapping::new();
+                    m.insert(
+                        Value::String(tag.trim_start_matches('!').to_string()),
+                        inner,
+                    );
+                    *v = Value::Mapping(m);
+                }
+                Value::Mapping(m) => m.iter_mut().for_each(|(_, x)| untag(x)),
+                Value::Sequence(s) => s.iter_mut().for_each(untag),
+                _ => {}
+            }
+        }
+        let text = serde_yaml::to_value(self).and_then(|mut v| {
+            untag(&mut v);
+            serde_yaml::to_string(&v)
+        });
+        text.unwrap_or_else(|e| format!("# cannot serialize the scene: {e}\n"))
     }
 }
 
 /// The built-in scenes: `(name, YAML text)`. The first is the default.
 pub const BUILTIN: &[(&str, &str)] = &[
-    ("paper-biaxial-bonded", include_str!("../scenes/paper-biaxial-bonded.yaml")),
-    ("paper-biaxial-unbonded", include_str!("../scenes/paper-biaxial-unbonded.yaml")),
+    (
+        "paper-biaxial-bonded",
+        include_str!("../scenes/paper-biaxial-bonded.yaml"),
+    ),
+    (
+        "paper-biaxial-unbonded",
+        include_str!("../scenes/paper-biaxial-unbonded.yaml"),
+    ),
     ("proportional", include_str!("../scenes/proportional.yaml")),
     ("general", include_str!("../scenes/general.yaml")),
 ];
@@ -337,14 +800,20 @@ mod tests {
     #[test]
     fn unknown_key_suggests_the_nearest() {
         let e = from_str("fabric: {opening_angle: 40}\nstages: []\n").unwrap_err();
-        assert!(e.message.contains("did you mean `opening_angle_deg`?"), "{e}");
-        assert_eq!(e.path, "fabric");
+        assert!(
+            e.message.contains("did you mean `opening_angle_deg`?"),
+            "{e}"
+        );
+        assert_eq!(e.path, "fabric.opening_angle");
         assert!(e.line.is_some());
     }
 
     #[test]
     fn omitted_bond_is_unbonded_and_omitted_strength_infinite() {
-        let s = from_str("material: {radius: 1.0}\nstages: [{type: isotropic, pressure: 1e5, steps: 1}]\n").unwrap();
+        let s = from_str(
+            "material: {radius: 1.0}\nstages: [{type: isotropic, pressure: 1e5, steps: 1}]\n",
+        )
+        .unwrap();
         assert!(s.material.bond.is_none());
         let s = from_str(
             "material: {bond: {stiffness: {normal: 1e8, tangential: 1e8}, strength: {shear: 1e5}}}\n\

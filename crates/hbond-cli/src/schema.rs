@@ -1,0 +1,187 @@
+//! The scene reference: every key of a scene with its type, default, unit
+//! and meaning, as printed by `hbond schema` and as the README's
+//! "Scene reference" section (a test keeps the two identical).
+
+/// One key of the scene format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Key {
+    /// Dotted path; `stages[].x` is a key of every stage of that type.
+    pub path: &'static str,
+    /// YAML type.
+    pub ty: &'static str,
+    /// Default when the key is left out (`required` if it may not be).
+    pub default: &'static str,
+    /// SI unit, `-` for none.
+    pub unit: &'static str,
+    /// What the key means.
+    pub meaning: &'static str,
+}
+
+const fn k(
+    path: &'static str,
+    ty: &'static str,
+    default: &'static str,
+    unit: &'static str,
+    meaning: &'static str,
+) -> Key {
+    Key {
+        path,
+        ty,
+        default,
+        unit,
+        meaning,
+    }
+}
+
+/// Every key of a scene, in the order of the scene format.
+pub const KEYS: &[Key] = &[
+    k("name", "string", "scene", "-", "Name of the scene; the default output directory is `hbond-out/<name>`."),
+    k("material", "mapping", "(the material below, bonded)", "-", "Grain and bond material (MODEL.md §1, §3)."),
+    k("material.radius", "float > 0", "1.0", "m", "Grain radius `r`."),
+    k("material.particle_stiffness.normal", "float > 0", "2.0e8", "N/m", "Particle normal stiffness `knp`."),
+    k("material.particle_stiffness.tangential", "float > 0", "1.0e8", "N/m", "Particle tangential stiffness `ktp`."),
+    k("material.friction_angle_deg", "float in (0, 90)", "30.0", "deg", "Inter-particle friction angle `φ`; `μ = tan φ`."),
+    k("material.rotation_constraint", "bool", "true", "-", "The flag `g`: `true` is the H-bond paper's model (g = 1), `false` the 2011 H-model (g = 0)."),
+    k("material.bond", "mapping or null", "null when `material` is given", "-", "The solid bond; null or left out of a given `material` for an unbonded specimen. A scene without `material` gets the bond below."),
+    k("material.bond.stiffness.normal", "float > 0", "2.0e8 (required in a bond)", "N/m", "Bond normal stiffness `knb`, in series with the particles."),
+    k("material.bond.stiffness.tangential", "float > 0", "1.0e8 (required in a bond)", "N/m", "Bond tangential stiffness `ktb`."),
+    k("material.bond.strength.compression", "float >= 0 or null", "5.0e5 (.inf if left out of `strength`)", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`."),
+    k("material.bond.strength.traction", "float >= 0 or null", "5.0e5 (.inf if left out of `strength`)", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`."),
+    k("material.bond.strength.shear", "float >= 0 or null", "6.0e5 (.inf if left out of `strength`)", "N", "Shear strength `Rs` (contact 1): the bond fails when `|Ft| >= Rs`."),
+    k("fabric.opening_angle_deg", "float in (30, 90)", "40.0", "deg", "Initial opening angle `α0` of the cells."),
+    k("fabric.directions", "integer >= 2", "360", "-", "Number `N` of cell orientations `θi = iπ/N`."),
+    k("fabric.anisotropy.amplitude", "float in [0, 1)", "0.0", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
+    k("fabric.anisotropy.direction_deg", "float", "0.0", "deg", "Direction `θa` of the most populated orientation."),
+    k("fabric.cell_volume", "hexagon, box_in or box_out", "hexagon", "-", "Cell-volume convention: the hexagon through the grain centres, the box through them, or the box around the grains."),
+    k("numerics.scheme", "event or plain", "event", "-", "`event` locates every contact event inside an increment; `plain` tests the limits at its end."),
+    k("numerics.stress_tolerance", "float in (0, 1)", "1.0e-8", "-", "Relative tolerance on the controlled stresses."),
+    k("numerics.max_events_per_step", "integer in [1, 1000]", "16", "-", "Cap on the events located in one cell in one increment."),
+    k("numerics.recontact", "bool", "true", "-", "Let collapsed cells re-form when their contacts close (MODEL.md §6)."),
+    k("numerics.threads", "integer in [0, 1024]", "0", "-", "Worker threads; 0 uses all cores."),
+    k("numerics.max_iterations", "integer in [1, 1000]", "25", "-", "Newton iterations per increment before the fallbacks."),
+    k("numerics.max_step_cuts", "integer in [0, 40]", "12", "-", "Halvings of an increment before the stage stops with an error."),
+    k("numerics.kinematics", "euler or exponential", "euler", "-", "Update of the cell lengths: explicit (MODEL.md §2) or the exact exponential solution."),
+    k("numerics.symmetry", "auto or off", "auto", "-", "Use the mirror symmetry θ ↔ π − θ when it holds (half the cells computed)."),
+    k("numerics.equilibrium_corrections", "integer in [0, 20]", "3", "-", "Newton corrections of each cell's equilibrium at the end of an increment; 0 is the one-shot residual-corrected scheme of MODEL.md §4."),
+    k("stages", "list", "required", "-", "Loading stages, run in order; each has a `type`."),
+    k("stages[].type", "isotropic, biaxial, proportional or general", "required", "-", "The kind of stage."),
+    k("stages[].name", "string", "stageN", "-", "Name of the stage in the outputs (N counts from 1)."),
+    k("stages[].steps", "integer >= 1", "required", "-", "Number of equal increments."),
+    k("stages[].pressure", "float", "required (isotropic)", "Pa", "Isotropic: `σ11 = σ22` ramped to this value, `ε12 = 0`."),
+    k("stages[].lateral_stress", "float", "required (biaxial)", "Pa", "Biaxial: `σ22` held at this value (ramped from the current one), `ε12 = 0`."),
+    k("stages[].axial_strain", "float in (-0.5, 0.5)", "required (biaxial, proportional)", "-", "Axial strain added to `ε11` over the stage."),
+    k("stages[].lambda", "float", "required (proportional)", "-", "Proportional: `δε22 = λ δε11`; -1 is isochoric."),
+    k("stages[].e11", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: component 11, a total strain increment over the stage or a stress target at its end (ramped); `s11` is a synonym."),
+    k("stages[].e22", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: component 22, as `e11`; `s22` is a synonym."),
+    k("stages[].e12", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: the tensor shear component 12, as `e11`; `s12` is a synonym."),
+    k("output.dir", "path", "hbond-out/<name>", "-", "Output directory (`-o DIR` overrides it)."),
+    k("output.every", "integer >= 1", "1", "-", "Write every n-th step to `history.csv` and `cells.csv`; the last step of each stage is always written."),
+    k("output.track_orientations_deg", "list of floats", "[]", "deg", "Orientations whose cells go to `cells.csv`; each is the nearest discrete orientation."),
+];
+
+/// The scene reference as Markdown, the text of `hbond schema`.
+pub fn render() -> String {
+    let mut s = String::new();
+    s.push_str(
+        "Every key of a scene file (YAML, SI units, compression positive). A key\n\
+         that is not listed is an error; a key left out takes its default. Any\n\
+         scalar can be overridden from the command line with\n\
+         `--set path=value`, such as `--set material.bond.strength.shear=8e5` or\n\
+         `--set stages[1].steps=200`. `hbond validate SCENE` prints a scene\n\
+         with every default filled in.\n\n",
+    );
+    s.push_str("| key | type | default | unit | meaning |\n");
+    s.push_str("| --- | --- | --- | --- | --- |\n");
+    for key in KEYS {
+        s.push_str(&format!(
+            "| `{}` | {} | `{}` | {} | {} |\n",
+            key.path, key.ty, key.default, key.unit, key.meaning
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_yaml::Value;
+
+    fn leaves(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
+        match v {
+            Value::Mapping(m) if !m.is_empty() => {
+                for (k, x) in m {
+                    let k = k.as_str().unwrap();
+                    let p = if prefix.is_empty() {
+                        k.to_string()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    leaves(&p, x, out);
+                }
+            }
+            _ => out.push((prefix.to_string(), v.clone())),
+        }
+    }
+
+    fn key(path: &str) -> &'static Key {
+        KEYS.iter()
+            .find(|k| k.path == path)
+            .unwrap_or_else(|| panic!("`{path}` is not in the scene reference"))
+    }
+
+    /// Every key of a resolved scene is documented, with its true default.
+    #[test]
+    fn every_resolved_key_is_documented_with_its_default() {
+        let s = crate::scene::from_str("stages: [{type: isotropic, pressure: 1.0e5, steps: 1}]")
+            .unwrap();
+        let v = serde_yaml::to_value(&s).unwrap();
+        let mut out = Vec::new();
+        leaves("", &v, &mut out);
+        for (path, value) in out {
+            if path == "stages" {
+                continue;
+            }
+            let k = key(&path);
+            let first = k.default.split(" (").next().unwrap();
+            let doc: Value = serde_yaml::from_str(first).unwrap();
+            let same = match (&doc, &value) {
+                (Value::Number(a), Value::Number(b)) => a.as_f64() == b.as_f64(),
+                _ => doc == value,
+            };
+            assert!(
+                same,
+                "`{path}`: documented default `{}`, resolved {value:?}",
+                k.default
+            );
+        }
+    }
+
+    /// Every stage key of every stage type is documented.
+    #[test]
+    fn every_stage_key_is_documented() {
+        let text = "stages:\n\
+            - {name: a, type: isotropic, pressure: 1.0e5, steps: 1}\n\
+            - {name: b, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.01, steps: 1}\n\
+            - {name: c, type: proportional, lambda: -1, axial_strain: 0.01, steps: 1}\n\
+            - {name: d, type: general, steps: 1, e11: {strain: 0.01}, e22: {stress: 1.0e5}, e12: {strain: 0}}\n";
+        let s = crate::scene::from_str(text).unwrap();
+        let v = serde_yaml::to_value(&s.stages).unwrap();
+        for stage in v.as_sequence().unwrap() {
+            for (k, _) in stage.as_mapping().unwrap() {
+                key(&format!("stages[].{}", k.as_str().unwrap()));
+            }
+        }
+        key("stages[].type");
+    }
+
+    #[test]
+    fn documented_paths_are_unique() {
+        for (i, a) in KEYS.iter().enumerate() {
+            assert!(
+                KEYS[i + 1..].iter().all(|b| b.path != a.path),
+                "{} twice",
+                a.path
+            );
+        }
+    }
+}
