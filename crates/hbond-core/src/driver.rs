@@ -133,6 +133,7 @@ impl<'a> Driver<'a> {
     /// Run every stage, reporting the initial state first.
     pub fn run(&mut self, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
         crate::params::validate_stages(stages)?;
+        crate::params::validate_reachable(self.model.material(), stages)?;
         let rec = self.model.record(0, 0, 0);
         obs.on_step(self.model, &rec, &[])?;
         for (i, s) in stages.iter().enumerate() {

@@ -445,7 +445,10 @@ impl Stage {
                             finite(&format!("{key}.strain"), *e)?;
                             strain_range(&format!("{path}.{key}.strain"), *e)?;
                         }
-                        Some(Component::Stress(s)) => finite(&format!("{key}.stress"), *s)?,
+                        // A stress is written under its synonym `s11`, `s22`, `s12`.
+                        Some(Component::Stress(s)) => {
+                            finite(&format!("{}.stress", key.replacen('e', "s", 1)), *s)?
+                        }
                         None => {}
                     }
                 }
@@ -647,6 +650,52 @@ pub fn validate_stages(stages: &[Stage]) -> Result<()> {
     }
     for (i, s) in stages.iter().enumerate() {
         s.validate(&format!("stages[{i}]"))?;
+    }
+    Ok(())
+}
+
+/// Check that no stage controls a stress that `material` can never carry.
+///
+/// A material without tensile strength (no bond, or `Rnt = 0`) has
+/// compressive normal forces only. The trace of its Love–Weber sum is then
+/// `Σ w (4 d1 Fn1 + 2 d2 Fn2) ≥ 0`, and the secondary contacts are
+/// compressive too (MODEL.md §6), so `σ11 + σ22 ≥ 0` in every state. A stage
+/// that controls both normal stresses with a negative sum (an isotropic
+/// tension) can never be reached, and is refused before the run.
+pub fn validate_reachable(material: &Material, stages: &[Stage]) -> Result<()> {
+    let tensionless = material
+        .bond
+        .as_ref()
+        .is_none_or(|b| b.strength.traction == 0.0);
+    if !tensionless {
+        return Ok(());
+    }
+    for (i, s) in stages.iter().enumerate() {
+        let (field, value, sum) = match s {
+            Stage::Isotropic { pressure, .. } => (
+                format!("stages[{i}].pressure"),
+                pressure.to_string(),
+                2.0 * pressure,
+            ),
+            Stage::General {
+                e11: Some(Component::Stress(a)),
+                e22: Some(Component::Stress(b)),
+                ..
+            } => (
+                format!("stages[{i}]"),
+                format!("s11 + s22 = {}", a + b),
+                a + b,
+            ),
+            _ => continue,
+        };
+        if sum < 0.0 {
+            return Err(HbondError::invalid(
+                field,
+                value,
+                "controls a stress that cannot be reached: the material carries no tension \
+                 (no bond, or a bond of zero tensile strength), so σ11 + σ22 ≥ 0 in every state",
+            ));
+        }
     }
     Ok(())
 }
