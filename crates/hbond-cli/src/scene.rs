@@ -156,6 +156,12 @@ fn humanize(msg: &str) -> String {
     if let Some(i) = msg.find(" at line ") {
         msg.truncate(i);
     }
+    // Say what a value must be in the user's terms, not Rust's type names.
+    if msg.ends_with("expected usize") {
+        msg = msg.replace("expected usize", "expected a whole number ≥ 0");
+    } else if msg.ends_with("expected f64") {
+        msg = msg.replace("expected f64", "expected a number");
+    }
     // serde: "unknown field `x`, expected one of `a`, `b`" or "expected `a` or `b`"
     for (prefix, what) in [("unknown field `", "key"), ("unknown variant `", "value")] {
         if let Some(at) = msg.find(prefix) {
