@@ -567,19 +567,23 @@ fn located(
 
 /// Deserialize and validate a YAML value; errors are located in `text`
 /// (the value's source, if any) or in the overrides.
+/// A `material` given without `bond` is an unbonded specimen, as `bond:
+/// null` is; a scene without `material` takes the core's default material,
+/// which is bonded.
+fn prepare(value: &serde_yaml::Value) -> serde_yaml::Value {
+    let mut value = value.clone();
+    if let Some(serde_yaml::Value::Mapping(m)) = value.get_mut("material") {
+        m.entry("bond".into()).or_insert(serde_yaml::Value::Null);
+    }
+    value
+}
+
 fn resolve(
     value: &serde_yaml::Value,
     text: Option<&str>,
     overrides: &[(String, String)],
 ) -> Result<Scene, SceneError> {
-    // A `material` given without `bond` is an unbonded specimen, as
-    // `bond: null` is; a scene without `material` takes the core's default
-    // material, which is bonded.
-    let mut value = value.clone();
-    if let Some(serde_yaml::Value::Mapping(m)) = value.get_mut("material") {
-        m.entry("bond".into()).or_insert(serde_yaml::Value::Null);
-    }
-    let value = &value;
+    let value = &prepare(value);
     let scene =
         deserialize_scene(value).map_err(|(segs, msg)| located(&segs, msg, text, overrides))?;
     validate(&scene).map_err(|e| {
@@ -608,6 +612,15 @@ pub fn from_str_with(text: &str, overrides: &[(String, String)]) -> Result<Scene
         column: e.location().map(|l| l.column()),
         message: humanize(&e.to_string()),
     })?;
+    if overrides.is_empty() {
+        return resolve(&value, Some(text), overrides);
+    }
+    // An override lands on the file's scene with every default filled in,
+    // so `--set material.bond.strength.shear=8e5` keeps the default
+    // stiffness of a bond the file does not spell out.
+    let base = deserialize_scene(&prepare(&value))
+        .map_err(|(segs, msg)| located(&segs, msg, Some(text), &[]))?;
+    value = base.to_plain_value();
     for (k, v) in overrides {
         apply_override(&mut value, k, v)?;
     }
@@ -740,6 +753,13 @@ impl Scene {
     /// A `general` stage's components are written in the flow form of the
     /// scene format, `e11: {strain: 0.01}`, rather than as YAML tags.
     pub fn to_yaml(&self) -> String {
+        serde_yaml::to_string(&self.to_plain_value())
+            .unwrap_or_else(|e| format!("# cannot serialize the scene: {e}\n"))
+    }
+
+    /// The resolved scene as a YAML value in the form of the scene format:
+    /// a component of a `general` stage is `{strain: x}`, not a YAML tag.
+    pub fn to_plain_value(&self) -> serde_yaml::Value {
         fn untag(v: &mut serde_yaml::Value) {
             use serde_yaml::Value;
             match v {
@@ -759,11 +779,9 @@ impl Scene {
                 _ => {}
             }
         }
-        let text = serde_yaml::to_value(self).and_then(|mut v| {
-            untag(&mut v);
-            serde_yaml::to_string(&v)
-        });
-        text.unwrap_or_else(|e| format!("# cannot serialize the scene: {e}\n"))
+        let mut v = serde_yaml::to_value(self).unwrap_or(serde_yaml::Value::Null);
+        untag(&mut v);
+        v
     }
 }
 
@@ -842,6 +860,56 @@ mod tests {
         .unwrap();
         assert_eq!(s.material.bond.unwrap().strength.shear, 8e5);
         assert_eq!(s.stages[1].steps(), 10);
+    }
+
+    #[test]
+    fn override_lands_on_the_defaults() {
+        let text = "stages: [{type: isotropic, pressure: 1e5, steps: 1}]\n";
+        let s = from_str_with(
+            text,
+            &[("material.bond.strength.shear".into(), "8e5".into())],
+        )
+        .unwrap();
+        let b = s.material.bond.unwrap();
+        assert_eq!(b.strength.shear, 8e5);
+        assert_eq!(
+            b.stiffness,
+            hbond_core::params::Material::default()
+                .bond
+                .unwrap()
+                .stiffness
+        );
+        // A general stage's components survive the round trip through a value.
+        let s = from_str_with(
+            builtin("general").unwrap(),
+            &[("stages[1].e11.strain".into(), "0.02".into())],
+        )
+        .unwrap();
+        assert_eq!(
+            s.stages[1],
+            from_str(builtin("general").unwrap())
+                .map(|g| {
+                    let mut st = g.stages[1].clone();
+                    if let Stage::General { e11, .. } = &mut st {
+                        *e11 = Some(hbond_core::params::Component::Strain(0.02));
+                    }
+                    st
+                })
+                .unwrap()
+        );
+    }
+
+    #[test]
+    fn errors_are_located_in_the_text_or_in_the_override() {
+        let text = "name: x\nfabric:\n  directions: 1\nstages: [{type: isotropic, pressure: 1e5, steps: 1}]\n";
+        let e = from_str(text).unwrap_err();
+        assert_eq!(
+            (e.path.as_str(), e.line, e.column),
+            ("fabric.directions", Some(3), Some(3))
+        );
+        let e = from_str_with(text, &[("fabric.directions".into(), "0".into())]).unwrap_err();
+        assert!(e.message.contains("--set fabric.directions=0"), "{e}");
+        assert!(from_str_with(text, &[("fabric.directions".into(), "90".into())]).is_ok());
     }
 
     #[test]

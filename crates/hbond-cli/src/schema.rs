@@ -47,7 +47,7 @@ pub const KEYS: &[Key] = &[
     k("material.bond.stiffness.tangential", "float > 0", "1.0e8 (required in a bond)", "N/m", "Bond tangential stiffness `ktb`."),
     k("material.bond.strength.compression", "float >= 0 or null", "5.0e5 (.inf if left out of `strength`)", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`."),
     k("material.bond.strength.traction", "float >= 0 or null", "5.0e5 (.inf if left out of `strength`)", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`."),
-    k("material.bond.strength.shear", "float >= 0 or null", "6.0e5 (.inf if left out of `strength`)", "N", "Shear strength `Rs` (contact 1): the bond fails when `|Ft| >= Rs`."),
+    k("material.bond.strength.shear", "float >= 0 or null", "6.0e5 (.inf if left out of `strength`)", "N", "Shear strength `Rs` (contact 1): the bond fails when the magnitude of `Ft` reaches `Rs`."),
     k("fabric.opening_angle_deg", "float in (30, 90)", "40.0", "deg", "Initial opening angle `α0` of the cells."),
     k("fabric.directions", "integer >= 2", "360", "-", "Number `N` of cell orientations `θi = iπ/N`."),
     k("fabric.anisotropy.amplitude", "float in [0, 1)", "0.0", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
@@ -79,6 +79,19 @@ pub const KEYS: &[Key] = &[
     k("output.track_orientations_deg", "list of floats", "[]", "deg", "Orientations whose cells go to `cells.csv`; each is the nearest discrete orientation."),
 ];
 
+/// A default as Markdown: the value as code, a remark after it as text.
+fn default_cell(d: &str) -> String {
+    if d.starts_with('(') || d.starts_with("required") {
+        return d.to_string();
+    }
+    for sep in [" (", " when "] {
+        if let Some(i) = d.find(sep) {
+            return format!("`{}`{}", &d[..i], &d[i..]);
+        }
+    }
+    format!("`{d}`")
+}
+
 /// The scene reference as Markdown, the text of `hbond schema`.
 pub fn render() -> String {
     let mut s = String::new();
@@ -94,8 +107,12 @@ pub fn render() -> String {
     s.push_str("| --- | --- | --- | --- | --- |\n");
     for key in KEYS {
         s.push_str(&format!(
-            "| `{}` | {} | `{}` | {} | {} |\n",
-            key.path, key.ty, key.default, key.unit, key.meaning
+            "| `{}` | {} | {} | {} | {} |\n",
+            key.path,
+            key.ty,
+            default_cell(key.default),
+            key.unit,
+            key.meaning
         ));
     }
     s
