@@ -14,7 +14,7 @@ fabric:
   opening_angle_deg: 40.0            # alpha0
   directions: 360
   anisotropy: {amplitude: 0.0, direction_deg: 0.0}
-  cell_volume: hexagon               # hexagon | box_in | box_out
+  cell_volume: hexagon               # hexagon | box_in | box_out | polygon
 numerics:
   scheme: event                      # event | plain
   stress_tolerance: 1.0e-8           # relative

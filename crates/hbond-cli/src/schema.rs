@@ -52,7 +52,7 @@ pub const KEYS: &[Key] = &[
     k("fabric.directions", "integer >= 2", "360", "-", "Number `N` of cell orientations `θi = iπ/N`."),
     k("fabric.anisotropy.amplitude", "float in [0, 1)", "0.0", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
     k("fabric.anisotropy.direction_deg", "float", "0.0", "deg", "Direction `θa` of the most populated orientation."),
-    k("fabric.cell_volume", "hexagon, box_in or box_out", "hexagon", "-", "Cell-volume convention: the hexagon through the grain centres, the box through them, or the box around the grains."),
+    k("fabric.cell_volume", "hexagon, box_in, box_out or polygon", "hexagon", "-", "Cell-volume convention: MODEL.md's hexagon l1 (l2 − 2r cos α), the box through the grain centres, the box around the grains, or the true area of the hexagon through the centres (hbond's variant, see docs/model.md)."),
     k("numerics.scheme", "event or plain", "event", "-", "`event` locates every contact event inside an increment; `plain` tests the limits at its end."),
     k("numerics.stress_tolerance", "float in (0, 1)", "1.0e-8", "-", "Relative tolerance on the controlled stresses."),
     k("numerics.max_events_per_step", "integer in [1, 1000]", "16", "-", "Cap on the events located in one cell in one increment."),

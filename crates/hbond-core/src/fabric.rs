@@ -133,6 +133,7 @@ pub fn cell_volume(kind: CellVolume, l1: f64, l2: f64, alpha: f64, r: f64) -> f6
         CellVolume::Hexagon => l1 * (l2 - 2.0 * r * alpha.cos()),
         CellVolume::BoxIn => l1 * l2,
         CellVolume::BoxOut => (l1 + 2.0 * r) * (l2 + 2.0 * r),
+        CellVolume::Polygon => l2 * (l1 - 0.5 * l2 / alpha.tan()),
     }
 }
 
@@ -176,6 +177,19 @@ mod tests {
         assert!(!Orientations::new(&f, true).mirrored);
         f.anisotropy.direction_deg = 90.0;
         assert!(Orientations::new(&f, true).mirrored);
+    }
+
+    #[test]
+    fn polygon_volume_is_the_true_hexagon_area() {
+        // Regular hexagon of side 2r = 2: area 6√3.
+        let a = 60f64.to_radians();
+        let v = cell_volume(CellVolume::Polygon, 4.0, 2.0 * 3f64.sqrt(), a, 1.0);
+        approx::assert_relative_eq!(v, 6.0 * 3f64.sqrt(), max_relative = 1e-14);
+        // α = 40°, d1 = d2 = 2: l2 (d2 + d1 cos α).
+        let a = 40f64.to_radians();
+        let (l1, l2) = (2.0 + 4.0 * a.cos(), 4.0 * a.sin());
+        let v = cell_volume(CellVolume::Polygon, l1, l2, a, 1.0);
+        approx::assert_relative_eq!(v, l2 * (2.0 + 2.0 * a.cos()), max_relative = 1e-14);
     }
 
     #[test]

@@ -138,6 +138,10 @@ pub enum CellVolume {
     BoxIn,
     /// The box around the grains: `(l1 + 2r)(l2 + 2r)`.
     BoxOut,
+    /// The true area of the hexagon through the six grain centres,
+    /// `l2 (l1 − l2 / (2 tan α)) = l2 (d2 + d1 cos α)`: hbond's variant of
+    /// `hexagon` (see docs/model.md, "The hexagon volume").
+    Polygon,
 }
 
 /// The statistical set of cells (MODEL.md §1 and §7).
