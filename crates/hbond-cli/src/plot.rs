@@ -597,7 +597,18 @@ fn cell_figure(
             rows.iter().map(|(e, c)| (100.0 * e, kn(c.fn2))).collect(),
         ),
     ];
-    let path_pts: Vec<(f64, f64)> = rows.iter().map(|(_, c)| (kn(c.fn1), kn(c.ft1))).collect();
+    // The path of contact 1 up to the last state that carries a force: the
+    // jump to zero at a collapse is not a path through the plane.
+    let loaded = last_loaded.map_or(rows.len(), |i| (i + 1).min(rows.len()));
+    let path_pts: Vec<(f64, f64)> = rows[..loaded]
+        .iter()
+        .map(|(_, c)| (kn(c.fn1), kn(c.ft1)))
+        .collect();
+    let end_label = if collapsed.is_some() {
+        "last loaded state, then the cell collapses"
+    } else {
+        "end"
+    };
     // Dashed lines where this cell's bonds fail.
     let marks: Vec<VLine> = failures
         .iter()
@@ -624,7 +635,7 @@ fn cell_figure(
             &marks,
             SeriesLabelPosition::UpperRight,
         )?;
-        force_plane(&r, theta, &path_pts, lim)
+        force_plane(&r, theta, &path_pts, end_label, lim)
     })
 }
 
@@ -633,6 +644,7 @@ fn force_plane(
     area: &Area<'_>,
     theta: f64,
     pts: &[(f64, f64)],
+    end_label: &str,
     lim: Option<Limits>,
 ) -> std::result::Result<(), String> {
     let fin = |v: Option<f64>| v.filter(|x| x.is_finite()).map(|x| x / 1e3);
@@ -755,7 +767,7 @@ fn force_plane(
                 6,
                 COMPRESSION.stroke_width(2)
             )))
-            .map(|s| s.label("end").legend(|(x, y)| Cross::new(
+            .map(|s| s.label(end_label).legend(|(x, y)| Cross::new(
                 (x + 10, y),
                 5,
                 COMPRESSION.stroke_width(2)
