@@ -566,22 +566,38 @@ fn ctrl_c_stops_after_the_step_and_leaves_a_valid_history() {
     );
 }
 
-/// The README's scene reference is the text of `hbond schema`.
+/// The README's scene reference is the text of `hbond schema`. After a
+/// change of the scene format, `HBOND_UPDATE_README=1 cargo test --test cli
+/// readme` rewrites the section.
 #[test]
 fn readme_scene_reference_is_hbond_schema() {
     let s = Sandbox::new();
     let schema = text(&s.ok(&["schema"]).stdout);
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
+    let readme = std::fs::read_to_string(path).unwrap();
+    let head = "\n## Scene reference\n";
     let start = readme
-        .find("\n## Scene reference\n")
-        .expect("README has a `## Scene reference` section");
-    let body = &readme[start + "\n## Scene reference\n".len()..];
-    let end = body.find("\n## ").unwrap_or(body.len());
+        .find(head)
+        .expect("README has a `## Scene reference` section")
+        + head.len();
+    let end = readme[start..]
+        .find("\n## ")
+        .map_or(readme.len(), |e| start + e);
+    if std::env::var_os("HBOND_UPDATE_README").is_some() {
+        let new = format!(
+            "{}\n{}\n{}",
+            &readme[..start],
+            schema.trim(),
+            &readme[end..]
+        );
+        std::fs::write(path, new).unwrap();
+        return;
+    }
     assert_eq!(
-        body[..end].trim(),
+        readme[start..end].trim(),
         schema.trim(),
-        "README's scene reference differs from `hbond schema`"
+        "README's scene reference differs from `hbond schema`; \
+         `HBOND_UPDATE_README=1 cargo test --test cli readme` rewrites it"
     );
     for key in [
         "material.bond.strength.shear",

@@ -9,7 +9,10 @@ pub struct Key {
     pub path: &'static str,
     /// YAML type.
     pub ty: &'static str,
-    /// Default when the key is left out (`required` if it may not be).
+    /// For a key with a value in the resolved default scene, a remark
+    /// printed after that value (the value itself is read from the code, so
+    /// it never goes stale); for the other keys, the whole default
+    /// (`required` if the key may not be left out).
     pub default: &'static str,
     /// SI unit, `-` for none.
     pub unit: &'static str,
@@ -35,34 +38,34 @@ const fn k(
 
 /// Every key of a scene, in the order of the scene format.
 pub const KEYS: &[Key] = &[
-    k("name", "string", "scene", "-", "Name of the scene; the default output directory is `hbond-out/<name>`."),
+    k("name", "string", "", "-", "Name of the scene; the default output directory is `hbond-out/<name>`."),
     k("material", "mapping", "(the material below, bonded)", "-", "Grain and bond material (MODEL.md §1, §3)."),
-    k("material.radius", "float > 0", "1.0", "m", "Grain radius `r`."),
-    k("material.particle_stiffness.normal", "float > 0", "2.0e8", "N/m", "Particle normal stiffness `knp`."),
-    k("material.particle_stiffness.tangential", "float > 0", "1.0e8", "N/m", "Particle tangential stiffness `ktp`."),
-    k("material.friction_angle_deg", "float in (0, 90)", "30.0", "deg", "Inter-particle friction angle `φ`; `μ = tan φ`."),
-    k("material.rotation_constraint", "bool", "true", "-", "The flag `g`: `true` is the H-bond paper's model (g = 1), `false` the 2011 H-model (g = 0)."),
+    k("material.radius", "float > 0", "", "m", "Grain radius `r`."),
+    k("material.particle_stiffness.normal", "float > 0", "", "N/m", "Particle normal stiffness `knp`."),
+    k("material.particle_stiffness.tangential", "float > 0", "", "N/m", "Particle tangential stiffness `ktp`."),
+    k("material.friction_angle_deg", "float in (0, 90)", "", "deg", "Inter-particle friction angle `φ`; `μ = tan φ`."),
+    k("material.rotation_constraint", "bool", "", "-", "The flag `g`: `true` is the H-bond paper's model (g = 1), `false` the 2011 H-model (g = 0)."),
     k("material.bond", "mapping or null", "null when `material` is given", "-", "The solid bond; null or left out of a given `material` for an unbonded specimen. A scene without `material` gets the bond below."),
-    k("material.bond.stiffness.normal", "float > 0", "2.0e8 (required in a bond)", "N/m", "Bond normal stiffness `knb`, in series with the particles."),
-    k("material.bond.stiffness.tangential", "float > 0", "1.0e8 (required in a bond)", "N/m", "Bond tangential stiffness `ktb`."),
-    k("material.bond.strength.compression", "float >= 0 or null", "5.0e5 (.inf if left out of `strength`)", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`."),
-    k("material.bond.strength.traction", "float >= 0 or null", "5.0e5 (.inf if left out of `strength`)", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`."),
-    k("material.bond.strength.shear", "float >= 0 or null", "6.0e5 (.inf if left out of `strength`)", "N", "Shear strength `Rs` (contact 1): the bond fails when the magnitude of `Ft` reaches `Rs`."),
-    k("fabric.opening_angle_deg", "float in (30, 90)", "40.0", "deg", "Initial opening angle `α0` of the cells."),
-    k("fabric.directions", "integer >= 2", "360", "-", "Number `N` of cell orientations `θi = iπ/N`."),
-    k("fabric.anisotropy.amplitude", "float in [0, 1)", "0.0", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
-    k("fabric.anisotropy.direction_deg", "float", "0.0", "deg", "Direction `θa` of the most populated orientation."),
-    k("fabric.cell_volume", "hexagon, box_in, box_out or polygon", "hexagon", "-", "Cell-volume convention: MODEL.md's hexagon l1 (l2 − 2r cos α), the box through the grain centres, the box around the grains, or the true area of the hexagon through the centres (hbond's variant, see docs/model.md)."),
-    k("numerics.scheme", "event or plain", "event", "-", "`event` locates every contact event inside an increment; `plain` tests the limits at its end."),
-    k("numerics.stress_tolerance", "float in (0, 1)", "1.0e-8", "-", "Relative tolerance on the controlled stresses."),
-    k("numerics.max_events_per_step", "integer in [1, 1000]", "16", "-", "Cap on the events located in one cell in one increment."),
-    k("numerics.recontact", "bool", "true", "-", "Let collapsed cells re-form when their contacts close (MODEL.md §6)."),
-    k("numerics.threads", "integer in [0, 1024]", "0", "-", "Worker threads; 0 uses all cores."),
-    k("numerics.max_iterations", "integer in [1, 1000]", "25", "-", "Newton iterations per increment before the fallbacks."),
-    k("numerics.max_step_cuts", "integer in [0, 40]", "12", "-", "Halvings of an increment before the stage stops with an error."),
-    k("numerics.kinematics", "euler or exponential", "euler", "-", "Update of the cell lengths: explicit (MODEL.md §2) or the exact exponential solution."),
-    k("numerics.symmetry", "auto or off", "auto", "-", "Use the mirror symmetry θ ↔ π − θ when it holds (half the cells computed)."),
-    k("numerics.equilibrium_corrections", "integer in [0, 20]", "3", "-", "Newton corrections of each cell's equilibrium at the end of an increment; 0 is the one-shot residual-corrected scheme of MODEL.md §4."),
+    k("material.bond.stiffness.normal", "float > 0", "(required in a bond)", "N/m", "Bond normal stiffness `knb`, in series with the particles."),
+    k("material.bond.stiffness.tangential", "float > 0", "(required in a bond)", "N/m", "Bond tangential stiffness `ktb`."),
+    k("material.bond.strength.compression", "float >= 0 or null", "(.inf if left out of `strength`)", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`."),
+    k("material.bond.strength.traction", "float >= 0 or null", "(.inf if left out of `strength`)", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`."),
+    k("material.bond.strength.shear", "float >= 0 or null", "(.inf if left out of `strength`)", "N", "Shear strength `Rs` (contact 1): the bond fails when the magnitude of `Ft` reaches `Rs`."),
+    k("fabric.opening_angle_deg", "float in (30, 90)", "", "deg", "Initial opening angle `α0` of the cells."),
+    k("fabric.directions", "integer >= 2", "", "-", "Number `N` of cell orientations `θi = iπ/N`."),
+    k("fabric.anisotropy.amplitude", "float in [0, 1)", "", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
+    k("fabric.anisotropy.direction_deg", "float", "", "deg", "Direction `θa` of the most populated orientation."),
+    k("fabric.cell_volume", "hexagon, box_in, box_out or polygon", "", "-", "Cell-volume convention: MODEL.md's hexagon l1 (l2 − 2r cos α), the box through the grain centres, the box around the grains, or the true area of the hexagon through the centres (hbond's variant, see docs/model.md)."),
+    k("numerics.scheme", "event or plain", "", "-", "`event` locates every contact event inside an increment; `plain` tests the limits at its end."),
+    k("numerics.stress_tolerance", "float in (0, 1)", "", "-", "Relative tolerance on the controlled stresses."),
+    k("numerics.max_events_per_step", "integer in [1, 1000]", "", "-", "Cap on the events located in one cell in one increment."),
+    k("numerics.recontact", "bool", "", "-", "Let collapsed cells re-form when their contacts close (MODEL.md §6)."),
+    k("numerics.threads", "integer in [0, 1024]", "", "-", "Worker threads; 0 uses all cores."),
+    k("numerics.max_iterations", "integer in [1, 1000]", "", "-", "Newton iterations per increment before the fallbacks."),
+    k("numerics.max_step_cuts", "integer in [0, 40]", "", "-", "Halvings of an increment before the stage stops with an error."),
+    k("numerics.kinematics", "euler or exponential", "", "-", "Update of the cell lengths: explicit (MODEL.md §2) or the exact exponential solution."),
+    k("numerics.symmetry", "auto or off", "", "-", "Use the mirror symmetry θ ↔ π − θ when it holds (half the cells computed)."),
+    k("numerics.equilibrium_corrections", "integer in [0, 20]", "", "-", "Newton corrections of each cell's equilibrium at the end of an increment; 0 is the one-shot residual-corrected scheme of MODEL.md §4."),
     k("stages", "list", "required", "-", "Loading stages, run in order; each has a `type`."),
     k("stages[].type", "isotropic, biaxial, proportional or general", "required", "-", "The kind of stage."),
     k("stages[].name", "string", "stageN", "-", "Name of the stage in the outputs (N counts from 1)."),
@@ -75,12 +78,51 @@ pub const KEYS: &[Key] = &[
     k("stages[].e22", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: component 22, as `e11`; `s22` is a synonym."),
     k("stages[].e12", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: the tensor shear component 12, as `e11`; `s12` is a synonym."),
     k("output.dir", "path", "hbond-out/<name>", "-", "Output directory (`-o DIR` overrides it)."),
-    k("output.every", "integer >= 1", "1", "-", "Write every n-th step to `history.csv` and `cells.csv`; the last step of each stage is always written."),
-    k("output.track_orientations_deg", "list of floats", "[]", "deg", "Orientations whose cells go to `cells.csv`; each is the nearest discrete orientation."),
+    k("output.every", "integer >= 1", "", "-", "Write every n-th step to `history.csv` and `cells.csv`; the last step of each stage is always written."),
+    k("output.track_orientations_deg", "list of floats", "", "deg", "Orientations whose cells go to `cells.csv`; each is the nearest discrete orientation."),
 ];
 
+/// The resolved scene of a file that gives nothing but a stage: every default.
+fn defaults() -> serde_yaml::Value {
+    crate::scene::from_str("stages: [{type: isotropic, pressure: 1.0e5, steps: 1}]")
+        .map(|s| s.to_plain_value())
+        .unwrap_or(serde_yaml::Value::Null)
+}
+
+/// The default value at a dotted path, when it is a scalar or an empty list.
+fn default_value(defaults: &serde_yaml::Value, path: &str) -> Option<String> {
+    use serde_yaml::Value;
+    let mut v = defaults;
+    for part in path.split('.') {
+        v = v.get(part)?;
+    }
+    Some(match v {
+        Value::Bool(b) => b.to_string(),
+        Value::String(s) => s.clone(),
+        Value::Number(n) if n.is_f64() => {
+            let x = n.as_f64()?;
+            if x != 0.0 && !(1e-3..1e4).contains(&x.abs()) {
+                format!("{x:e}")
+            } else {
+                format!("{x:?}")
+            }
+        }
+        Value::Number(n) => n.to_string(),
+        Value::Sequence(s) if s.is_empty() => "[]".into(),
+        _ => return None,
+    })
+}
+
 /// A default as Markdown: the value as code, a remark after it as text.
-fn default_cell(d: &str) -> String {
+fn default_cell(key: &Key, defaults: &serde_yaml::Value) -> String {
+    if let Some(v) = default_value(defaults, key.path) {
+        return if key.default.is_empty() {
+            format!("`{v}`")
+        } else {
+            format!("`{v}` {}", key.default)
+        };
+    }
+    let d = key.default;
     if d.starts_with('(') || d.starts_with("required") {
         return d.to_string();
     }
@@ -94,6 +136,7 @@ fn default_cell(d: &str) -> String {
 
 /// The scene reference as Markdown, the text of `hbond schema`.
 pub fn render() -> String {
+    let defaults = defaults();
     let mut s = String::new();
     s.push_str(
         "Every key of a scene file (YAML, SI units, compression positive). A key\n\
@@ -110,7 +153,7 @@ pub fn render() -> String {
             "| `{}` | {} | {} | {} | {} |\n",
             key.path,
             key.ty,
-            default_cell(key.default),
+            default_cell(key, &defaults),
             key.unit,
             key.meaning
         ));
@@ -146,31 +189,34 @@ mod tests {
             .unwrap_or_else(|| panic!("`{path}` is not in the scene reference"))
     }
 
-    /// Every key of a resolved scene is documented, with its true default.
+    /// Every key of a resolved scene is documented, and its default is
+    /// read from the code, not written by hand.
     #[test]
     fn every_resolved_key_is_documented_with_its_default() {
-        let s = crate::scene::from_str("stages: [{type: isotropic, pressure: 1.0e5, steps: 1}]")
-            .unwrap();
-        let v = serde_yaml::to_value(&s).unwrap();
+        let v = defaults();
         let mut out = Vec::new();
         leaves("", &v, &mut out);
-        for (path, value) in out {
+        assert!(out.len() > 20);
+        for (path, _) in out {
             if path == "stages" {
                 continue;
             }
             let k = key(&path);
-            let first = k.default.split(" (").next().unwrap();
-            let doc: Value = serde_yaml::from_str(first).unwrap();
-            let same = match (&doc, &value) {
-                (Value::Number(a), Value::Number(b)) => a.as_f64() == b.as_f64(),
-                _ => doc == value,
-            };
             assert!(
-                same,
-                "`{path}`: documented default `{}`, resolved {value:?}",
-                k.default
+                default_value(&v, &path).is_some(),
+                "`{path}` has no printable default"
+            );
+            assert!(
+                k.default.is_empty() || k.default.starts_with('('),
+                "`{path}`: write only a remark in parentheses, the value comes from the code"
             );
         }
+        let text = render();
+        assert!(
+            text.contains("| `fabric.directions` | integer >= 2 | `360` |"),
+            "{text}"
+        );
+        assert!(text.contains("| `material.bond.strength.shear` | float >= 0 or null | `6e5` (.inf if left out of `strength`) |"));
     }
 
     /// Every stage key of every stage type is documented.
@@ -189,6 +235,31 @@ mod tests {
             }
         }
         key("stages[].type");
+    }
+
+    /// The values listed for a key with a closed set of values are exactly
+    /// the values the parser accepts.
+    #[test]
+    fn documented_choices_are_the_accepted_values() {
+        let base = "stages: [{type: isotropic, pressure: 1.0e5, steps: 1}]";
+        for path in [
+            "fabric.cell_volume",
+            "numerics.scheme",
+            "numerics.kinematics",
+            "numerics.symmetry",
+        ] {
+            let documented: Vec<String> = key(path)
+                .ty
+                .replace(" or ", ", ")
+                .split(", ")
+                .map(|v| format!("`{v}`"))
+                .collect();
+            let e = crate::scene::from_str_with(base, &[(path.into(), "zzz".into())]).unwrap_err();
+            let valid = e.message.split("(valid: ").nth(1).unwrap_or_default();
+            let valid = valid.split(')').next().unwrap_or_default();
+            let accepted: Vec<String> = valid.split(", ").map(str::to_string).collect();
+            assert_eq!(documented, accepted, "`{path}`: {e}");
+        }
     }
 
     #[test]
