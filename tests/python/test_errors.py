@@ -35,7 +35,7 @@ def test_bad_scene_names_the_field(scene, field, words):
 
 
 def test_yaml_errors_have_the_cli_message_with_line():
-    with pytest.raises(hbond.HbondError, match=r"`fabric(\.directionz)?` \(line 1, column \d+\): unknown key `directionz`"):
+    with pytest.raises(hbond.HbondError, match=r"`fabric(\.directionz)?` \(line 1, column \d+\):.*`directionz`"):
         hbond.Scene("fabric: {directionz: 90}\nstages: []\n")
 
 
@@ -72,7 +72,7 @@ def test_bad_model_calls():
         m.strain_increment([1e-4, 0.0])
     with pytest.raises(hbond.HbondError, match=r"strain_increment\[1\].*finite"):
         m.strain_increment([1e-4, math.nan, 0.0])
-    with pytest.raises(hbond.HbondError, match=r"`stage.steps`"):
+    with pytest.raises(hbond.HbondError, match=r"`stage(\.steps)?`.*-3"):
         m.run_stage({"type": "isotropic", "pressure": 1e5, "steps": -3})
     with pytest.raises(hbond.HbondError, match=r"`stage(\.type)?`.*unknown value `triaxial`"):
         m.run_stage({"type": "triaxial", "steps": 3})

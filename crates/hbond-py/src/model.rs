@@ -21,9 +21,14 @@ use serde_yaml::{Mapping, Value};
 /// Components are ordered ``[11, 22, 12]`` (tensor shear component),
 /// compression positive, stresses in Pa.
 ///
+/// A model is used from one thread at a time (a call from a second thread
+/// while one runs raises ``RuntimeError``); :meth:`copy` gives independent
+/// models for parallel probes.
+///
 /// >>> m = hbond.Model(fabric={"directions": 90})
-/// >>> m.strain_increment([1e-4, 1e-4, 0.0])
-/// array([...])
+/// >>> s = m.strain_increment([1e-4, 1e-4, 0.0])    # stress [s11, s22, s12]
+/// >>> m.tangent().shape
+/// (3, 3)
 #[pyclass(module = "hbond", name = "Model")]
 pub struct PyModel {
     inner: hbond_core::Model,

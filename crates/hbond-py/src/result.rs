@@ -151,8 +151,8 @@ impl PyRunResult {
 ///
 /// >>> r = hbond.run({"fabric": {"directions": 90},
 /// ...                "stages": [{"type": "isotropic", "pressure": 1e5, "steps": 10}]})
-/// >>> r.history["sig11"][-1]
-/// 100000.0...
+/// >>> r.summary["status"], len(r.history["step"])
+/// ('completed', 11)
 #[pyfunction]
 #[pyo3(signature = (scene = None))]
 pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunResult> {

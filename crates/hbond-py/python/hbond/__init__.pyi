@@ -1,20 +1,20 @@
 """Type stubs of hbond: the H-bond model of cemented granular materials."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
-__all__: List[str]
+__all__ = ["HbondError", "Model", "Result", "Scene", "__version__", "default_scene", "run"]
 
 #: What ``run`` and ``Scene`` accept: a dict of the scene format, YAML text,
 #: a path to a YAML file, a Scene, or None for the default scene.
-SceneLike = Union["Scene", Mapping[str, Any], str, "os.PathLike[str]", None]
+_SceneLike = Union["Scene", Mapping[str, Any], str, "os.PathLike[str]", None]
 
 #: A table: CSV column name -> 1-D numpy array.
-Table = Dict[str, npt.NDArray[Any]]
+_Table = Dict[str, npt.NDArray[Any]]
 
 class HbondError(ValueError):
     """Any error of hbond, with the CLI's message naming the field.
@@ -25,6 +25,7 @@ class HbondError(ValueError):
 
     result: Optional["Result"]
 
+@final
 class Scene:
     """A validated scene: material, fabric, numerics, stages and output.
 
@@ -33,7 +34,7 @@ class Scene:
     comparable and picklable.
     """
 
-    def __init__(self, source: SceneLike = None) -> None: ...
+    def __new__(cls, source: _SceneLike = None) -> "Scene": ...
     @staticmethod
     def builtin(name: str) -> "Scene":
         """A built-in scene by name (``hbond example`` lists them)."""
@@ -52,23 +53,24 @@ class Scene:
     def to_yaml(self) -> str:
         """The resolved scene as YAML text, as ``hbond validate`` prints it."""
         ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
     def __reduce__(self) -> Any: ...
 
+@final
 class Result:
     """Everything a run produced, as dicts of 1-D numpy arrays keyed by the
     CSV column names, and the summary dict. Picklable."""
 
     @property
-    def history(self) -> Table:
+    def history(self) -> _Table:
         """The rows of ``history.csv``."""
         ...
     @property
-    def failures(self) -> Table:
+    def failures(self) -> _Table:
         """The rows of ``failures.csv``."""
         ...
     @property
-    def cells(self) -> Table:
+    def cells(self) -> _Table:
         """The rows of ``cells.csv`` (the tracked orientations)."""
         ...
     @property
@@ -89,18 +91,19 @@ class Result:
         ...
     def __reduce__(self) -> Any: ...
 
+@final
 class Model:
     """The H-bond material point, driven by hand.
 
     Components are ``[11, 22, 12]``, compression positive, stresses in Pa.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         material: Optional[Mapping[str, Any]] = None,
         fabric: Optional[Mapping[str, Any]] = None,
         numerics: Optional[Mapping[str, Any]] = None,
-    ) -> None: ...
+    ) -> "Model": ...
     def strain_increment(self, increment: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]:
         """Advance by ``[d11, d22, d12]`` under strain control; return the stress."""
         ...
@@ -119,7 +122,7 @@ class Model:
     def tangent(self) -> npt.NDArray[np.float64]:
         """The 3×3 macro tangent ``dσ/dε`` of the current state."""
         ...
-    def run_stage(self, stage: Mapping[str, Any]) -> Table:
+    def run_stage(self, stage: Mapping[str, Any]) -> _Table:
         """Run one stage dict of the scene format; return its history rows."""
         ...
     def copy(self) -> "Model":
@@ -127,7 +130,7 @@ class Model:
         ...
     def __copy__(self) -> "Model": ...
     def __deepcopy__(self, memo: Any) -> "Model": ...
-    def cells(self) -> Table:
+    def cells(self) -> _Table:
         """The state of every orientation."""
         ...
     @property
@@ -143,7 +146,7 @@ class Model:
         """The numerics, as a dict of the scene format."""
         ...
 
-def run(scene: SceneLike = None) -> Result:
+def run(scene: _SceneLike = None) -> Result:
     """Run a scene and return its :class:`Result` (GIL released)."""
     ...
 
