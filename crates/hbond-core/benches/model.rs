@@ -58,7 +58,7 @@ fn biaxial_state(directions: usize, threads: usize) -> Model {
 fn updates(c: &mut Criterion) {
     let mut g = c.benchmark_group("updates");
     g.measurement_time(Duration::from_secs(3));
-    for n in [1440usize] {
+    for n in [360usize, 1440] {
         let mut m = biaxial_state(n, 1);
         let de = [1e-4, -4e-5, 0.0];
         g.throughput(Throughput::Elements(n as u64));

@@ -312,6 +312,7 @@ fn accumulate(
 
 /// Advance every cell from `begin` by the strain increment `de` into `out`,
 /// and sum the results.
+#[allow(clippy::too_many_arguments)]
 pub fn update(
     law: &ContactLaw,
     kin: Kinematics,
@@ -359,7 +360,8 @@ pub fn update(
     total
 }
 
-/// Largest `|R| / max|F|` over the cells (0 for cells without force).
+/// Largest `|R| / max|F|` over the cells (0 for cells without force; NaN
+/// when a cell is not finite, which `f64::max` alone would hide).
 pub fn max_residual(law: &ContactLaw, cells: &CellArrays) -> f64 {
     (0..cells.len())
         .map(|i| {
@@ -371,7 +373,13 @@ pub fn max_residual(law: &ContactLaw, cells: &CellArrays) -> f64 {
                 0.0
             }
         })
-        .fold(0.0, f64::max)
+        .fold(0.0, |m: f64, r| {
+            if m.is_nan() || r.is_nan() {
+                f64::NAN
+            } else {
+                m.max(r)
+            }
+        })
 }
 
 /// Sums of the current state, without advancing (the tangent of `cells`).

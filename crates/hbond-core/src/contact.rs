@@ -137,7 +137,7 @@ pub struct ContactLaw {
 impl ContactLaw {
     /// Build the law of a validated material.
     pub fn new(m: &Material, scheme: Scheme, max_events: usize, recontact: bool) -> Self {
-        Self::with_corrections(m, scheme, max_events, recontact, 3)
+        Self::with_corrections(m, scheme, max_events, recontact, 8)
     }
 
     /// As [`ContactLaw::new`], with `corrections` equilibrium corrections per increment.

@@ -303,7 +303,16 @@ impl<'a> Driver<'a> {
         let tol = numerics.stress_tolerance * scale;
         let residual =
             |s: &[f64; 3]| -> Vec<f64> { idx.iter().map(|&j| s[j] - target[j]).collect() };
-        let norm = |r: &[f64]| r.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        // `f64::max` ignores NaN: a non-finite residual must never pass for converged.
+        let norm = |r: &[f64]| {
+            r.iter().fold(0.0f64, |a, x| {
+                if x.is_finite() {
+                    a.max(x.abs())
+                } else {
+                    f64::INFINITY
+                }
+            })
+        };
 
         // Newton with the analytical tangent of the begin state as Jacobian
         // (its predictor leaves a residual of second order in the step),

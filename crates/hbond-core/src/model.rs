@@ -378,8 +378,8 @@ impl Model {
         std::mem::swap(&mut self.state, &mut self.trial);
         let de = self.trial_de;
         let begin = self.strain;
-        for k in 0..3 {
-            self.strain[k] += de[k];
+        for (e, d) in self.strain.iter_mut().zip(de) {
+            *e += d;
         }
         self.stress = self.trial_stress;
         self.tangent = self.trial_tangent;

@@ -224,6 +224,10 @@ pub struct Numerics {
     pub symmetry: Symmetry,
     /// Newton corrections of each cell's equilibrium at the end of an
     /// increment (0: the one-shot residual-corrected scheme of MODEL.md §4).
+    /// They stop as soon as `|R| ≤ 1e-12 max|F|`, so the cap costs nothing
+    /// in the common case; the default 8 covers the hard ones (a slip that
+    /// reverses during the corrections after a failure), where 3 could leave
+    /// `|R|/max|F|` of 1e-3 (found by `tests/proptest_paths.rs`).
     pub equilibrium_corrections: usize,
 }
 
@@ -239,7 +243,7 @@ impl Default for Numerics {
             max_step_cuts: 12,
             kinematics: Kinematics::Euler,
             symmetry: Symmetry::Auto,
-            equilibrium_corrections: 3,
+            equilibrium_corrections: 8,
         }
     }
 }
@@ -396,10 +400,10 @@ impl Stage {
     /// True when the stage keeps ε12 and σ12 at zero (mirror symmetry allowed).
     pub fn imposes_no_shear(&self) -> bool {
         match self {
-            Stage::General { e12, .. } => match e12 {
-                None => true,
-                Some(Component::Strain(e)) | Some(Component::Stress(e)) => *e == 0.0,
-            },
+            Stage::General {
+                e12: Some(Component::Strain(e) | Component::Stress(e)),
+                ..
+            } => *e == 0.0,
             _ => true,
         }
     }

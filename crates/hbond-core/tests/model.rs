@@ -356,7 +356,10 @@ fn lost_stress_control_is_a_clean_error() {
 #[test]
 fn digest_for_feature_parity() {
     let stages = biaxial(60, 0.02);
-    let n = Numerics { threads: 2, ..Numerics::default() };
+    let n = Numerics {
+        threads: 2,
+        ..Numerics::default()
+    };
     let (model, rec) = run(Material::default(), fabric(1024), n, &stages);
     let mut h: u64 = 0xcbf29ce484222325;
     let mut eat = |x: f64| {
@@ -372,8 +375,13 @@ fn digest_for_feature_parity() {
     for f in model.failures() {
         f.strain.iter().for_each(|x| eat(*x));
     }
-    let feature = if cfg!(feature = "parallel") { "parallel" } else { "serial" };
-    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("hbond-digest-{feature}.txt"));
+    let feature = if cfg!(feature = "parallel") {
+        "parallel"
+    } else {
+        "serial"
+    };
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("hbond-digest-{feature}.txt"));
     std::fs::write(&path, format!("{h:016x}\n")).unwrap();
     assert!(rec.failures.len() > 100, "the run exercises failures");
 }

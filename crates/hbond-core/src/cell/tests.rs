@@ -1,4 +1,5 @@
 //! Unit tests of one cell against hand-derived solutions.
+#![allow(clippy::needless_range_loop, clippy::field_reassign_with_default)]
 
 use super::*;
 use crate::params::{Material, Scheme};
