@@ -23,11 +23,17 @@ def test_two_threads_give_the_serial_results():
             assert threaded == serial
 
 
-def test_run_releases_the_gil():
-    # A run long enough to notice: every orientation (no mirror), 1100 steps.
+def long_scene(shear_steps):
+    """Every orientation of 720 (no mirror), many steps: a run long enough to time."""
     s = hbond.default_scene().to_dict()
     s["numerics"]["symmetry"] = "off"
     s["fabric"]["directions"] = 720
+    s["stages"][1]["steps"] = shear_steps
+    return s
+
+
+def test_run_releases_the_gil():
+    s = long_scene(3000)
     t0 = time.perf_counter()
     hbond.run(s)
     alone = time.perf_counter() - t0
@@ -42,24 +48,22 @@ def test_run_releases_the_gil():
     worker.join()
     gaps = [b - a for a, b in zip(ticks, ticks[1:])]
     # With the GIL held, the main thread would stall for the whole run.
-    assert alone > 0.05, f"the run is too short ({alone:.3f} s) to tell"
+    assert alone > 0.1, f"the run is too short ({alone:.3f} s) to tell"
     assert max(gaps) < 0.5 * alone, f"the main thread stalled {max(gaps):.3f} s during a {alone:.3f} s run"
 
 
 def test_ctrl_c_interrupts_a_run():
     import _thread
 
-    s = hbond.default_scene().to_dict()
-    s["numerics"]["symmetry"] = "off"
-    s["fabric"]["directions"] = 720
+    # The full run would take about ten times the tenth of it.
     t0 = time.perf_counter()
-    hbond.run(s)
-    alone = time.perf_counter() - t0
+    hbond.run(long_scene(2000))
+    full = 10 * (time.perf_counter() - t0)
     timer = threading.Timer(0.05, _thread.interrupt_main)
     t0 = time.perf_counter()
     timer.start()
     try:
-        hbond.run(s)
+        hbond.run(long_scene(20000))
     except KeyboardInterrupt:
         interrupted = time.perf_counter() - t0
     else:
@@ -67,4 +71,4 @@ def test_ctrl_c_interrupts_a_run():
     finally:
         timer.cancel()
     # Without the signal polling the run would finish first, then raise.
-    assert interrupted < 0.5 * alone, f"interrupted after {interrupted:.3f} s of a {alone:.3f} s run"
+    assert interrupted < 0.3 * full, f"interrupted after {interrupted:.3f} s of a run of about {full:.3f} s"
