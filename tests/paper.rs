@@ -1,0 +1,742 @@
+//! Regression tests of issue 5: every feature of the H-bond paper that
+//! hbond reproduces (docs/paper.md), asserted on CI-sized versions of the
+//! paper scenes (`examples/paper/*.yaml`): fewer directions (90, or 360
+//! where a tracked orientation such as 53.5° is needed) and shorter
+//! loadings, at the step size of the paper runs where a feature depends on
+//! it. A later change that breaks a reproduced feature fails here.
+//!
+//! Strains are measured from the end of the consolidation, in %, as in
+//! docs/paper.md. The runs are shared by the tests (computed once each).
+
+use hbond_cli::output::RunResult;
+use hbond_cli::run::{run_scene, RunOptions};
+use hbond_cli::scene;
+use hbond_core::record::StepRecord;
+use hbond_core::{ContactState, FailureMode};
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+// ------------------------------------------------------------------ runs
+
+fn scene_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/paper")
+        .join(format!("{name}.yaml"))
+}
+
+/// Run the paper scene `name` with `--set`-style overrides.
+fn run(name: &str, set: &[(&str, &str)]) -> Run {
+    let text = std::fs::read_to_string(scene_path(name)).expect("paper scene");
+    let set: Vec<(String, String)> = set
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let scene = scene::from_str_with(&text, &set).expect("valid scene");
+    let (result, status) = run_scene(&scene, RunOptions::default());
+    status.expect("the run completes");
+    Run::new(result.expect("a result"))
+}
+
+/// A run, with ε1 and friends measured from the end of the consolidation.
+struct Run {
+    r: RunResult,
+    /// Index of the last consolidation step in the history.
+    base: usize,
+}
+
+/// One step after the consolidation: ε1, ε2, εv in %, q in kPa.
+#[derive(Clone, Copy, Debug)]
+struct Pt {
+    e1: f64,
+    e2: f64,
+    ev: f64,
+    q: f64,
+    ratio: f64,
+    failed: [f64; 3],
+}
+
+impl Run {
+    fn new(r: RunResult) -> Run {
+        let base = r.history.iter().rposition(|h| h.stage == 0).unwrap_or(0);
+        Run { r, base }
+    }
+
+    fn origin(&self) -> &StepRecord {
+        &self.r.history[self.base]
+    }
+
+    fn pts(&self) -> Vec<Pt> {
+        let o = self.origin().clone();
+        self.r.history[self.base..]
+            .iter()
+            .map(|h| Pt {
+                e1: 100.0 * (h.strain[0] - o.strain[0]),
+                e2: 100.0 * (h.strain[1] - o.strain[1]),
+                ev: 100.0 * (h.eps_v - o.eps_v),
+                q: h.q / 1e3,
+                ratio: h.bond_failure_ratio,
+                failed: h.failed,
+            })
+            .collect()
+    }
+
+    /// ε1 of the first failure of `mode` (of `contact`, if given) [%].
+    fn first(&self, mode: FailureMode, contact: Option<u8>) -> Option<f64> {
+        let e0 = self.origin().strain[0];
+        self.r
+            .failures
+            .iter()
+            .filter(|f| f.mode == mode && contact.is_none_or(|c| f.contact == c))
+            .map(|f| 100.0 * (f.strain[0] - e0))
+            .reduce(f64::min)
+    }
+
+    /// The failures of the cell `theta`: (contact, mode, ε1 [%]), in order.
+    fn chronology(&self, theta: f64) -> Vec<(u8, FailureMode, f64)> {
+        let e0 = self.origin().strain[0];
+        let mut v: Vec<(u8, FailureMode, f64)> = self
+            .r
+            .failures
+            .iter()
+            .filter(|f| (f.orientation_deg - theta).abs() < 1e-6)
+            .map(|f| (f.contact, f.mode, 100.0 * (f.strain[0] - e0)))
+            .collect();
+        v.sort_by(|a, b| a.2.total_cmp(&b.2));
+        v
+    }
+
+    /// The tracked cell `theta` after the consolidation, with its ε1 [%].
+    fn cell(&self, theta: f64) -> Vec<(f64, hbond_core::record::CellView)> {
+        let e0 = self.origin().strain[0];
+        let step0 = self.origin().step;
+        let eps: std::collections::HashMap<usize, f64> = self
+            .r
+            .history
+            .iter()
+            .map(|h| (h.step, 100.0 * (h.strain[0] - e0)))
+            .collect();
+        self.r
+            .cells
+            .iter()
+            .filter(|c| c.step >= step0 && (c.cell.orientation_deg - theta).abs() < 1e-6)
+            .map(|c| (eps[&c.step], c.cell.clone()))
+            .collect()
+    }
+}
+
+/// The biaxial scenes: 90 directions, the paper runs' step (0.01 % of ε1)
+/// up to 2 %, then 0.02 % up to 6 % for the long-range features.
+const SHORT: [(&str, &str); 3] = [
+    ("fabric.directions", "90"),
+    ("stages.1.axial_strain", "0.02"),
+    ("stages.1.steps", "200"),
+];
+const LONG: [(&str, &str); 3] = [
+    ("fabric.directions", "90"),
+    ("stages.1.axial_strain", "0.06"),
+    ("stages.1.steps", "300"),
+];
+
+fn bonded() -> &'static Run {
+    static R: OnceLock<Run> = OnceLock::new();
+    R.get_or_init(|| run("biaxial-bonded", &SHORT))
+}
+fn bonded_long() -> &'static Run {
+    static R: OnceLock<Run> = OnceLock::new();
+    R.get_or_init(|| run("biaxial-bonded", &LONG))
+}
+fn unbonded_long() -> &'static Run {
+    static R: OnceLock<Run> = OnceLock::new();
+    R.get_or_init(|| run("biaxial-unbonded", &LONG))
+}
+fn rs800() -> &'static Run {
+    static R: OnceLock<Run> = OnceLock::new();
+    R.get_or_init(|| run("biaxial-rs800", &SHORT))
+}
+fn rn800() -> &'static Run {
+    static R: OnceLock<Run> = OnceLock::new();
+    R.get_or_init(|| run("biaxial-rn800", &SHORT))
+}
+/// The tracked cells need the paper's 360 directions (53.5° is one of them).
+fn tracked() -> &'static Run {
+    static R: OnceLock<Run> = OnceLock::new();
+    R.get_or_init(|| {
+        run(
+            "biaxial-bonded",
+            &[("stages.1.axial_strain", "0.03"), ("stages.1.steps", "300")],
+        )
+    })
+}
+fn lambda(l: &str) -> Run {
+    run(
+        &format!("proportional-lambda-{l}"),
+        &[("fabric.directions", "90"), ("stages.1.steps", "250")],
+    )
+}
+fn lambdas() -> &'static [Run; 3] {
+    static R: OnceLock<[Run; 3]> = OnceLock::new();
+    R.get_or_init(|| [lambda("0.8"), lambda("1.0"), lambda("1.2")])
+}
+
+// -------------------------------------------------------------- analysis
+
+/// The first peak of q: the first local maximum followed by a fall of at
+/// least 3 % before q rises above it again (as in paper_figures.rs).
+fn first_peak(h: &[Pt]) -> usize {
+    (1..h.len() - 1)
+        .find(|&i| {
+            if !(h[i].q >= h[i - 1].q && h[i].q > h[i + 1].q) {
+                return false;
+            }
+            let mut m = h[i].q;
+            for p in &h[i + 1..] {
+                if p.q > h[i].q {
+                    break;
+                }
+                m = m.min(p.q);
+            }
+            (h[i].q - m) / h[i].q > 0.03
+        })
+        .expect("a first peak")
+}
+
+fn interp(h: &[Pt], e: f64, f: impl Fn(&Pt) -> f64) -> f64 {
+    for w in h.windows(2) {
+        if w[1].e1 >= e {
+            let t = (e - w[0].e1) / (w[1].e1 - w[0].e1);
+            return f(&w[0]) + t * (f(&w[1]) - f(&w[0]));
+        }
+    }
+    f(h.last().expect("points"))
+}
+
+fn argmax(h: &[Pt], f: impl Fn(&Pt) -> f64) -> usize {
+    (0..h.len())
+        .max_by(|&a, &b| f(&h[a]).total_cmp(&f(&h[b])))
+        .expect("points")
+}
+
+/// The per-step failure rate dR/dε1 at the end of each step.
+fn rates(h: &[Pt]) -> Vec<(f64, f64)> {
+    h.windows(2)
+        .map(|w| {
+            (
+                w[1].e1,
+                (w[1].ratio - w[0].ratio) / ((w[1].e1 - w[0].e1) / 100.0),
+            )
+        })
+        .collect()
+}
+
+/// ε1 of the largest per-step failure rate.
+fn rate_peak(h: &[Pt]) -> f64 {
+    let r = rates(h);
+    r.iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("rates")
+        .0
+}
+
+/// Largest |d f/dε1| within one step of `e`, and its median before `e − 0.1`.
+fn jump(h: &[Pt], e: f64, f: impl Fn(&Pt) -> f64) -> (f64, f64) {
+    let s: Vec<(f64, f64)> = h
+        .windows(2)
+        .map(|w| (w[1].e1, ((f(&w[1]) - f(&w[0])) / (w[1].e1 - w[0].e1)).abs()))
+        .collect();
+    let at = s
+        .iter()
+        .filter(|x| (x.0 - e).abs() <= 0.015)
+        .map(|x| x.1)
+        .fold(0.0, f64::max);
+    let mut before: Vec<f64> = s
+        .iter()
+        .filter(|x| x.0 > 0.05 && x.0 < e - 0.1)
+        .map(|x| x.1)
+        .collect();
+    before.sort_by(f64::total_cmp);
+    (at, before[before.len() / 2])
+}
+
+const C: usize = 0;
+const T: usize = 1;
+const S: usize = 2;
+
+// ------------------------------------------------------------ Fig. 9, 10
+
+/// Fig. 9: "a higher stress peak occurs for the cemented specimen".
+#[test]
+fn first_peak_of_the_bonded_curve_exceeds_the_unbonded_q_at_the_same_strain() {
+    let b = bonded_long().pts();
+    let u = unbonded_long().pts();
+    let fp = first_peak(&b);
+    let qu = interp(&u, b[fp].e1, |p| p.q);
+    assert!(
+        b[fp].q > 1.5 * qu,
+        "first peak {:.0} kPa at {:.2} %, unbonded {qu:.0} kPa",
+        b[fp].q,
+        b[fp].e1
+    );
+    // It is also above the unbonded peak.
+    let up = argmax(&u, |p| p.q);
+    assert!(
+        b[fp].q > 1.5 * u[up].q,
+        "first peak {:.0}, unbonded peak {:.0}",
+        b[fp].q,
+        u[up].q
+    );
+}
+
+/// Fig. 9: "followed by a more pronounced softening behavior".
+#[test]
+fn bonded_softening_after_the_first_peak_is_stronger_than_the_unbonded() {
+    let b = bonded_long().pts();
+    let u = unbonded_long().pts();
+    let fp = first_peak(&b);
+    let trough = b[fp..].iter().map(|p| p.q).fold(f64::INFINITY, f64::min);
+    let up = argmax(&u, |p| p.q);
+    let u_drop = (u[up].q - u[u.len() - 1].q) / u[up].q;
+    let b_drop = (b[fp].q - trough) / b[fp].q;
+    assert!(
+        b_drop > 0.35 && b_drop > 3.0 * u_drop,
+        "bonded drop {b_drop:.2}, unbonded drop {u_drop:.2}"
+    );
+    // And the bonded softening is fast: the trough within 1 % of ε1.
+    let t = b
+        .iter()
+        .position(|p| p.e1 > b[fp].e1 && p.q <= trough + 1e-9)
+        .expect("trough");
+    assert!(b[t].e1 - b[fp].e1 < 1.0, "trough at {:.2} %", b[t].e1);
+}
+
+/// Fig. 9: two peaks; "when most of the bonds have broken, the specimen
+/// evolves as the unbonded specimen: a second stress peak is reached,
+/// followed by a softening regime".
+#[test]
+fn bonded_curve_has_a_second_peak_and_rejoins_the_unbonded_curve() {
+    let b = bonded_long().pts();
+    let u = unbonded_long().pts();
+    let fp = first_peak(&b);
+    let trough = (fp..b.len())
+        .filter(|&i| b[i].e1 < 2.0)
+        .min_by(|&i, &j| b[i].q.total_cmp(&b[j].q))
+        .expect("a trough");
+    let p2 = trough + argmax(&b[trough..], |p| p.q);
+    assert!(
+        b[p2].q > 1.08 * b[trough].q,
+        "second peak {:.0} over trough {:.0}",
+        b[p2].q,
+        b[trough].q
+    );
+    assert!(
+        b[p2].e1 > 2.5 && b[p2].e1 < 5.5,
+        "second peak at {:.2} %",
+        b[p2].e1
+    );
+    assert!(
+        b[b.len() - 1].q < 0.98 * b[p2].q,
+        "softening after the second peak"
+    );
+    assert!(b[p2].q < 0.7 * b[fp].q, "the first peak is the higher one");
+    let up = argmax(&u, |p| p.q);
+    assert!(
+        (b[p2].q / u[up].q - 1.0).abs() < 0.05,
+        "second peak {:.0}, unbonded peak {:.0}",
+        b[p2].q,
+        u[up].q
+    );
+    for e in [2.0, 3.0, 5.0] {
+        let ratio = interp(&b, e, |p| p.q) / interp(&u, e, |p| p.q);
+        assert!(
+            (ratio - 1.0).abs() < 0.08,
+            "bonded/unbonded q at {e} %: {ratio:.2}"
+        );
+    }
+}
+
+/// Fig. 9: "larger contractancy develops at small strains for the cemented
+/// specimen".
+#[test]
+fn bonded_specimen_contracts_more_at_small_strains() {
+    let b = bonded_long().pts();
+    let u = unbonded_long().pts();
+    let bi = argmax(&b, |p| p.ev);
+    let ui = argmax(&u, |p| p.ev);
+    assert!(
+        b[bi].ev > 2.0 * u[ui].ev,
+        "max contraction {:.2} % against {:.2} %",
+        b[bi].ev,
+        u[ui].ev
+    );
+    assert!(b[bi].e1 < 1.0, "at small strain ({:.2} %)", b[bi].e1);
+}
+
+/// Fig. 10a: "the increase in shear strength leads to an increase in the
+/// first peak stress"; the shear failures come first and precede the
+/// traction failures, and both are delayed.
+#[test]
+fn higher_shear_strength_raises_the_first_peak_and_delays_shear_and_traction() {
+    let b = bonded();
+    let s = rs800();
+    let (hb, hs) = (b.pts(), s.pts());
+    let (pb, ps) = (hb[first_peak(&hb)], hs[first_peak(&hs)]);
+    assert!(
+        ps.q > 1.08 * pb.q,
+        "Rs 800: {:.0} kPa, Rs 600: {:.0} kPa",
+        ps.q,
+        pb.q
+    );
+    let f = |r: &Run, m| r.first(m, None).expect("a failure");
+    assert!(
+        f(b, FailureMode::Shear) < f(b, FailureMode::Traction),
+        "shear before traction"
+    );
+    assert!(
+        f(s, FailureMode::Shear) > f(b, FailureMode::Shear) + 0.1,
+        "Rs delays the shear failures"
+    );
+    assert!(
+        f(s, FailureMode::Traction) > f(b, FailureMode::Traction) + 0.1,
+        "and the traction failures"
+    );
+}
+
+/// Fig. 10b and §4: "the increasing bond strength contributes to an
+/// increase in this peak stress" (Rnc = Rnt = 800 kN).
+#[test]
+fn higher_normal_strengths_raise_the_first_peak() {
+    let (hb, hn) = (bonded().pts(), rn800().pts());
+    let (pb, pn) = (hb[first_peak(&hb)], hn[first_peak(&hn)]);
+    assert!(
+        pn.q > 1.08 * pb.q,
+        "Rn 800: {:.0} kPa, Rn 500: {:.0} kPa",
+        pn.q,
+        pb.q
+    );
+}
+
+// ------------------------------------------------------------ Figs. 11–12
+
+/// Fig. 11: "for the contractant case the deviatoric stress increases";
+/// for λ = −1.2 it "increases at first and then decreases gradually after
+/// the peak, corresponding to a static liquefaction process where most of
+/// the bonded contacts open".
+#[test]
+fn contractant_path_ends_at_its_maximum_and_dilatant_path_liquefies() {
+    let [l08, l10, l12] = lambdas();
+    let h = l08.pts();
+    let m = argmax(&h, |p| p.q);
+    assert_eq!(m, h.len() - 1, "λ = −0.8: q is largest at the end");
+    let fp = first_peak(&h);
+    assert!(
+        h[m].q > 1.5 * h[fp].q,
+        "λ = −0.8: {:.0} against the early peak {:.0}",
+        h[m].q,
+        h[fp].q
+    );
+    // The ordering of the three paths at the end.
+    let end = |r: &Run| r.pts().last().expect("points").q;
+    assert!(
+        end(l08) > end(l10) && end(l10) > end(l12),
+        "q at 5 %: −0.8 > −1 > −1.2"
+    );
+    let h = l12.pts();
+    let m = argmax(&h, |p| p.q);
+    assert!(h[m].e1 < 1.0, "λ = −1.2: peak at {:.2} %", h[m].e1);
+    assert!(
+        h[h.len() - 1].q < 0.05 * h[m].q,
+        "λ = −1.2: q falls to {:.0} kPa",
+        h[h.len() - 1].q
+    );
+    let active = l12.r.history.last().expect("history").active_fraction;
+    assert!(
+        active < 0.05,
+        "λ = −1.2: most cells have collapsed ({active:.2} active)"
+    );
+}
+
+/// Fig. 12: "the bonds fail in compression regime first, whatever the
+/// volumetric strain regime ... all the more noticeable when the volumetric
+/// strain regime is contractant".
+#[test]
+fn bond_2_fails_in_compression_before_traction_on_every_proportional_path() {
+    let mut before = Vec::new();
+    for r in lambdas() {
+        let c = r
+            .first(FailureMode::Compression, Some(2))
+            .expect("compression failures");
+        let t = r
+            .first(FailureMode::Traction, Some(2))
+            .expect("traction failures");
+        assert!(
+            c < t,
+            "bond 2: compression at {c:.2} %, traction at {t:.2} %"
+        );
+        let e0 = r.origin().strain[0];
+        before.push(
+            r.r.failures
+                .iter()
+                .filter(|f| f.mode == FailureMode::Compression && 100.0 * (f.strain[0] - e0) < t)
+                .count(),
+        );
+    }
+    assert!(
+        before[0] > before[1] && before[1] > before[2],
+        "compression failures before traction: {before:?}"
+    );
+}
+
+// ------------------------------------------------------------ Figs. 13–15
+
+/// §3.3 (required): the first traction failure comes after the first
+/// compression failure.
+#[test]
+fn first_traction_failure_comes_after_the_first_compression_failure() {
+    let b = bonded();
+    let c = b
+        .first(FailureMode::Compression, None)
+        .expect("compression failures");
+    let t = b
+        .first(FailureMode::Traction, None)
+        .expect("traction failures");
+    assert!(c < t - 0.2, "compression at {c:.2} %, traction at {t:.2} %");
+}
+
+/// Fig. 13 (required): "the peak of the bond failure rate coincides with
+/// the peak stress, and is followed by a sharp, subsequent decrease".
+#[test]
+fn failure_rate_peak_lies_within_0_1_percent_of_the_first_stress_peak() {
+    let h = bonded().pts();
+    let fp = first_peak(&h);
+    let e = rate_peak(&h);
+    assert!(
+        (e - h[fp].e1).abs() <= 0.1,
+        "rate peak at {e:.3} %, stress peak at {:.3} %",
+        h[fp].e1
+    );
+    // The sharp decrease, on the rate over 0.05 % windows (90 directions
+    // make the per-step rate spiky).
+    let w: Vec<(f64, f64)> = h
+        .windows(6)
+        .step_by(5)
+        .map(|w| {
+            (
+                w[5].e1,
+                (w[5].ratio - w[0].ratio) / ((w[5].e1 - w[0].e1) / 100.0),
+            )
+        })
+        .collect();
+    let peak = w.iter().map(|x| x.1).fold(0.0, f64::max);
+    let later = w
+        .iter()
+        .filter(|x| x.0 > e + 0.3)
+        .map(|x| x.1)
+        .fold(0.0, f64::max);
+    assert!(
+        later < 0.3 * peak,
+        "rate {later:.0} 0.3 % after the peak, {peak:.0} at the peak"
+    );
+}
+
+/// Fig. 13b: a first rate peak (A) of compression failures, with no
+/// important effect on the stress–strain curve, before the peak B.
+#[test]
+fn an_early_burst_of_compression_failures_leaves_q_rising() {
+    let h = bonded().pts();
+    let fp = first_peak(&h);
+    let r = rates(&h);
+    let (ea, ra) = r
+        .iter()
+        .filter(|x| x.0 < 0.5 * h[fp].e1)
+        .copied()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("rates");
+    assert!(ra > 0.0, "failures before half the peak strain");
+    let i = h.iter().position(|p| p.e1 >= ea).expect("A");
+    assert!(
+        h[i].failed[T] + h[i].failed[S] == 0.0 && h[i].failed[C] > 0.0,
+        "A is compression only"
+    );
+    // q keeps rising through A.
+    assert!(
+        h[i + 5].q > h[i].q && h[i].q > h[i - 5].q,
+        "q rises through A at {ea:.2} %"
+    );
+}
+
+/// Fig. 14: "the bond failure ratio increases with two different regimes.
+/// The A–B stage corresponds to a compressive bond failure regime, whereas
+/// the B–D stage corresponds to a shear and a traction bond failure regime".
+#[test]
+fn failure_ratio_has_a_compression_regime_then_a_shear_and_traction_regime() {
+    let h = bonded_long().pts();
+    let fp = first_peak(&h);
+    let at_b = h[fp].failed;
+    assert!(
+        at_b[C] > 0.15 && at_b[T] + at_b[S] == 0.0,
+        "up to B only compression: {at_b:?}"
+    );
+    let after = interp(&h, h[fp].e1 + 0.2, |p| p.failed[T] + p.failed[S]);
+    let c_after = interp(&h, h[fp].e1 + 0.2, |p| p.failed[C]);
+    assert!(after > 0.15, "shear and traction after B: {after:.3}");
+    assert!(
+        c_after - at_b[C] < 0.01,
+        "little compression after B: {:.3}",
+        c_after - at_b[C]
+    );
+    // Shear and traction keep increasing to the end, compression does not.
+    let end = h[h.len() - 1].failed;
+    assert!(end[S] > interp(&h, h[fp].e1 + 0.2, |p| p.failed[S]) + 0.05);
+    assert!(end[T] > interp(&h, h[fp].e1 + 0.2, |p| p.failed[T]) + 0.03);
+}
+
+/// Fig. 15: "a strong contractancy followed with a quick volume change ...
+/// due to massive bond failure"; "a sharp increase in the lateral strain".
+#[test]
+fn volumetric_and_lateral_strains_jump_at_the_failure_rate_peak() {
+    let h = bonded().pts();
+    let b = rate_peak(&h);
+    let (j2, m2) = jump(&h, b, |p| p.e2);
+    assert!(
+        j2 > 5.0 * m2,
+        "|dε2/dε1| {j2:.2} at B against {m2:.2} before"
+    );
+    let (jv, mv) = jump(&h, b, |p| p.ev);
+    assert!(
+        jv > 3.0 * mv,
+        "|dεv/dε1| {jv:.2} at B against {mv:.2} before"
+    );
+    // Contraction up to B, dilation right after.
+    let ib = h.iter().position(|p| p.e1 >= b).expect("B");
+    assert!(h[ib - 2].ev > 0.3 && h[ib + 10].ev < h[ib - 2].ev - 0.05);
+}
+
+// ----------------------------------------------------------- Figs. 16–21
+
+/// Fig. 16: "whatever the bond category, the bonds break in compression
+/// regime first ... then, the bonds 2 break in a traction regime".
+#[test]
+fn both_bonds_break_in_compression_first_then_bonds_2_in_traction() {
+    let b = bonded();
+    let c1 = b
+        .first(FailureMode::Compression, Some(1))
+        .expect("bond 1 compression");
+    let c2 = b
+        .first(FailureMode::Compression, Some(2))
+        .expect("bond 2 compression");
+    let t2 = b
+        .first(FailureMode::Traction, Some(2))
+        .expect("bond 2 traction");
+    let s1 = b.first(FailureMode::Shear, Some(1)).expect("bond 1 shear");
+    assert!(
+        c2 < t2 && c1 < t2 && c1 <= s1,
+        "c1 {c1:.2}, c2 {c2:.2}, s1 {s1:.2}, t2 {t2:.2}"
+    );
+}
+
+/// Fig. 17, domain A: "the response of H-cells along the directions 55 deg
+/// and 71 deg is dominated by the failure of bond 2 in a traction regime"
+/// (the lateral cells first).
+#[test]
+fn cells_55_and_71_degrees_lose_bond_2_in_traction() {
+    let r = tracked();
+    let c71 = r.chronology(71.0);
+    let c55 = r.chronology(55.0);
+    assert_eq!(
+        c71.first().map(|f| (f.0, f.1)),
+        Some((2, FailureMode::Traction)),
+        "71°: {c71:?}"
+    );
+    assert_eq!(
+        c55.first().map(|f| (f.0, f.1)),
+        Some((2, FailureMode::Traction)),
+        "55°: {c55:?}"
+    );
+    assert!(c71[0].2 < c55[0].2, "71° before 55°");
+}
+
+/// Figs. 18–19 (θ = 53.5°): meso-strains in compression first; after the
+/// massive failure εn turns to extension while εt stays in compression;
+/// Fn1 and Fn2 in compression first, then Fn2 becomes a traction force
+/// while Fn1 stays in compression; the cell vanishes when bond 2 breaks.
+#[test]
+fn cell_53_5_degrees_extends_along_its_axis_and_loses_bond_2_in_traction() {
+    let r = tracked();
+    let b = rate_peak(&r.pts());
+    let cell = r.cell(53.5);
+    assert!(!cell.is_empty(), "53.5° is tracked");
+    let (_, c0) = &cell[0];
+    assert!(
+        c0.eps_n > 0.0 && c0.eps_t > 0.0 && c0.fn1 > 0.0 && c0.fn2 > 0.0,
+        "compression first"
+    );
+    let en_neg = cell
+        .iter()
+        .find(|(_, c)| c.eps_n < 0.0)
+        .map(|(e, _)| *e)
+        .expect("εn turns negative");
+    assert!(
+        en_neg > b && en_neg < b + 0.4,
+        "εn < 0 from {en_neg:.2} % (B at {b:.2} %)"
+    );
+    let fn2_neg = cell
+        .iter()
+        .find(|(_, c)| c.fn2 < 0.0)
+        .map(|(e, _)| *e)
+        .expect("Fn2 turns to traction");
+    assert!(
+        fn2_neg > b - 0.05 && fn2_neg < en_neg + 0.05,
+        "Fn2 < 0 from {fn2_neg:.2} %"
+    );
+    let alive: Vec<_> = cell.iter().filter(|(_, c)| !c.collapsed).collect();
+    assert!(
+        alive.iter().all(|(_, c)| c.eps_t > 0.0 && c.fn1 > 0.0),
+        "εt and Fn1 stay in compression"
+    );
+    let ch = r.chronology(53.5);
+    assert_eq!(
+        ch.first().map(|f| (f.0, f.1)),
+        Some((2, FailureMode::Traction)),
+        "53.5°: {ch:?}"
+    );
+    let after = cell
+        .iter()
+        .find(|(e, _)| *e > ch[0].2 + 0.02)
+        .expect("after the failure");
+    assert!(
+        after.1.collapsed && after.1.fn1 == 0.0 && after.1.contact2 == ContactState::Open,
+        "the cell vanishes"
+    );
+}
+
+/// Figs. 20–21 (θ = 49°): "in contraction first along both directions; then
+/// εn gradually decreases and reaches an extension regime ... the normal
+/// force in bond 2 evolves from a compression regime to a traction regime
+/// until the bond fails".
+#[test]
+fn cell_49_degrees_goes_from_contraction_to_extension_until_bond_2_fails() {
+    let r = tracked();
+    let cell = r.cell(49.0);
+    let (_, c0) = &cell[0];
+    assert!(
+        c0.eps_n > 0.0 && c0.eps_t > 0.0 && c0.fn2 > 0.0,
+        "contraction first"
+    );
+    assert!(
+        cell.iter().any(|(_, c)| c.eps_n < 0.0),
+        "εn reaches extension"
+    );
+    let ch = r.chronology(49.0);
+    let (contact, mode, e) = ch[0];
+    assert_eq!((contact, mode), (2, FailureMode::Traction), "49°: {ch:?}");
+    let last = cell
+        .iter()
+        .rev()
+        .find(|(x, _)| *x < e)
+        .expect("before the failure");
+    let rnt = r.r.scene.material.bond.expect("bonded").strength.traction;
+    assert!(
+        last.1.fn2 < -0.95 * rnt,
+        "Fn2 reaches −Rnt: {:.0} kN",
+        last.1.fn2 / 1e3
+    );
+}
