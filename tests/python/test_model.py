@@ -8,9 +8,22 @@ import hbond
 # An unbonded specimen whose biaxial path slides (up to 93 % of the cells)
 # without any cell collapsing up to 0.8 % axial strain: the response is
 # smooth enough for a plain Newton loop.
+# Every parameter is written out, so the tests do not follow the default scene.
+PARTICLES = {"radius": 1.0, "particle_stiffness": {"normal": 2.0e8, "tangential": 1.0e8}, "rotation_constraint": True}
 SLIDING = dict(
-    material={"bond": None, "friction_angle_deg": 20.0},
+    material=dict(PARTICLES, friction_angle_deg=20.0, bond=None),
     fabric={"directions": 90, "opening_angle_deg": 50.0},
+)
+BONDED = dict(
+    material=dict(
+        PARTICLES,
+        friction_angle_deg=30.0,
+        bond={
+            "stiffness": {"normal": 2.0e8, "tangential": 1.0e8},
+            "strength": {"compression": 5.0e5, "traction": 5.0e5, "shear": 6.0e5},
+        },
+    ),
+    fabric={"directions": 90, "opening_angle_deg": 40.0},
 )
 ISOTROPIC = {"type": "isotropic", "pressure": 1.0e5, "steps": 20}
 
@@ -42,7 +55,7 @@ def newton_biaxial(model, lateral_stress, axial_strain, steps, tol=1e-10, max_it
 @pytest.mark.parametrize(
     "kind, params, axial_strain, steps",
     [
-        ("bonded, elastic", {"fabric": {"directions": 90}}, 0.002, 20),
+        ("bonded, elastic", BONDED, 0.002, 20),
         ("unbonded, sliding", SLIDING, 0.008, 40),
     ],
 )
@@ -56,6 +69,8 @@ def test_newton_on_tangent_matches_builtin_biaxial(kind, params, axial_strain, s
     assert list(h["step"]) == list(range(1, steps + 1))
     if kind.endswith("sliding"):
         assert h["sliding_fraction"].max() > 0.5 and h["active_fraction"].min() == 1.0
+    else:
+        assert h["sliding_fraction"].max() == 0.0 and h["bond_failure_ratio"].max() == 0.0
     by_hand = newton_biaxial(model, 1.0e5, axial_strain, steps)
     builtin = np.stack([h[c] for c in ["eps11", "eps22", "eps12", "sig11", "sig22", "sig12"]], axis=1)
     strain_scale = np.abs(builtin[:, :3]).max()
@@ -66,7 +81,7 @@ def test_newton_on_tangent_matches_builtin_biaxial(kind, params, axial_strain, s
 
 
 def test_tangent_matches_finite_differences_elastic():
-    model = hbond.Model(fabric={"directions": 90})
+    model = hbond.Model(**BONDED)
     model.run_stage(ISOTROPIC)
     assert set(model.cells()["contact1"]) == {"bonded"}
     t = model.tangent()
