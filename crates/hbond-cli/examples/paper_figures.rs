@@ -400,7 +400,10 @@ fn domain(ch: &[&Fail]) -> (&'static str, String) {
         (Some((Mode::Shear, _)), Some((Mode::Traction, _))) => {
             ("A", "A: bond 1 shear, bond 2 traction".into())
         }
-        (None, Some((Mode::Traction, _))) => ("A'", "A': bond 2 traction only".into()),
+        (None, Some((Mode::Traction, _))) => (
+            "A'",
+            "bond 2 traction only (domain A without the bond-1 shear)".into(),
+        ),
         (None, None) => ("-", "no failure".into()),
         _ => (
             "other",
@@ -411,6 +414,15 @@ fn domain(ch: &[&Fail]) -> (&'static str, String) {
 
 /// A band of orientations `[from, to)` [deg] with its domain key and label.
 type Band = (f64, f64, &'static str, String);
+
+/// The orientations `[lo, hi)` of a band: "12.0–40.5°", or "42.5°".
+fn theta_range(lo: f64, hi: f64, step: f64) -> String {
+    if hi - lo > 1.5 * step {
+        format!("{lo:.1}–{:.1}°", hi - step)
+    } else {
+        format!("{lo:.1}°")
+    }
+}
 
 /// A domain's key, its label and its orientation ranges.
 type DomainKey = (&'static str, String, Vec<(f64, f64)>);
@@ -1283,7 +1295,7 @@ fn fig16(p: &Path, r: &Runs) -> Result<(), String> {
             t!(bottom.draw(&Rectangle::new([(cx, cy), (cx + 26, cy + 16)], c.mix(0.7).filled())));
             t!(bottom.draw(&Rectangle::new([(cx, cy), (cx + 26, cy + 16)], GREY.stroke_width(1))));
             let rs: Vec<String> =
-                ranges.iter().filter(|r| r.0 < 90.0).map(|r| format!("{:.1}–{:.1}°", r.0, r.1 - step)).collect();
+                ranges.iter().filter(|r| r.0 < 90.0).map(|r| theta_range(r.0, r.1, step)).collect();
             let text = format!("θ = {}: {label}", rs.join(", "));
             t!(bottom.draw(&Text::new(text, (cx + 34, cy + 1), (FONT, 15))));
         }
@@ -1482,7 +1494,7 @@ fn fig_meso(p: &Path, r: &Runs, n: u32, theta: f64, massive: f64) -> Result<(), 
                     mode_colour(f.mode),
                 ));
             }
-            c.legend = SeriesLabelPosition::UpperLeft;
+            c.legend = SeriesLabelPosition::LowerLeft;
             c.draw(a)
         },
     )
@@ -2024,8 +2036,14 @@ fn numbers(r: &Runs) -> Numbers {
     n.section("Fig. 15: volumetric and lateral strains");
     let (j2, m2) = jump(b, b_pt.0, |p| p.e2);
     let (jv, mv) = jump(b, b_pt.0, |p| p.ev);
-    n.row("|dε2/dε1| at B, median before", format!("{j2:.1}, {m2:.2}"));
-    n.row("|dεv/dε1| at B, median before", format!("{jv:.1}, {mv:.2}"));
+    n.row(
+        "\\|dε2/dε1\\| at B, median before",
+        format!("{j2:.1}, {m2:.2}"),
+    );
+    n.row(
+        "\\|dεv/dε1\\| at B, median before",
+        format!("{jv:.1}, {mv:.2}"),
+    );
     let z = b.iter().find(|p| p.e2_total < 0.0).map(|p| p.e1);
     n.row(
         "total ε2 (with consolidation) at the start, turns negative at",
@@ -2036,7 +2054,10 @@ fn numbers(r: &Runs) -> Numbers {
     for (lo, hi, k, label) in bands(&r.b) {
         if lo < 90.0 {
             n.row(
-                &format!("θ = {lo:.1}–{:.1}°", hi - 0.5),
+                &format!(
+                    "θ = {}",
+                    theta_range(lo, hi, 180.0 / r.b.scene.fabric.directions as f64)
+                ),
                 format!("{k}: {label}"),
             );
         }
@@ -2064,8 +2085,8 @@ fn numbers(r: &Runs) -> Numbers {
         );
     }
 
-    n.section("Figs. 18–21: tracked cells 53.5° and 49°");
-    for t in [53.5, 49.0] {
+    n.section("Figs. 17–21: the tracked cells");
+    for t in [45.0, 47.0, 49.0, 53.0, 53.5, 55.0, 71.0] {
         let c = r.b.cell(t);
         if c.is_empty() {
             continue;
@@ -2082,6 +2103,19 @@ fn numbers(r: &Runs) -> Numbers {
             &format!("{t}°: min εt over the run"),
             format!("{min_t:.3} %"),
         );
+        n.row(
+            &format!("{t}°: Fn1, Ft1, Fn2 at the start"),
+            format!("{:.0}, {:.0}, {:.0} kN", c[0].fn1, c[0].ft1, c[0].fn2),
+        );
+        if let Some(l) = active.last() {
+            n.row(
+                &format!("{t}°: Fn1, Ft1, Fn2 at the last step before the collapse (or the end)"),
+                format!(
+                    "{:.0}, {:.0}, {:.0} kN at {:.2} %",
+                    l.fn1, l.ft1, l.fn2, l.e1
+                ),
+            );
+        }
         let mx1 = active.iter().map(|c| c.fn1).fold(f64::MIN, f64::max);
         let e_mx1 = active.iter().find(|c| c.fn1 == mx1).map(|c| c.e1);
         n.row(
@@ -2096,7 +2130,7 @@ fn numbers(r: &Runs) -> Numbers {
             format!("{mn2:.0} kN"),
         );
         let mxt = active.iter().map(|c| c.ft1.abs()).fold(0.0, f64::max);
-        n.row(&format!("{t}°: max |Ft1|"), format!("{mxt:.0} kN"));
+        n.row(&format!("{t}°: max \\|Ft1\\|"), format!("{mxt:.0} kN"));
         let slid = c
             .iter()
             .find(|c| c.c1 == "sliding" && !c.collapsed)
