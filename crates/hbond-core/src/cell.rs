@@ -638,11 +638,28 @@ impl Cell {
             if self.collapsed || self.residual(law).abs() <= EQUILIBRIUM_TOL * self.force_scale() {
                 break;
             }
+            let (kept, kept_fails) = (*self, fails);
             if !self.correct(law) {
                 self.passes(law, 0.0, 0.0, &mut fails, true);
             }
+            // Near a limit point of a sliding cell (the slide-form system
+            // close to singular) Newton at fixed `(l1, l2)` can diverge: one
+            // correction turned α by radians and d1 negative, and the next
+            // ones "converged" on that inside-out cell. Such a correction is
+            // undone, and the residual left to the next increment (MODEL.md §4).
+            if !self.admissible() {
+                (*self, fails) = (kept, kept_fails);
+                break;
+            }
         }
         fails
+    }
+
+    /// A geometry that is a hexagon: positive branch lengths, `0 < α < π`.
+    #[inline]
+    fn admissible(&self) -> bool {
+        self.collapsed
+            || (self.d1 > 0.0 && self.d2 > 0.0 && self.alpha > 0.0 && self.alpha < std::f64::consts::PI)
     }
 
     /// One equilibrium correction at fixed `(l1, l2)` when it crosses no
@@ -719,7 +736,22 @@ impl Cell {
                 }
                 return;
             }
-            let Some((form, x)) = self.choose_and_solve(law, pl1, pl2, !correction) else {
+            let solved = self.choose_and_solve(law, pl1, pl2, !correction);
+            // A nearly singular system (a cell close to a mechanism, for
+            // example sliding near a limit point) can give a solution that
+            // turns the cell inside out (d ≤ 0, or α outside (0, π)): the
+            // linearised step has no meaning, and the cell is treated as the
+            // mechanism it nearly is. (A correction is undone instead, in
+            // `advance`.)
+            let inside_out = !correction
+                && solved.as_ref().is_some_and(|(_, x)| {
+                    let a = self.alpha + x.da;
+                    self.d1 + x.dd1 <= 0.0
+                        || self.d2 + x.dd2 <= 0.0
+                        || a <= 0.0
+                        || a >= std::f64::consts::PI
+                });
+            let Some((form, x)) = solved.filter(|_| !inside_out) else {
                 // A singular cell system is a mechanism: the cell vanishes.
                 let (dd1, dd2) = self.collapsed_increment(pl1, pl2);
                 self.d1 += dd1;
