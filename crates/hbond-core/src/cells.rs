@@ -382,16 +382,18 @@ pub fn max_residual(law: &ContactLaw, cells: &CellArrays) -> f64 {
         })
 }
 
-/// Sums of the current state, without advancing (the tangent of `cells`).
+/// Sums of the current state, without advancing (the tangent of `cells`),
+/// in the same chunks and order as [`update`].
 pub fn evaluate(
     law: &ContactLaw,
     orient: &Orientations,
     cells: &CellArrays,
     tangent: bool,
+    parallel: bool,
 ) -> Sums {
-    let mut total = Sums::default();
-    for start in (0..cells.len()).step_by(CHUNK) {
+    let work = |k: usize| -> Sums {
         let mut sums = Sums::default();
+        let start = k * CHUNK;
         let len = CHUNK.min(cells.len() - start);
         let w = cells.window(start, len);
         let (cos, sin, weight) = (
@@ -410,9 +412,36 @@ pub fn evaluate(
                 tangent,
             );
         }
-        total.add(&sums);
+        sums
+    };
+    let n = cells.len().div_ceil(CHUNK);
+    let partial = map_indices(n, work, parallel && cells.len() >= PARALLEL_THRESHOLD);
+    let mut total = Sums::default();
+    for p in &partial {
+        total.add(p);
     }
     total
+}
+
+#[cfg(feature = "parallel")]
+fn map_indices<F>(n: usize, work: F, parallel: bool) -> Vec<Sums>
+where
+    F: Fn(usize) -> Sums + Sync + Send,
+{
+    use rayon::prelude::*;
+    if parallel {
+        (0..n).into_par_iter().map(work).collect()
+    } else {
+        (0..n).map(work).collect()
+    }
+}
+
+#[cfg(not(feature = "parallel"))]
+fn map_indices<F>(n: usize, work: F, _parallel: bool) -> Vec<Sums>
+where
+    F: Fn(usize) -> Sums,
+{
+    (0..n).map(work).collect()
 }
 
 #[cfg(feature = "parallel")]

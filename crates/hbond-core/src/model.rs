@@ -141,8 +141,10 @@ impl Model {
         }
         let state = CellArrays::filled(orient.len(), c0);
         #[cfg(feature = "parallel")]
+        let wide = orient.len() >= cells::PARALLEL_THRESHOLD;
         let pool = match numerics.threads {
             0 | 1 => None,
+            _ if !wide => None,
             n => Some(Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
@@ -150,7 +152,9 @@ impl Model {
                     .map_err(|e| HbondError::invalid("numerics.threads", n, e.to_string()))?,
             )),
         };
-        let parallel = numerics.threads != 1;
+        // Below the work threshold the cells are advanced on the calling
+        // thread: no pool, no fork-join.
+        let parallel = numerics.threads != 1 && orient.len() >= cells::PARALLEL_THRESHOLD;
         let mut m = Model {
             trial: state.clone(),
             state,
@@ -176,7 +180,7 @@ impl Model {
             label: (0, 0),
             cell_updates: 0,
         };
-        let sums = cells::evaluate(&m.law, &m.orient, &m.state, false);
+        let sums = cells::evaluate(&m.law, &m.orient, &m.state, false, false);
         m.stress = m.stress_of(&sums, &m.strain);
         Ok(m)
     }
@@ -344,6 +348,19 @@ impl Model {
         ]
     }
 
+    /// Sums (with tangents) of the trial or the committed cells, in parallel
+    /// when the model is.
+    fn sum_cells(&self, trial: bool) -> Sums {
+        let cells = if trial { &self.trial } else { &self.state };
+        let parallel = self.parallel;
+        let run = || cells::evaluate(&self.law, &self.orient, cells, true, parallel);
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = &self.pool {
+            return pool.install(run);
+        }
+        run()
+    }
+
     /// Tangent of the last evaluation, when it was asked for.
     pub fn trial_tangent(&self) -> Option<Matrix3> {
         self.trial_tangent
@@ -356,7 +373,7 @@ impl Model {
             return None;
         }
         if self.trial_tangent.is_none() {
-            let sums = cells::evaluate(&self.law, &self.orient, &self.trial, true);
+            let sums = self.sum_cells(true);
             let e = [
                 self.strain[0] + self.trial_de[0],
                 self.strain[1] + self.trial_de[1],
@@ -490,7 +507,7 @@ impl Model {
         if let Some(t) = self.tangent {
             return t;
         }
-        let sums = cells::evaluate(&self.law, &self.orient, &self.state, true);
+        let sums = self.sum_cells(false);
         let t = self.tangent_of(&sums, &self.strain, &self.stress);
         self.tangent = Some(t);
         t
