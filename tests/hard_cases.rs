@@ -4,8 +4,9 @@
 //! One named test per case of the issue. Each runs a small cell set (36–90
 //! orientations) so the file takes well under a second in release mode, and
 //! every step of every run goes through [`Checked`], which asserts that the
-//! state is finite, that each cell is in equilibrium (`|R| / max|F|`) and
-//! that no Broken contact exceeds the Coulomb limit.
+//! state is finite, that each cell is in equilibrium (`|R| / max|F|`) and a
+//! hexagon (`d > 0`, `0 < α < π`), and that no Broken contact exceeds the
+//! Coulomb limit.
 
 use hbond_cli::output::Summary;
 use hbond_cli::run::{run_scene, RunError, RunOptions};
@@ -83,16 +84,24 @@ fn check_state(model: &Model, r: &StepRecord) -> f64 {
     } else {
         RESIDUAL_TOL
     };
-    assert!(
-        res <= tol,
-        "step {}: equilibrium residual {res:e}",
-        r.step
-    );
+    assert!(res <= tol, "step {}: equilibrium residual {res:e}", r.step);
     let a = model.cell_arrays();
     let mu = model.law().mu;
     for i in 0..a.len() {
         for v in [a.d1[i], a.d2[i], a.alpha[i], a.fn1[i], a.ft1[i], a.fn2[i]] {
             assert!(v.is_finite(), "step {}: cell {i} is not finite", r.step);
+        }
+        if !a.collapsed[i] {
+            let hexagon = a.d1[i] > 0.0
+                && a.d2[i] > 0.0
+                && a.alpha[i] > 0.0
+                && a.alpha[i] < std::f64::consts::PI;
+            assert!(
+                hexagon,
+                "step {}: cell {i} is inside out: {:?}",
+                r.step,
+                a.get(i)
+            );
         }
         if let ContactState::Broken(_) = a.c1[i] {
             assert!(
@@ -240,16 +249,8 @@ fn every_bond_fails_in_one_step_under_isotropic_compression() {
     assert_eq!(r.obs.failures.len(), 2 * n);
     for (k, rec) in h.iter().enumerate().skip(1) {
         let target = 2e6 * k as f64 / 5.0;
-        assert!(
-            held(rec, 0, target),
-            "step {k}: {:?}",
-            rec.stress
-        );
-        assert!(
-            held(rec, 1, target),
-            "step {k}: {:?}",
-            rec.stress
-        );
+        assert!(held(rec, 0, target), "step {k}: {:?}", rec.stress);
+        assert!(held(rec, 1, target), "step {k}: {:?}", rec.stress);
     }
 }
 
@@ -396,9 +397,8 @@ struct Energy {
 fn stored_energy(m: &Model) -> f64 {
     let a = m.cell_arrays();
     let law = m.law();
-    let w = &m.orientations().weight;
     let mut e = 0.0;
-    for i in 0..a.len() {
+    for (i, w) in m.orientations().weight.iter().enumerate() {
         if a.collapsed[i] {
             continue;
         }
@@ -411,7 +411,7 @@ fn stored_energy(m: &Model) -> f64 {
         if kn2 > 0.0 {
             c += 2.0 * a.fn2[i].powi(2) / (2.0 * kn2);
         }
-        e += w[i] * c;
+        e += w * c;
     }
     e
 }
@@ -575,7 +575,11 @@ fn cyclic_reversals_dissipate_energy_and_do_not_drift() {
     let coarse = drift(h, steps);
     assert!(coarse < 1e-3, "drift over three cycles: {coarse:e}");
     let fine_steps = 10 * steps;
-    let fine = run_energy(elastic.clone(), Numerics::default(), &cycles(0.004, fine_steps));
+    let fine = run_energy(
+        elastic.clone(),
+        Numerics::default(),
+        &cycles(0.004, fine_steps),
+    );
     let fine = drift(&fine.checked.history, fine_steps);
     assert!(
         fine < 0.15 * coarse,
@@ -958,4 +962,3 @@ fn opening_angles_one_degree_inside_the_admissible_range() {
         );
     }
 }
-

@@ -44,7 +44,8 @@ fn real_state() -> (StepRecord, CellView) {
 fn history_writer_refuses_non_finite_values_naming_the_column_and_step() {
     let (good, _) = real_state();
     assert!(history_row("consolidation", &good).is_ok());
-    let fields: [(&str, fn(&mut StepRecord) -> &mut f64); 15] = [
+    type Field = fn(&mut StepRecord) -> &mut f64;
+    let fields: [(&str, Field); 15] = [
         ("eps11", |r| &mut r.strain[0]),
         ("eps22", |r| &mut r.strain[1]),
         ("eps12", |r| &mut r.strain[2]),
@@ -156,11 +157,25 @@ fn a_refused_row_never_reaches_the_file() {
     bad.step = 8;
     bad.q = f64::NAN;
     let refused = history_row("stage1", &bad).and_then(|r| files.write(Some(&r), &[], &[]));
-    assert!(matches!(refused, Err(OutputError::NonFinite { column: "q", step: 8, .. })));
+    assert!(matches!(
+        refused,
+        Err(OutputError::NonFinite {
+            column: "q",
+            step: 8,
+            ..
+        })
+    ));
     drop(files);
     let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
-    assert_eq!(text.lines().count(), 2, "the header and the good row: {text}");
-    assert!(!text.to_lowercase().contains("nan") && !text.contains("inf"), "{text}");
+    assert_eq!(
+        text.lines().count(),
+        2,
+        "the header and the good row: {text}"
+    );
+    assert!(
+        !text.to_lowercase().contains("nan") && !text.contains("inf"),
+        "{text}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -181,7 +196,12 @@ fn check_complete(path: &Path, numeric_from: usize) -> usize {
     let mut n = 0;
     for rec in r.records() {
         let rec = rec.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(rec.len(), width, "{}: row {n} is incomplete", path.display());
+        assert_eq!(
+            rec.len(),
+            width,
+            "{}: row {n} is incomplete",
+            path.display()
+        );
         for (k, v) in rec.iter().enumerate().skip(numeric_from) {
             if v != "true" && v != "false" && !v.chars().all(char::is_alphabetic) {
                 let x: f64 = v

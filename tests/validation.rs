@@ -431,12 +431,20 @@ fn the_core_refuses_the_same_stages() {
         ),
     ];
     for (stages, field, reason) in bad {
-        let mut model =
-            Model::for_stages(material.clone(), fabric.clone(), Numerics::default(), &stages)
-                .unwrap();
+        let mut model = Model::for_stages(
+            material.clone(),
+            fabric.clone(),
+            Numerics::default(),
+            &stages,
+        )
+        .unwrap();
         let mut rec = Recorder::default();
         match driver::run(&mut model, &stages, &mut rec) {
-            Err(HbondError::InvalidParameter { field: f, reason: r, .. }) => {
+            Err(HbondError::InvalidParameter {
+                field: f,
+                reason: r,
+                ..
+            }) => {
                 assert_eq!(f, field);
                 assert!(r.contains(reason), "{field}: {r}");
             }
@@ -508,7 +516,10 @@ fn unwritable_output_directory_is_refused_before_the_run() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("cannot write") && err.contains(&dir.display().to_string()), "{err}");
+    assert!(
+        err.contains("cannot write") && err.contains(&dir.display().to_string()),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&tmp);
 }
 
@@ -518,7 +529,10 @@ fn hbond(args: &[&str], cwd: &std::path::Path) -> (Option<i32>, String) {
         .current_dir(cwd)
         .output()
         .unwrap();
-    (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 /// Bad scenes through the real binary: `validate` and `run` exit with
@@ -527,7 +541,11 @@ fn hbond(args: &[&str], cwd: &std::path::Path) -> (Option<i32>, String) {
 fn the_binary_exits_2_with_the_message() {
     let tmp = temp_dir("binary");
     let table = cases();
-    for what in ["unknown key", "NaN radius", "opening angle at the lower end"] {
+    for what in [
+        "unknown key",
+        "NaN radius",
+        "opening angle at the lower end",
+    ] {
         let c = table.iter().find(|c| c.what == what).unwrap();
         let f = tmp.join("bad.yaml");
         std::fs::write(&f, &c.yaml).unwrap();
@@ -539,19 +557,38 @@ fn the_binary_exits_2_with_the_message() {
             };
             let (code, err) = hbond(args, &tmp);
             assert_eq!(code, Some(2), "{what}, {cmd}: {err}");
-            assert!(err.starts_with("hbond: error: bad.yaml: "), "{what}, {cmd}: {err}");
-            assert!(err.contains(&format!("`{}` (line {}", c.path, c.line.unwrap())), "{err}");
+            assert!(
+                err.starts_with("hbond: error: bad.yaml: "),
+                "{what}, {cmd}: {err}"
+            );
+            assert!(
+                err.contains(&format!("`{}` (line {}", c.path, c.line.unwrap())),
+                "{err}"
+            );
             for frag in c.fragments {
-                assert!(err.contains(frag), "{what}, {cmd}: missing `{frag}` in {err}");
+                assert!(
+                    err.contains(frag),
+                    "{what}, {cmd}: missing `{frag}` in {err}"
+                );
             }
         }
         assert!(!tmp.join("hbond-out").exists(), "{what}: nothing written");
     }
     // A `--set` override is named as the source of the bad value.
-    std::fs::write(tmp.join("good.yaml"), with_stages("fabric: {directions: 36}\n")).unwrap();
-    let (code, err) = hbond(&["validate", "good.yaml", "--set", "fabric.directions=1"], &tmp);
+    std::fs::write(
+        tmp.join("good.yaml"),
+        with_stages("fabric: {directions: 36}\n"),
+    )
+    .unwrap();
+    let (code, err) = hbond(
+        &["validate", "good.yaml", "--set", "fabric.directions=1"],
+        &tmp,
+    );
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("`fabric.directions`") && err.contains("1 is invalid"), "{err}");
+    assert!(
+        err.contains("`fabric.directions`") && err.contains("1 is invalid"),
+        "{err}"
+    );
     assert!(err.contains("--set fabric.directions=1"), "{err}");
     let _ = std::fs::remove_dir_all(&tmp);
 }

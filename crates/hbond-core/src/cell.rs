@@ -659,7 +659,10 @@ impl Cell {
     #[inline]
     fn admissible(&self) -> bool {
         self.collapsed
-            || (self.d1 > 0.0 && self.d2 > 0.0 && self.alpha > 0.0 && self.alpha < std::f64::consts::PI)
+            || (self.d1 > 0.0
+                && self.d2 > 0.0
+                && self.alpha > 0.0
+                && self.alpha < std::f64::consts::PI)
     }
 
     /// One equilibrium correction at fixed `(l1, l2)` when it crosses no

@@ -15,8 +15,8 @@ use hbond_core::driver::{Driver, Observer};
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{ContactState, HbondError, Model};
-use std::time::{Duration, Instant};
 use proptest::prelude::*;
+use std::time::{Duration, Instant};
 
 /// Largest `|R| / max|F|` accepted in a cell after a step of largest
 /// component `delta`. The end-of-increment corrections (the default) bring
@@ -144,15 +144,17 @@ fn numerics() -> impl Strategy<Value = Numerics> {
         ],
         1usize..20,
     )
-        .prop_map(|(scheme, recontact, kinematics, corrections, events)| Numerics {
-            scheme,
-            recontact,
-            kinematics,
-            equilibrium_corrections: corrections,
-            max_events_per_step: events,
-            threads: 1,
-            ..Numerics::default()
-        })
+        .prop_map(
+            |(scheme, recontact, kinematics, corrections, events)| Numerics {
+                scheme,
+                recontact,
+                kinematics,
+                equilibrium_corrections: corrections,
+                max_events_per_step: events,
+                threads: 1,
+                ..Numerics::default()
+            },
+        )
 }
 
 /// A strain path: up to 60 increments of ±2 % per component, some scaled
@@ -192,14 +194,24 @@ fn check(
     delta: f64,
     stress: &[f64; 3],
 ) -> Result<(), TestCaseError> {
-    prop_assert!(stress.iter().all(|s| s.is_finite()), "step {}: stress {:?}", step, stress);
+    prop_assert!(
+        stress.iter().all(|s| s.is_finite()),
+        "step {}: stress {:?}",
+        step,
+        stress
+    );
     let rec = model.record(0, step, 0);
     let values = rec
         .stress
         .iter()
         .chain(&rec.strain)
         .chain(&rec.failed)
-        .chain([&rec.p, &rec.q, &rec.bond_failure_ratio, &rec.active_fraction]);
+        .chain([
+            &rec.p,
+            &rec.q,
+            &rec.bond_failure_ratio,
+            &rec.active_fraction,
+        ]);
     for v in values {
         prop_assert!(v.is_finite(), "step {}: record {:?}", step, rec);
     }
@@ -209,7 +221,11 @@ fn check(
     for i in 0..a.len() {
         let c = a.get(i);
         let scale = c.force_scale();
-        let res = if scale > 0.0 { c.residual(law).abs() / scale } else { 0.0 };
+        let res = if scale > 0.0 {
+            c.residual(law).abs() / scale
+        } else {
+            0.0
+        };
         let softening = slide_softening(law, &c);
         let tol = match softening {
             // At or past a limit point of the sliding branch there is no
@@ -226,7 +242,9 @@ fn check(
             softening,
             c
         );
-        for v in [a.d1[i], a.d2[i], a.alpha[i], a.fn1[i], a.ft1[i], a.fn2[i], a.d0_1[i], a.d0_2[i]] {
+        for v in [
+            a.d1[i], a.d2[i], a.alpha[i], a.fn1[i], a.ft1[i], a.fn2[i], a.d0_1[i], a.d0_2[i],
+        ] {
             prop_assert!(v.is_finite(), "step {}: cell {} not finite", step, i);
         }
         if let ContactState::Broken(_) = a.c1[i] {
@@ -243,7 +261,10 @@ fn check(
             prop_assert!(a.fn1[i] == 0.0 && a.ft1[i] == 0.0 && a.fn2[i] == 0.0);
         } else {
             prop_assert!(
-                a.d1[i] > 0.0 && a.d2[i] > 0.0 && a.alpha[i] > 0.0 && a.alpha[i] < std::f64::consts::PI,
+                a.d1[i] > 0.0
+                    && a.d2[i] > 0.0
+                    && a.alpha[i] > 0.0
+                    && a.alpha[i] < std::f64::consts::PI,
                 "step {}: cell {} is not a hexagon: {:?}",
                 step,
                 i,
@@ -291,7 +312,6 @@ proptest! {
     }
 }
 
-
 /// A consolidation then a biaxial stage, with stresses on the scale of the
 /// softest contact (`k · 10^u`, u in [−5, −2], `k` the smaller of the
 /// particle and bond normal stiffnesses) and a lateral stress that may be
@@ -299,8 +319,14 @@ proptest! {
 /// soft-bonded cell until its grains pass through each other, `d2 < 0`,
 /// where the linear springs of the model have no meaning.)
 fn mixed_stages(k: f64) -> impl Strategy<Value = Vec<Stage>> {
-    (-5.0f64..-2.0, -0.5f64..2.0, -0.05f64..0.1, 1usize..20, 1usize..60).prop_map(
-        move |(u, lateral, strain, n1, n2)| {
+    (
+        -5.0f64..-2.0,
+        -0.5f64..2.0,
+        -0.05f64..0.1,
+        1usize..20,
+        1usize..60,
+    )
+        .prop_map(move |(u, lateral, strain, n1, n2)| {
             let p = k * 10f64.powf(u);
             vec![
                 Stage::Isotropic {
@@ -315,8 +341,7 @@ fn mixed_stages(k: f64) -> impl Strategy<Value = Vec<Stage>> {
                     axial_strain: strain,
                 },
             ]
-        },
-    )
+        })
 }
 
 /// Checks every committed step of a driven run.
@@ -387,15 +412,14 @@ proptest! {
     }
 }
 
-
-
-
-
 /// For a sliding contact 1: the ratio of the slide-form to the stick-form
 /// reduced stiffness `den = a31 q1 − kn2 q2 + a33` of the cell system
 /// (MODEL.md §5, rows 1–2 eliminated as in `cell.rs`). Near 0 or negative,
 /// the cell is at or past a limit point of its sliding branch.
-fn slide_softening(law: &hbond_core::contact::ContactLaw, c: &hbond_core::cell::Cell) -> Option<f64> {
+fn slide_softening(
+    law: &hbond_core::contact::ContactLaw,
+    c: &hbond_core::cell::Cell,
+) -> Option<f64> {
     let xi = match c.c1 {
         ContactState::Broken(slip) if c.c1.is_sliding() => slip.xi(),
         _ => return None,
@@ -410,4 +434,3 @@ fn slide_softening(law: &hbond_core::contact::ContactLaw, c: &hbond_core::cell::
     let slide = kn1 * (co + xi * law.mu * sg) * q1 - kn2 * q2 + (c.fn1 * s - c.ft1 * co);
     Some(slide / stick)
 }
-
