@@ -1,17 +1,18 @@
 # The paper's bonded biaxial test (Liu, Nicot, Wautier & Darve, Fig. 9):
 # isotropic consolidation to 100 kPa, then 10 % axial strain at constant
-# lateral stress. Bonds and particles are of the same material.
+# lateral stress. Bonds and particles are of the same material; the
+# parameters are those chosen to reproduce the paper (docs/paper.md).
 name: paper-biaxial-bonded
 material:
   radius: 1.0
-  particle_stiffness: {normal: 2.0e8, tangential: 1.0e8}   # knp, ktp [N/m]
+  particle_stiffness: {normal: 2.0e8, tangential: 1.6e8}   # knp, ktp [N/m]; ktp = 0.8 knp (docs/paper.md)
   friction_angle_deg: 30.0
   rotation_constraint: true          # g = 1 (paper); false: 2011 H-model
   bond:                              # omit, or null, for an unbonded specimen
-    stiffness: {normal: 2.0e8, tangential: 1.0e8}          # knb, ktb [N/m]
+    stiffness: {normal: 2.0e8, tangential: 1.6e8}          # knb = knp, ktb = ktp [N/m]
     strength: {compression: 5.0e5, traction: 5.0e5, shear: 6.0e5}   # Rnc, Rnt, Rs [N]
 fabric:
-  opening_angle_deg: 40.0            # alpha0
+  opening_angle_deg: 47.0            # alpha0: the dense specimen of docs/paper.md
   directions: 360
   anisotropy: {amplitude: 0.0, direction_deg: 0.0}
   cell_volume: hexagon               # hexagon | box_in | box_out | polygon
@@ -27,4 +28,4 @@ stages:
 output:
   dir: hbond-out/paper-biaxial-bonded  # default: hbond-out/<name>
   every: 1                           # write every n-th step
-  track_orientations_deg: [45, 49, 53.5, 71]
+  track_orientations_deg: [45, 47, 49, 53, 53.5, 55, 71]

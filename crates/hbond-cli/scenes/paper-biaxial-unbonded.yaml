@@ -2,14 +2,14 @@
 name: paper-biaxial-unbonded
 material:
   radius: 1.0
-  particle_stiffness: {normal: 2.0e8, tangential: 1.0e8}
+  particle_stiffness: {normal: 2.0e8, tangential: 1.6e8}
   friction_angle_deg: 30.0
   bond: null
 fabric:
-  opening_angle_deg: 40.0
+  opening_angle_deg: 47.0
   directions: 360
 stages:
   - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 100}
   - {name: shear, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.10, steps: 1000}
 output:
-  track_orientations_deg: [45, 49, 53.5, 71]
+  track_orientations_deg: [45, 47, 49, 53, 53.5, 55, 71]
