@@ -792,8 +792,8 @@ fn infinite_strengths_never_break() {
 
 /// Case 8. A direct tension test: `ε11` decreases (extension) at `σ22 = 0`
 /// from the unloaded bonded specimen, through the peak tensile stress and
-/// the traction failures. The summary reports the tensile strength, the
-/// peak of `−σ11`.
+/// the traction failures, until every cell has collapsed. The summary
+/// reports the tensile strength, the peak of `−σ11`.
 #[test]
 fn direct_tension_reports_the_tensile_strength() {
     let text = "name: tension\n\
@@ -826,6 +826,15 @@ fn direct_tension_reports_the_tensile_strength() {
         "past the peak: {:?}",
         last.stress
     );
+    // Once every cell has collapsed nothing resists σ22, and ε22 is held
+    // (it used to run away at the last increment, to ε22 = −13).
+    let h = &result.history;
+    let gone = h
+        .iter()
+        .position(|r| r.active_fraction == 0.0)
+        .expect("the specimen comes apart");
+    assert!(h[gone..].iter().all(|r| r.strain[1] == h[gone].strain[1]));
+    assert!(h[gone].strain[1].abs() < 0.1, "{:?}", h[gone].strain);
     assert!(result
         .history
         .iter()

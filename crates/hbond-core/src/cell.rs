@@ -712,8 +712,14 @@ impl Cell {
             let (pl1, pl2) = (span * dl1, span * dl2);
             if self.collapsed {
                 let (dd1, dd2) = self.collapsed_increment(pl1, pl2);
+                // A collapsed cell follows the lengths without resistance, and
+                // can be squeezed until d ≤ 0: it re-forms only as a hexagon.
+                let hexagon = |s: f64| self.d1 + s * dd1 > 0.0 && self.d2 + s * dd2 > 0.0;
                 if law.recontact && !last {
-                    if let Some(s) = self.recontact_fraction(law, dd1, dd2) {
+                    if let Some(s) = self
+                        .recontact_fraction(law, dd1, dd2)
+                        .filter(|&s| hexagon(s))
+                    {
                         // A cell that collapsed in this increment may not re-form
                         // at the very instant it collapsed (no chattering).
                         if s > 0.0 || !collapsed_here {
@@ -733,6 +739,8 @@ impl Cell {
                 if law.recontact
                     && last
                     && !collapsed_here
+                    && self.d1 > 0.0
+                    && self.d2 > 0.0
                     && self.recontact_fraction(law, 0.0, 0.0).is_some()
                 {
                     self.reform();

@@ -323,6 +323,12 @@ impl<'a> Driver<'a> {
         let mut fresh = true;
         let mut x: Vec<f64> = match solve_sub(&d, &idx, &rhs(&d, &idx, de, &sigma0, target)) {
             Some(v) if v.iter().all(|a| a.is_finite() && a.abs() < 0.5) => v,
+            // When every cell has collapsed nothing resists a stress-controlled
+            // component, and its strain is indeterminate: it is held (no
+            // increment) rather than driven by the last increment, which ran
+            // a tension test's lateral strain to −13. A target other than 0
+            // cannot be reached then, and the stage stops.
+            _ if all_collapsed(self.model) => vec![0.0; idx.len()],
             _ => idx.iter().map(|&j| self.guess[j]).collect(),
         };
         let compose = |x: &[f64]| {
