@@ -430,7 +430,8 @@ where
 {
     use rayon::prelude::*;
     if parallel {
-        (0..n).into_par_iter().map(work).collect()
+        let min = n.div_ceil(4 * rayon::current_num_threads()).max(1);
+        (0..n).into_par_iter().with_min_len(min).map(work).collect()
     } else {
         (0..n).map(work).collect()
     }
@@ -451,7 +452,17 @@ where
 {
     use rayon::prelude::*;
     if parallel {
-        chunks.into_par_iter().enumerate().map(work).collect()
+        // A few tasks per thread: enough to balance, few enough to be cheap.
+        let min = chunks
+            .len()
+            .div_ceil(4 * rayon::current_num_threads())
+            .max(1);
+        chunks
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(min)
+            .map(work)
+            .collect()
     } else {
         chunks.into_iter().enumerate().map(work).collect()
     }
