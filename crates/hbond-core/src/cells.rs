@@ -126,23 +126,7 @@ impl CellArrays {
     /// Load cell `i`.
     #[inline(always)]
     pub fn get(&self, i: usize) -> Cell {
-        Cell {
-            d1: self.d1[i],
-            d2: self.d2[i],
-            alpha: self.alpha[i],
-            sa: self.sa[i],
-            ca: self.ca[i],
-            fn1: self.fn1[i],
-            ft1: self.ft1[i],
-            fn2: self.fn2[i],
-            d0_1: self.d0_1[i],
-            d0_2: self.d0_2[i],
-            c1: self.c1[i],
-            c2: self.c2[i],
-            collapsed: self.collapsed[i],
-            failed1: self.failed1[i],
-            failed2: self.failed2[i],
-        }
+        self.window(i, 1).get(0)
     }
 
     /// The cells `start..start + len` as sub-slices of equal length, so that

@@ -141,10 +141,9 @@ impl Model {
         }
         let state = CellArrays::filled(orient.len(), c0);
         #[cfg(feature = "parallel")]
-        let wide = orient.len() >= cells::PARALLEL_THRESHOLD;
         let pool = match numerics.threads {
             0 | 1 => None,
-            _ if !wide => None,
+            _ if orient.len() < cells::PARALLEL_THRESHOLD => None,
             n => Some(Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
