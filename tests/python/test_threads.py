@@ -59,7 +59,9 @@ def test_ctrl_c_interrupts_a_run():
     t0 = time.perf_counter()
     hbond.run(long_scene(2000))
     full = 10 * (time.perf_counter() - t0)
-    timer = threading.Timer(0.05, _thread.interrupt_main)
+    # The signal lands well inside the run's loop (not while the scene is
+    # being converted), where the binding polls for it every 0.1 s.
+    timer = threading.Timer(min(0.4, 0.1 * full), _thread.interrupt_main)
     t0 = time.perf_counter()
     timer.start()
     try:
