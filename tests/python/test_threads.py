@@ -54,6 +54,18 @@ def test_run_releases_the_gil():
 
 def test_ctrl_c_interrupts_a_run():
     import _thread
+    import signal
+
+    # A process started in the background inherits SIGINT ignored, and then
+    # `interrupt_main` does nothing: install Python's handler for the test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _ctrl_c_interrupts_a_run(_thread)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _ctrl_c_interrupts_a_run(_thread):
 
     # The full run would take about ten times the tenth of it.
     t0 = time.perf_counter()
