@@ -53,9 +53,15 @@ fn digest(bytes: &[u8]) -> String {
 fn stable_bytes(path: &Path) -> Vec<u8> {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     if path.file_name().is_some_and(|n| n == "summary.json") {
-        let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
-        v.as_object_mut().unwrap().remove("wall_time_s");
-        return serde_json::to_vec_pretty(&v).unwrap();
+        // By its text: parsing floats and writing them again would depend on
+        // serde_json's features.
+        let text = String::from_utf8(bytes).unwrap();
+        let kept: Vec<&str> = text
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("\"wall_time_s\":"))
+            .collect();
+        assert!(kept.len() < text.lines().count(), "no wall_time_s line");
+        return kept.join("\n").into_bytes();
     }
     bytes
 }
