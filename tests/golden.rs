@@ -103,10 +103,7 @@ fn built_in_scenes_write_the_golden_bytes() {
         .filter_map(|l| l.split_once("  "))
         .map(|(h, k)| (k.to_string(), h.to_string()))
         .collect();
-    let changed: Vec<&String> = got
-        .keys()
-        .filter(|k| want.get(*k) != got.get(*k))
-        .collect();
+    let changed: Vec<&String> = got.keys().filter(|k| want.get(*k) != got.get(*k)).collect();
     assert!(
         changed.is_empty() && want.len() == got.len(),
         "outputs differ from tests/golden/sha256.txt: {changed:?} \

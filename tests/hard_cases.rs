@@ -8,13 +8,13 @@
 //! hexagon (`d > 0`, `0 < α < π`), and that no Broken contact exceeds the
 //! Coulomb limit.
 
-use hbond_cli::output::Summary;
-use hbond_cli::run::{run_scene, RunError, RunOptions};
-use hbond_cli::scene;
 use hbond_core::driver::{Driver, Observer};
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{ContactState, FailureMode, HbondError, Model};
+use hbond_io::output::Summary;
+use hbond_io::run::{run_scene, RunError, RunOptions};
+use hbond_io::scene;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -319,6 +319,7 @@ fn lost_lateral_stress_stops_cleanly_and_keeps_the_history() {
     let (result, outcome) = run_scene(
         &sc,
         RunOptions {
+            keep_rows: true,
             dir: Some(dir.clone()),
             ..RunOptions::default()
         },
@@ -805,6 +806,7 @@ fn direct_tension_reports_the_tensile_strength() {
     let (result, outcome) = run_scene(
         &sc,
         RunOptions {
+            keep_rows: true,
             dir: Some(dir.clone()),
             ..RunOptions::default()
         },
@@ -814,7 +816,7 @@ fn direct_tension_reports_the_tensile_strength() {
     let peak = result
         .history
         .iter()
-        .map(|h| -h.stress[0])
+        .map(|h| -h.stress()[0])
         .fold(f64::NEG_INFINITY, f64::max);
     let s = &result.summary;
     assert_eq!(s.tensile_strength, Some(peak));
@@ -822,9 +824,9 @@ fn direct_tension_reports_the_tensile_strength() {
     assert!(s.failures.by_mode(FailureMode::Traction) > 0);
     let last = result.history.last().unwrap();
     assert!(
-        -last.stress[0] < 0.5 * peak,
+        -last.stress()[0] < 0.5 * peak,
         "past the peak: {:?}",
-        last.stress
+        last.stress()
     );
     // Once every cell has collapsed nothing resists σ22, and ε22 is held
     // (it used to run away at the last increment, to ε22 = −13).
@@ -833,12 +835,14 @@ fn direct_tension_reports_the_tensile_strength() {
         .iter()
         .position(|r| r.active_fraction == 0.0)
         .expect("the specimen comes apart");
-    assert!(h[gone..].iter().all(|r| r.strain[1] == h[gone].strain[1]));
-    assert!(h[gone].strain[1].abs() < 0.1, "{:?}", h[gone].strain);
+    assert!(h[gone..]
+        .iter()
+        .all(|r| r.strain()[1] == h[gone].strain()[1]));
+    assert!(h[gone].strain()[1].abs() < 0.1, "{:?}", h[gone].strain());
     assert!(result
         .history
         .iter()
-        .all(|h| h.stress[1].abs() < 1e-7 * peak));
+        .all(|h| h.stress()[1].abs() < 1e-7 * peak));
     let on_disk: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(on_disk["tensile_strength"].as_f64(), Some(peak));

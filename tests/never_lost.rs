@@ -3,16 +3,27 @@
 //! it; results stream to disk, so a run killed with SIGKILL leaves a
 //! `history.csv` that parses and ends on a complete row.
 
-use hbond_cli::output::{
-    cell_row, failure_row, history_row, Files, OutputError, CELL_COLUMNS, HISTORY_COLUMNS,
-};
-use hbond_cli::scene;
 use hbond_core::params::*;
 use hbond_core::record::{CellView, FailureEvent, StepRecord};
 use hbond_core::{ContactState, FailureMode, Model};
+use hbond_io::output::{Files, OutputError};
+use hbond_io::rows::{CellRow, FailureRow, HistoryRow, Row};
+use hbond_io::scene;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+fn history_row(stage: &str, r: &StepRecord) -> Result<Vec<String>, OutputError> {
+    HistoryRow::new(stage, r).record()
+}
+
+fn cell_row(stage: &str, step: usize, c: &CellView) -> Result<Vec<String>, OutputError> {
+    CellRow::new(stage, step, c).record()
+}
+
+fn failure_row(stage: &str, f: &FailureEvent) -> Result<Vec<String>, OutputError> {
+    FailureRow::new(stage, f).record()
+}
 
 fn temp_dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hbond-never-lost-{tag}-{}", std::process::id()));
@@ -63,7 +74,7 @@ fn history_writer_refuses_non_finite_values_naming_the_column_and_step() {
         ("sliding_fraction", |r| &mut r.sliding_fraction),
     ];
     for (column, field) in fields {
-        assert!(HISTORY_COLUMNS.contains(&column));
+        assert!(HistoryRow::COLUMNS.contains(&column));
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let mut r = good.clone();
             *field(&mut r) = bad;
@@ -76,7 +87,10 @@ fn history_writer_refuses_non_finite_values_naming_the_column_and_step() {
                     cell,
                     value,
                 } => {
-                    assert_eq!((*file, *c, *step, *cell), ("history.csv", column, 7, None));
+                    assert_eq!(
+                        (*file, *c, *step, *cell),
+                        ("history.csv", column, 7, None::<f64>)
+                    );
                     assert!(value.is_nan() == bad.is_nan() && !value.is_finite());
                 }
                 other => panic!("{other:?}"),
@@ -110,7 +124,7 @@ fn cell_and_failure_writers_name_the_cell() {
             ..
         }
     ));
-    assert!(CELL_COLUMNS.contains(&"ft1"));
+    assert!(CellRow::COLUMNS.contains(&"ft1"));
     assert!(
         msg.contains("`ft1`") && msg.contains(&format!("cell at {} deg", cell.orientation_deg)),
         "{msg}"
@@ -151,12 +165,13 @@ fn a_refused_row_never_reaches_the_file() {
     let sc = scene::from_str("stages: [{type: isotropic, pressure: 1.0e5, steps: 2}]\n").unwrap();
     let (good, _) = real_state();
     let mut files = Files::create(&dir, &sc).unwrap();
-    let row = history_row("stage1", &good).unwrap();
-    files.write(Some(&row), &[], &[]).unwrap();
+    files
+        .write(Some(&HistoryRow::new("stage1", &good)), &[], &[])
+        .unwrap();
     let mut bad = good.clone();
     bad.step = 8;
     bad.q = f64::NAN;
-    let refused = history_row("stage1", &bad).and_then(|r| files.write(Some(&r), &[], &[]));
+    let refused = files.write(Some(&HistoryRow::new("stage1", &bad)), &[], &[]);
     assert!(matches!(
         refused,
         Err(OutputError::NonFinite {

@@ -8,11 +8,11 @@
 //! Strains are measured from the end of the consolidation, in %, as in
 //! docs/paper.md. The runs are shared by the tests (computed once each).
 
-use hbond_cli::output::RunResult;
-use hbond_cli::run::{run_scene, RunOptions};
-use hbond_cli::scene;
-use hbond_core::record::StepRecord;
-use hbond_core::{ContactState, FailureMode};
+use hbond_core::FailureMode;
+use hbond_io::output::RunResult;
+use hbond_io::rows::{CellRow, ContactLabel, HistoryRow};
+use hbond_io::run::{run_scene, RunOptions};
+use hbond_io::scene;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -32,7 +32,11 @@ fn run(name: &str, set: &[(&str, &str)]) -> Run {
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
     let scene = scene::from_str_with(&text, &set).expect("valid scene");
-    let (result, status) = run_scene(&scene, RunOptions::default());
+    let opts = RunOptions {
+        keep_rows: true,
+        ..RunOptions::default()
+    };
+    let (result, status) = run_scene(&scene, opts);
     status.expect("the run completes");
     Run::new(result.expect("a result"))
 }
@@ -57,11 +61,16 @@ struct Pt {
 
 impl Run {
     fn new(r: RunResult) -> Run {
-        let base = r.history.iter().rposition(|h| h.stage == 0).unwrap_or(0);
+        let first = r.scene.stages[0].display_name(0);
+        let base = r
+            .history
+            .iter()
+            .rposition(|h| h.stage == first)
+            .unwrap_or(0);
         Run { r, base }
     }
 
-    fn origin(&self) -> &StepRecord {
+    fn origin(&self) -> &HistoryRow {
         &self.r.history[self.base]
     }
 
@@ -70,56 +79,56 @@ impl Run {
         self.r.history[self.base..]
             .iter()
             .map(|h| Pt {
-                e1: 100.0 * (h.strain[0] - o.strain[0]),
-                e2: 100.0 * (h.strain[1] - o.strain[1]),
+                e1: 100.0 * (h.eps11 - o.eps11),
+                e2: 100.0 * (h.eps22 - o.eps22),
                 ev: 100.0 * (h.eps_v - o.eps_v),
                 q: h.q / 1e3,
                 ratio: h.bond_failure_ratio,
-                failed: h.failed,
+                failed: [h.failed_compression, h.failed_traction, h.failed_shear],
             })
             .collect()
     }
 
     /// ε1 of the first failure of `mode` (of `contact`, if given) [%].
     fn first(&self, mode: FailureMode, contact: Option<u8>) -> Option<f64> {
-        let e0 = self.origin().strain[0];
+        let e0 = self.origin().eps11;
         self.r
             .failures
             .iter()
             .filter(|f| f.mode == mode && contact.is_none_or(|c| f.contact == c))
-            .map(|f| 100.0 * (f.strain[0] - e0))
+            .map(|f| 100.0 * (f.eps11 - e0))
             .reduce(f64::min)
     }
 
     /// The failures of the cell `theta`: (contact, mode, ε1 [%]), in order.
     fn chronology(&self, theta: f64) -> Vec<(u8, FailureMode, f64)> {
-        let e0 = self.origin().strain[0];
+        let e0 = self.origin().eps11;
         let mut v: Vec<(u8, FailureMode, f64)> = self
             .r
             .failures
             .iter()
             .filter(|f| (f.orientation_deg - theta).abs() < 1e-6)
-            .map(|f| (f.contact, f.mode, 100.0 * (f.strain[0] - e0)))
+            .map(|f| (f.contact, f.mode, 100.0 * (f.eps11 - e0)))
             .collect();
         v.sort_by(|a, b| a.2.total_cmp(&b.2));
         v
     }
 
     /// The tracked cell `theta` after the consolidation, with its ε1 [%].
-    fn cell(&self, theta: f64) -> Vec<(f64, hbond_core::record::CellView)> {
-        let e0 = self.origin().strain[0];
+    fn cell(&self, theta: f64) -> Vec<(f64, CellRow)> {
+        let e0 = self.origin().eps11;
         let step0 = self.origin().step;
         let eps: std::collections::HashMap<usize, f64> = self
             .r
             .history
             .iter()
-            .map(|h| (h.step, 100.0 * (h.strain[0] - e0)))
+            .map(|h| (h.step, 100.0 * (h.eps11 - e0)))
             .collect();
         self.r
             .cells
             .iter()
-            .filter(|c| c.step >= step0 && (c.cell.orientation_deg - theta).abs() < 1e-6)
-            .map(|c| (eps[&c.step], c.cell.clone()))
+            .filter(|c| c.step >= step0 && (c.orientation_deg - theta).abs() < 1e-6)
+            .map(|c| (eps[&c.step], c.clone()))
             .collect()
     }
 }
@@ -471,11 +480,11 @@ fn bond_2_fails_in_compression_before_traction_on_every_proportional_path() {
             c < t,
             "bond 2: compression at {c:.2} %, traction at {t:.2} %"
         );
-        let e0 = r.origin().strain[0];
+        let e0 = r.origin().eps11;
         before.push(
             r.r.failures
                 .iter()
-                .filter(|f| f.mode == FailureMode::Compression && 100.0 * (f.strain[0] - e0) < t)
+                .filter(|f| f.mode == FailureMode::Compression && 100.0 * (f.eps11 - e0) < t)
                 .count(),
         );
     }
@@ -703,7 +712,7 @@ fn cell_53_5_degrees_extends_along_its_axis_and_loses_bond_2_in_traction() {
         .find(|(e, _)| *e > ch[0].2 + 0.02)
         .expect("after the failure");
     assert!(
-        after.1.collapsed && after.1.fn1 == 0.0 && after.1.contact2 == ContactState::Open,
+        after.1.collapsed && after.1.fn1 == 0.0 && after.1.contact2 == ContactLabel::Open,
         "the cell vanishes"
     );
 }

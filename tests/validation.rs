@@ -6,9 +6,9 @@
 //! library error ([`scene::from_str`]) is tested for every case, and a few
 //! go through the real binary, which must exit with status 2.
 
-use hbond_cli::output::OutputError;
-use hbond_cli::run::{run_scene, RunError, RunOptions};
-use hbond_cli::scene::{self, SceneError};
+use hbond_io::output::OutputError;
+use hbond_io::run::{run_scene, RunError, RunOptions};
+use hbond_io::scene::{self, SceneError};
 use std::path::PathBuf;
 use std::process::Command;
 

@@ -7,10 +7,10 @@
 //!
 //! `cargo run --release -p hbond-cli --example accuracy -- [--quick] [SCENE ...]`
 
-use hbond_cli::run::{run_scene, RunOptions};
-use hbond_cli::scene::{self, Scene};
 use hbond_core::params::{Kinematics, Scheme};
-use hbond_core::record::{FailureEvent, StepRecord};
+use hbond_io::rows::{FailureRow, HistoryRow};
+use hbond_io::run::{run_scene, RunOptions};
+use hbond_io::scene::{self, Scene};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -42,10 +42,10 @@ const VARIANTS: [Variant; 3] = [
 ];
 
 struct Outcome {
-    history: Vec<StepRecord>,
-    failures: Vec<FailureEvent>,
+    history: Vec<HistoryRow>,
+    failures: Vec<FailureRow>,
     wall: f64,
-    loading_stage: usize,
+    loading_stage: String,
     status: String,
 }
 
@@ -74,14 +74,20 @@ fn set_steps(st: &mut hbond_core::params::Stage, n: usize) {
 
 fn execute(s: &Scene) -> Outcome {
     let t = Instant::now();
-    let (r, outcome) = run_scene(s, RunOptions::default());
+    let (r, outcome) = run_scene(
+        s,
+        RunOptions {
+            keep_rows: true,
+            ..RunOptions::default()
+        },
+    );
     let wall = t.elapsed().as_secs_f64();
     let r = r.expect("a validated scene");
     Outcome {
         history: r.history,
         failures: r.failures,
         wall,
-        loading_stage: s.stages.len() - 1,
+        loading_stage: s.stages[s.stages.len() - 1].display_name(s.stages.len() - 1),
         status: match outcome {
             Ok(()) => "ok".into(),
             Err(e) => e.to_string(),
@@ -94,7 +100,7 @@ fn curve(o: &Outcome) -> Vec<(f64, f64)> {
     o.history
         .iter()
         .filter(|h| h.stage == o.loading_stage)
-        .map(|h| (h.strain[0], h.q))
+        .map(|h| (h.eps11, h.q))
         .collect()
 }
 
@@ -138,7 +144,7 @@ fn errors(run: &Outcome, reference: &Outcome) -> Errors {
             (g.orientation_deg - f.orientation_deg).abs() < 1e-9 && g.contact == f.contact
         });
         match m {
-            Some(g) => worst = worst.max((g.strain[0] - f.strain[0]).abs()),
+            Some(g) => worst = worst.max((g.eps11 - f.eps11).abs()),
             None => unmatched += 1,
         }
     }

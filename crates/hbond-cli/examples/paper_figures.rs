@@ -18,7 +18,7 @@
 //! the isotropic consolidation, as in the paper's curves, which start at
 //! q = 0. The meso-strains εn, εt are measured from the unloaded cell.
 
-use hbond_cli::scene::{self, Scene};
+use hbond_io::scene::{self, Scene};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

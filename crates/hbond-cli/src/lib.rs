@@ -1,19 +1,11 @@
-//! # hbond-cli: scenes, outputs and runs for the `hbond` command
+//! # hbond-cli: the `hbond` command's library
 //!
-//! The library half of the `hbond` binary, shared with the Python wheel:
-//!
-//! - [`scene`]: YAML scenes, `--set` overrides and validation;
-//! - [`output`]: the CSV and JSON files of a run;
-//! - [`run`]: running a scene with streaming output and progress;
-//! - [`plot`]: SVG figures of a run or a sweep, read back from its files;
-//! - [`sweep`]: parameter sweeps, run in parallel;
-//! - [`schema`]: the reference of every scene key.
+//! What the binary adds to [`hbond_io`]: parameter sweeps run in parallel
+//! ([`sweep`]) and the SVG figures of a run or a sweep ([`plot`]). Scenes,
+//! output files and runs live in `hbond-io`, shared with the Python wheel,
+//! which never compiles this crate.
 
 #![warn(missing_docs)]
 
-pub mod output;
 pub mod plot;
-pub mod run;
-pub mod scene;
-pub mod schema;
 pub mod sweep;

@@ -5,11 +5,12 @@
 //! A broken pipe on standard output is not an error.
 
 use clap::{CommandFactory, Parser, Subcommand};
-use hbond_cli::run::{run_scene, Progress, RunOptions};
-use hbond_cli::scene::{self, Scene};
-use hbond_cli::sweep::{self, Axis, SweepOptions, SweepRow};
-use hbond_cli::{plot, schema};
+use hbond_cli::plot;
+use hbond_cli::sweep::{self, Axis, SweepOptions, SweepRow, SweepStatus};
 use hbond_core::FailureMode;
+use hbond_io::run::{run_scene, Progress, RunOptions};
+use hbond_io::scene::{self, Scene};
+use hbond_io::schema;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -207,6 +208,7 @@ fn cmd_run(
         dir: Some(dir.clone()),
         progress: Some(&mut on_progress),
         interrupt: Some(interrupt),
+        ..RunOptions::default()
     };
     let (result, outcome) = run_scene(&scene, opts);
     if let Some(b) = &bar {
@@ -316,7 +318,7 @@ fn cmd_sweep(
     let on_done = |r: &SweepRow| {
         if let Some(b) = &bar {
             b.inc(1);
-            b.set_message(format!("last: {} {}", r.label, r.status));
+            b.set_message(format!("last: {} {}", r.label, r.status.as_str()));
         }
     };
     let t0 = Instant::now();
@@ -330,7 +332,10 @@ fn cmd_sweep(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let done = rows.iter().filter(|r| r.status == "completed").count();
+    let done = rows
+        .iter()
+        .filter(|r| r.status == SweepStatus::Completed)
+        .count();
     if !quiet {
         let mut t = format!(
             "sweep {}: {} runs, {} completed, in {:.2} s\n",
@@ -348,7 +353,7 @@ fn cmd_sweep(
             t.push_str(&format!(
                 "  {:<5} {:<12} {:>12}  {:>9}  {:>14}  {}\n",
                 r.run,
-                r.status,
+                r.status.as_str(),
                 pq,
                 pe,
                 format!("{}/{}/{}", r.failures[0], r.failures[1], r.failures[2]),
@@ -373,7 +378,10 @@ fn cmd_sweep(
             130,
         ));
     }
-    let bad: Vec<&SweepRow> = rows.iter().filter(|r| r.status != "completed").collect();
+    let bad: Vec<&SweepRow> = rows
+        .iter()
+        .filter(|r| r.status != SweepStatus::Completed)
+        .collect();
     if !bad.is_empty() {
         let mut msg = format!(
             "{} of {} runs did not complete (see {}):",

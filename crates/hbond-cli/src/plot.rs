@@ -17,6 +17,10 @@
 //! Text is written as SVG `<text>` elements in a generic `sans-serif`
 //! family, so no font is needed to draw the figures, only to view them.
 
+use crate::sweep::SweepStatus;
+use hbond_core::FailureMode;
+use hbond_io::output::read_run;
+use hbond_io::rows::{self, CellRow, FailureRow, HistoryRow, ReadError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde::Deserialize;
@@ -48,65 +52,8 @@ pub enum PlotError {
 
 type Result<T> = std::result::Result<T, PlotError>;
 
-/// A row of `history.csv`, the columns the figures use.
-#[derive(Clone, Debug, Deserialize)]
-pub struct HistoryRow {
-    /// Stage name.
-    pub stage: String,
-    /// Global step.
-    pub step: usize,
-    /// Axial strain ε11.
-    pub eps11: f64,
-    /// Deviatoric stress q \[Pa\].
-    pub q: f64,
-    /// Volumetric strain εv.
-    pub eps_v: f64,
-    /// Bond failure ratio.
-    pub bond_failure_ratio: f64,
-    /// Ratio of bonds failed in compression.
-    pub failed_compression: f64,
-    /// Ratio of bonds failed in traction.
-    pub failed_traction: f64,
-    /// Ratio of bonds failed in shear.
-    pub failed_shear: f64,
-}
-
-/// A row of `failures.csv`.
-#[derive(Clone, Debug, Deserialize)]
-pub struct FailureRow {
-    /// Stage name.
-    pub stage: String,
-    /// Global step.
-    pub step: usize,
-    /// Orientation θ \[deg\].
-    pub orientation_deg: f64,
-    /// Contact 1 or 2.
-    pub contact: u8,
-    /// `compression`, `traction` or `shear`.
-    pub mode: String,
-    /// Axial strain at failure.
-    pub eps11: f64,
-}
-
-/// A row of `cells.csv`, the columns the figures use.
-#[derive(Clone, Debug, Deserialize)]
-pub struct CellRow {
-    /// Stage name.
-    pub stage: String,
-    /// Global step.
-    pub step: usize,
-    /// Orientation θ \[deg\].
-    pub orientation_deg: f64,
-    /// Normal force of contact 1 \[N\].
-    pub fn1: f64,
-    /// Tangential force of contact 1 \[N\].
-    pub ft1: f64,
-    /// Normal force of contact 2 \[N\].
-    pub fn2: f64,
-}
-
 /// Read a CSV file into rows, by column name.
-pub fn read_csv<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
+fn read_csv<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
     let err = |message: String| PlotError::Read {
         path: path.to_path_buf(),
         message,
@@ -115,6 +62,15 @@ pub fn read_csv<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>> {
     r.deserialize()
         .map(|row| row.map_err(|e| err(e.to_string())))
         .collect()
+}
+
+impl From<ReadError> for PlotError {
+    fn from(e: ReadError) -> Self {
+        PlotError::Read {
+            path: e.path,
+            message: e.message,
+        }
+    }
 }
 
 /// The bond-strength box and the friction of a scene, for the (Fn, Ft) plane.
@@ -131,7 +87,7 @@ pub struct Limits {
 }
 
 fn limits(dir: &Path) -> Option<Limits> {
-    let scene = crate::scene::from_path(&dir.join("scene.yaml"), &[]).ok()?;
+    let scene = hbond_io::scene::from_path(&dir.join("scene.yaml"), &[]).ok()?;
     let b = scene.material.bond;
     Some(Limits {
         compression: b.map(|b| b.strength.compression),
@@ -153,15 +109,13 @@ const TOTAL: RGBColor = RGBColor(20, 20, 20);
 const GREY: RGBColor = RGBColor(120, 120, 120);
 
 /// One colour per failure mode, the same in every figure.
-fn mode_colour(mode: &str) -> RGBColor {
+fn mode_colour(mode: FailureMode) -> RGBColor {
     match mode {
-        "compression" => COMPRESSION,
-        "traction" => TRACTION,
-        _ => SHEAR,
+        FailureMode::Compression => COMPRESSION,
+        FailureMode::Traction => TRACTION,
+        FailureMode::Shear => SHEAR,
     }
 }
-
-const MODES: [&str; 3] = ["compression", "traction", "shear"];
 
 /// A range that holds every value, with a margin; never empty.
 fn span(values: impl IntoIterator<Item = f64>, margin: f64) -> (f64, f64) {
@@ -481,7 +435,7 @@ fn failure_panel(
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
         .draw());
-    for m in MODES {
+    for m in FailureMode::ALL {
         let c = mode_colour(m);
         let pts: Vec<(f64, f64)> = f
             .iter()
@@ -503,7 +457,7 @@ fn failure_panel(
         q!(chart
             .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, c.filled())))
             .map(|s| s
-                .label(format!("{m} ({n})"))
+                .label(format!("{} ({n})", m.as_str()))
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.filled()))));
     }
     if f.is_empty() {
@@ -617,10 +571,10 @@ fn cell_figure(
             label: format!(
                 "bond {} fails in {} (ε1 = {:.2} %)",
                 f.contact,
-                f.mode,
+                f.mode.as_str(),
                 100.0 * f.eps11
             ),
-            colour: mode_colour(&f.mode),
+            colour: mode_colour(f.mode),
         })
         .collect();
     svg(path, (2 * W, H + 40), |a| {
@@ -798,15 +752,10 @@ pub fn cell_file_name(theta: f64) -> String {
 
 /// Draw every figure of the run in `dir`; returns the files written.
 pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
-    let history: Vec<HistoryRow> = read_csv(&dir.join("history.csv"))?;
-    let failures: Vec<FailureRow> = read_csv(&dir.join("failures.csv"))?;
-    let cells: Vec<CellRow> = if dir.join("cells.csv").exists() {
-        read_csv(&dir.join("cells.csv"))?
-    } else {
-        Vec::new()
-    };
+    let run = read_run(dir)?;
+    let (history, failures, cells) = (run.history, run.failures, run.cells);
     let lim = limits(dir);
-    let name = crate::scene::from_path(&dir.join("scene.yaml"), &[])
+    let name = hbond_io::scene::from_path(&dir.join("scene.yaml"), &[])
         .map(|s| s.name)
         .unwrap_or_else(|_| {
             dir.file_name()
@@ -858,7 +807,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
 struct SweepRow {
     dir: String,
     label: String,
-    status: String,
+    status: SweepStatus,
 }
 
 /// A palette of distinct colours for overlaid curves.
@@ -884,13 +833,13 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut curves = Vec::new();
     for (i, r) in rows.iter().enumerate() {
         let h = dir.join(&r.dir).join("history.csv");
-        let Ok(hist) = read_csv::<HistoryRow>(&h) else {
+        let Ok(hist) = rows::read::<HistoryRow>(&h) else {
             continue;
         };
-        let label = if r.status == "completed" {
+        let label = if r.status == SweepStatus::Completed {
             r.label.clone()
         } else {
-            format!("{} ({})", r.label, r.status)
+            format!("{} ({})", r.label, r.status.as_str())
         };
         let mut c = Curve::new(
             label,

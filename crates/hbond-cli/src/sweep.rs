@@ -5,9 +5,10 @@
 //! A run that fails (an invalid value, a stage that cannot be held) is
 //! reported in its row, with its message, and does not stop the others.
 
-use crate::run::{run_scene, RunOptions};
-use crate::scene::{self, SceneError};
 use hbond_core::FailureMode;
+use hbond_io::output::RunStatus;
+use hbond_io::run::{run_scene, RunOptions};
+use hbond_io::scene::{self, SceneError};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -106,6 +107,42 @@ fn sanitize(s: &str) -> String {
         .collect()
 }
 
+/// How one run of a sweep ended: the `status` column of `sweep.csv`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepStatus {
+    /// Every stage ran to its end.
+    Completed,
+    /// A stage could not be held; the run's results up to there are kept.
+    Failed,
+    /// Stopped by the user.
+    Interrupted,
+    /// The values make an invalid scene; nothing was run.
+    Invalid,
+}
+
+impl SweepStatus {
+    /// `completed`, `failed`, `interrupted` or `invalid`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SweepStatus::Completed => "completed",
+            SweepStatus::Failed => "failed",
+            SweepStatus::Interrupted => "interrupted",
+            SweepStatus::Invalid => "invalid",
+        }
+    }
+}
+
+impl From<RunStatus> for SweepStatus {
+    fn from(s: RunStatus) -> Self {
+        match s {
+            RunStatus::Completed => SweepStatus::Completed,
+            RunStatus::Failed => SweepStatus::Failed,
+            RunStatus::Interrupted => SweepStatus::Interrupted,
+        }
+    }
+}
+
 /// The outcome of one run of a sweep: a row of `sweep.csv`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepRow {
@@ -117,8 +154,8 @@ pub struct SweepRow {
     pub label: String,
     /// The swept values, in the order of the axes.
     pub values: Vec<String>,
-    /// `completed`, `failed`, `interrupted` or `invalid` (the scene was refused).
-    pub status: String,
+    /// How the run ended.
+    pub status: SweepStatus,
     /// Peak `q` \[Pa\] and `ε11` at the peak.
     pub peak: Option<(f64, f64)>,
     /// Final `q` \[Pa\].
@@ -198,7 +235,7 @@ pub fn run_sweep(
             dir: dir.clone(),
             label,
             values: combo.iter().map(|(_, v)| v.clone()).collect(),
-            status: "completed".into(),
+            status: SweepStatus::Completed,
             peak: None,
             final_q: None,
             failures: [0; 3],
@@ -212,19 +249,20 @@ pub fn run_sweep(
             .collect();
         match scene::from_str_with(text, &all) {
             Err(e) => {
-                row.status = "invalid".into();
+                row.status = SweepStatus::Invalid;
                 row.message = e.to_string();
             }
             Ok(mut sc) => {
                 sc.output.dir = None;
                 let run_opts = RunOptions {
                     dir: Some(opts.dir.join(&dir)),
-                    progress: None,
                     interrupt: opts.interrupt.clone(),
+                    ..RunOptions::default()
                 };
                 let (result, outcome) = run_scene(&sc, run_opts);
                 if let Some(r) = &result {
                     let s = &r.summary;
+                    row.status = s.status.into();
                     if s.final_state.is_some() {
                         row.peak = Some((s.peak.q, s.peak.eps11));
                     }
@@ -236,12 +274,9 @@ pub fn run_sweep(
                     ];
                 }
                 if let Err(e) = outcome {
-                    row.status = if e.is_interrupt() {
-                        "interrupted"
-                    } else {
-                        "failed"
+                    if result.is_none() {
+                        row.status = SweepStatus::Failed;
                     }
-                    .into();
                     row.message = e.to_string();
                 }
             }
@@ -287,7 +322,7 @@ pub fn write_csv(path: &Path, axes: &[Axis], rows: &[SweepRow]) -> Result<(), cs
     for r in rows {
         let mut rec = vec![r.run.to_string(), r.dir.clone(), r.label.clone()];
         rec.extend(r.values.iter().cloned());
-        rec.push(r.status.clone());
+        rec.push(r.status.as_str().to_string());
         rec.push(num(r.peak.map(|p| p.0)));
         rec.push(num(r.peak.map(|p| p.1)));
         rec.push(num(r.final_q));

@@ -8,9 +8,9 @@
 //!   a run become dicts of 1-D numpy arrays whose keys are the CSV columns.
 
 use crate::errors::hbond_error;
-use hbond_cli::output::{CellRow, CELL_COLUMNS, FAILURE_COLUMNS, HISTORY_COLUMNS};
-use hbond_core::record::{CellView, FailureEvent, StepRecord};
+use hbond_core::record::CellView;
 use hbond_core::FailureMode;
+use hbond_io::rows::{Kind, Row, Value as RowValue};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyMapping, PySequence, PyString};
@@ -136,7 +136,7 @@ fn strings<'py, S: AsRef<str>>(
 }
 
 /// A dict `column -> array`, keys in the order of `columns`.
-fn table<'py>(
+fn dict<'py>(
     py: Python<'py>,
     columns: &[&str],
     arrays: Vec<Bound<'py, PyAny>>,
@@ -149,80 +149,40 @@ fn table<'py>(
     Ok(d)
 }
 
-/// The columns of `history.csv`; `stage` maps a stage index to its name.
-pub(crate) fn history<'py>(
-    py: Python<'py>,
-    rows: &[StepRecord],
-    stage: &dyn Fn(usize) -> String,
-) -> PyResult<Bound<'py, PyDict>> {
-    let f = |g: &dyn Fn(&StepRecord) -> f64| floats(py, rows.iter().map(g));
-    let arrays = vec![
-        strings(py, rows.iter().map(|r| Some(stage(r.stage))))?,
-        ints(py, rows.iter().map(|r| r.step)),
-        f(&|r| r.strain[0]),
-        f(&|r| r.strain[1]),
-        f(&|r| r.strain[2]),
-        f(&|r| r.stress[0]),
-        f(&|r| r.stress[1]),
-        f(&|r| r.stress[2]),
-        f(&|r| r.p),
-        f(&|r| r.q),
-        f(&|r| r.eps_v),
-        f(&|r| r.bond_failure_ratio),
-        f(&|r| r.failed[0]),
-        f(&|r| r.failed[1]),
-        f(&|r| r.failed[2]),
-        f(&|r| r.active_fraction),
-        f(&|r| r.sliding_fraction),
-        ints(py, rows.iter().map(|r| r.iterations)),
-    ];
-    table(py, &HISTORY_COLUMNS, arrays)
-}
-
-/// The columns of `failures.csv`.
-pub(crate) fn failures<'py>(
-    py: Python<'py>,
-    rows: &[FailureEvent],
-    stage: &dyn Fn(usize) -> String,
-) -> PyResult<Bound<'py, PyDict>> {
-    let f = |g: &dyn Fn(&FailureEvent) -> f64| floats(py, rows.iter().map(g));
-    let arrays = vec![
-        strings(py, rows.iter().map(|r| Some(stage(r.stage))))?,
-        ints(py, rows.iter().map(|r| r.step)),
-        f(&|r| r.orientation_deg),
-        ints(py, rows.iter().map(|r| r.contact as usize)),
-        strings(py, rows.iter().map(|r| Some(r.mode.as_str())))?,
-        f(&|r| r.strain[0]),
-        f(&|r| r.strain[1]),
-        f(&|r| r.strain[2]),
-    ];
-    table(py, &FAILURE_COLUMNS, arrays)
-}
-
-/// The columns of `cells.csv`.
-pub(crate) fn cell_rows<'py>(
-    py: Python<'py>,
-    rows: &[CellRow],
-    stage: &dyn Fn(usize) -> String,
-) -> PyResult<Bound<'py, PyDict>> {
-    let f = |g: &dyn Fn(&CellView) -> f64| floats(py, rows.iter().map(|r| g(&r.cell)));
-    let arrays = vec![
-        strings(py, rows.iter().map(|r| Some(stage(r.stage))))?,
-        ints(py, rows.iter().map(|r| r.step)),
-        f(&|c| c.orientation_deg),
-        f(&|c| c.d1),
-        f(&|c| c.d2),
-        f(&|c| c.alpha_deg),
-        f(&|c| c.fn1),
-        f(&|c| c.ft1),
-        f(&|c| c.fn2),
-        strings(py, rows.iter().map(|r| Some(r.cell.contact1.as_str())))?,
-        strings(py, rows.iter().map(|r| Some(r.cell.contact2.as_str())))?,
-        f(&|c| c.eps_n),
-        f(&|c| c.eps_t),
-        bools(py, rows.iter().map(|r| r.cell.collapsed)),
-    ];
-    table(py, &CELL_COLUMNS, arrays)
+/// The rows of an output file as `{column: 1-D array}`, with the file's
+/// columns in order: `float64` for floats, `int64` for whole numbers,
+/// `bool`, and object arrays of `str` for text.
+pub(crate) fn table<'py, R: Row>(py: Python<'py>, rows: &[R]) -> PyResult<Bound<'py, PyDict>> {
+    let values: Vec<Vec<RowValue<'_>>> = rows.iter().map(Row::values).collect();
+    let mut arrays = Vec::with_capacity(R::COLUMNS.len());
+    for (k, kind) in R::KINDS.iter().enumerate() {
+        let col = values.iter().map(|v| v[k]);
+        arrays.push(match kind {
+            Kind::Float => floats(
+                py,
+                col.map(|v| match v {
+                    RowValue::Float(x) => x,
+                    _ => f64::NAN,
+                }),
+            ),
+            Kind::Int => ints(
+                py,
+                col.map(|v| match v {
+                    RowValue::Int(i) => i as usize,
+                    _ => 0,
+                }),
+            ),
+            Kind::Bool => bools(py, col.map(|v| matches!(v, RowValue::Bool(true)))),
+            Kind::Text => strings(
+                py,
+                col.map(|v| match v {
+                    RowValue::Text(s) => Some(s),
+                    _ => None,
+                }),
+            )?,
+        });
+    }
+    dict(py, R::COLUMNS, arrays)
 }
 
 /// Columns of [`cell_views`].
@@ -265,7 +225,7 @@ pub(crate) fn cell_views<'py>(py: Python<'py>, cells: &[CellView]) -> PyResult<B
         strings(py, cells.iter().map(|c| mode(&c.failed1)))?,
         strings(py, cells.iter().map(|c| mode(&c.failed2)))?,
     ];
-    table(py, &CELL_VIEW_COLUMNS, arrays)
+    dict(py, &CELL_VIEW_COLUMNS, arrays)
 }
 
 /// A 3-vector as a numpy array.

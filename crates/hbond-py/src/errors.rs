@@ -5,9 +5,9 @@
 //! path and the reason. A Rust panic never crosses into Python: [`catch`]
 //! turns it into an `HbondError` that says it is a bug.
 
-use hbond_cli::output::OutputError;
-use hbond_cli::run::RunError;
-use hbond_cli::scene::SceneError;
+use hbond_io::output::OutputError;
+use hbond_io::run::RunError;
+use hbond_io::scene::SceneError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};

@@ -28,7 +28,7 @@ use pyo3::prelude::*;
 #[pyfunction]
 fn default_scene() -> scene::PyScene {
     scene::PyScene {
-        inner: hbond_cli::scene::default_scene(),
+        inner: hbond_io::scene::default_scene(),
     }
 }
 

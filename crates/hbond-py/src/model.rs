@@ -2,9 +2,10 @@
 
 use crate::conv;
 use crate::errors::{core_error, detached, hbond_error, scene_error};
-use hbond_cli::scene::{self, SceneError};
 use hbond_core::driver::{Driver, Recorder};
 use hbond_core::params::Stage;
+use hbond_io::rows::HistoryRow;
+use hbond_io::scene::{self, SceneError};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyMapping};
@@ -184,7 +185,12 @@ impl PyModel {
         let outcome = detached(py, || Driver::new(model).run_stage(index, &stage, &mut rec))?;
         outcome.map_err(|e| core_error(&e))?;
         let name = stage.display_name(index);
-        conv::history(py, &rec.history, &|_| name.clone())
+        let rows: Vec<HistoryRow> = rec
+            .history
+            .iter()
+            .map(|r| HistoryRow::new(&name, r))
+            .collect();
+        conv::table(py, &rows)
     }
 
     /// An independent deep copy, for branching probes (finite differences,

@@ -3,8 +3,8 @@
 use crate::conv;
 use crate::errors::{detached, hbond_error, output_error, run_error};
 use crate::scene::{scene_from, PyScene};
-use hbond_cli::output::{write_result, RunResult};
-use hbond_cli::run::{run_scene, Progress, RunOptions};
+use hbond_io::output::{write_result, RunResult};
+use hbond_io::run::{run_scene, Progress, RunOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyType};
 use std::path::PathBuf;
@@ -26,39 +26,27 @@ pub struct PyRunResult {
     pub(crate) inner: RunResult,
 }
 
-impl PyRunResult {
-    fn stage_name(&self) -> impl Fn(usize) -> String + '_ {
-        |i| {
-            self.inner
-                .stage_names
-                .get(i)
-                .cloned()
-                .unwrap_or_else(|| format!("stage{}", i + 1))
-        }
-    }
-}
-
 #[pymethods]
 impl PyRunResult {
     /// The rows of ``history.csv``: one per written step (step 0 is the
     /// initial state), as ``{column: numpy.ndarray}``.
     #[getter]
     fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        conv::history(py, &self.inner.history, &self.stage_name())
+        conv::table(py, &self.inner.history)
     }
 
     /// The rows of ``failures.csv``: one per bond failure, in order, as
     /// ``{column: numpy.ndarray}``.
     #[getter]
     fn failures<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        conv::failures(py, &self.inner.failures, &self.stage_name())
+        conv::table(py, &self.inner.failures)
     }
 
     /// The rows of ``cells.csv``: the cells of ``output.track_orientations_deg``
     /// at every written step, as ``{column: numpy.ndarray}``.
     #[getter]
     fn cells<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        conv::cell_rows(py, &self.inner.cells, &self.stage_name())
+        conv::table(py, &self.inner.cells)
     }
 
     /// The content of ``summary.json`` as a dict: ``status`` (``completed``,
@@ -108,7 +96,11 @@ impl PyRunResult {
         let s = &self.inner.summary;
         format!(
             "hbond.Result(name={:?}, status={:?}, steps={}, failures={}, peak_q={:e})",
-            s.name, s.status, s.steps, s.failures.total, s.peak.q
+            s.name,
+            s.status.as_str(),
+            s.steps,
+            s.failures.total,
+            s.peak.q
         )
     }
 
@@ -176,6 +168,7 @@ pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunRe
         };
         let opts = RunOptions {
             dir: None,
+            keep_rows: true,
             progress: Some(&mut on_progress),
             interrupt: Some(interrupt.clone()),
         };

@@ -2,7 +2,7 @@
 
 use crate::conv;
 use crate::errors::{hbond_error, scene_error};
-use hbond_cli::scene::{self, Scene};
+use hbond_io::scene::{self, Scene};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyString, PyType};
 use std::path::PathBuf;

@@ -1,8 +1,7 @@
 //! Running a scene: the model, the driver, the streaming files and the summary.
 
-use crate::output::{
-    self, cell_row, failure_row, history_row, CellRow, Files, OutputError, RunResult,
-};
+use crate::output::{Files, OutputError, RunResult, RunStatus, Tally};
+use crate::rows::{CellRow, FailureRow, HistoryRow};
 use crate::scene::{Scene, SceneError};
 use hbond_core::driver::{Driver, Observer};
 use hbond_core::record::{FailureEvent, StepRecord};
@@ -51,16 +50,17 @@ pub struct Progress<'a> {
 /// How to run a scene.
 #[derive(Default)]
 pub struct RunOptions<'a> {
-    /// Stream the files into this directory (none: in memory only).
+    /// Stream the files into this directory (none: no files).
     pub dir: Option<PathBuf>,
+    /// Keep the written rows in memory, in the returned [`RunResult`]
+    /// (the Python API does; the CLI, which has them in its files, does not,
+    /// so that its memory does not grow with the length of the run).
+    pub keep_rows: bool,
     /// Called after every step.
     pub progress: Option<&'a mut dyn FnMut(&Progress<'_>)>,
     /// Set to stop after the current step.
     pub interrupt: Option<Arc<AtomicBool>>,
 }
-
-/// The rows of one step: history (if written), failures and cells.
-type StepRows = (Option<Vec<String>>, Vec<Vec<String>>, Vec<Vec<String>>);
 
 struct Session<'a, 'b> {
     files: Option<Files>,
@@ -69,13 +69,56 @@ struct Session<'a, 'b> {
     tracked: Vec<usize>,
     every: usize,
     total: usize,
-    history: Vec<StepRecord>,
-    all_history: Vec<StepRecord>,
-    failures: Vec<FailureEvent>,
+    keep: bool,
+    /// The step of the last history row written.
+    last_written: Option<usize>,
+    history: Vec<HistoryRow>,
+    failures: Vec<FailureRow>,
     cells: Vec<CellRow>,
+    tally: Tally,
     error: Option<OutputError>,
     progress: Option<&'b mut (dyn FnMut(&Progress<'_>) + 'a)>,
     interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl Session<'_, '_> {
+    /// Write (and keep, if asked) the rows of one step: its history row if
+    /// `written`, its new failures, and the tracked cells with the history.
+    fn emit(
+        &mut self,
+        model: &Model,
+        r: &StepRecord,
+        new: &[FailureEvent],
+        written: bool,
+    ) -> Result<(), OutputError> {
+        let name = &self.names[r.stage];
+        let frows: Vec<FailureRow> = new
+            .iter()
+            .map(|f| FailureRow::new(&self.names[f.stage], f))
+            .collect();
+        let (h, crows) = if written {
+            let crows: Vec<CellRow> = self
+                .tracked
+                .iter()
+                .map(|&i| CellRow::new(name, r.step, &model.cell(i)))
+                .collect();
+            (Some(HistoryRow::new(name, r)), crows)
+        } else {
+            (None, Vec::new())
+        };
+        if let Some(f) = &mut self.files {
+            f.write(h.as_ref(), &frows, &crows)?;
+        }
+        if written {
+            self.last_written = Some(r.step);
+        }
+        if self.keep {
+            self.history.extend(h);
+            self.failures.extend(frows);
+            self.cells.extend(crows);
+        }
+        Ok(())
+    }
 }
 
 impl Observer for Session<'_, '_> {
@@ -86,49 +129,19 @@ impl Observer for Session<'_, '_> {
         new: &[FailureEvent],
     ) -> hbond_core::Result<()> {
         let written = r.step == 0 || r.step % self.every == 0 || self.stage_end.contains(&r.step);
-        let name = self.names[r.stage].clone();
-        let mut rows = || -> Result<StepRows, OutputError> {
-            let frows = new
-                .iter()
-                .map(|f| failure_row(&self.names[f.stage], f))
-                .collect::<Result<Vec<_>, _>>()?;
-            let mut crows = Vec::new();
-            let mut h = None;
-            if written {
-                h = Some(history_row(&name, r)?);
-                for &i in &self.tracked {
-                    let cell = model.cell(i);
-                    crows.push(cell_row(&name, r.step, &cell)?);
-                    self.cells.push(CellRow {
-                        stage: r.stage,
-                        step: r.step,
-                        cell,
-                    });
-                }
-            }
-            Ok((h, frows, crows))
-        };
-        let result = rows().and_then(|(h, frows, crows)| match &mut self.files {
-            Some(f) => f.write(h.as_deref(), &frows, &crows),
-            None => Ok(()),
-        });
-        if let Err(e) = result {
+        if let Err(e) = self.emit(model, r, new, written) {
             let msg = e.to_string();
             self.error = Some(e);
             return Err(HbondError::Observer(msg));
         }
-        if written {
-            self.history.push(r.clone());
-        }
-        self.all_history.push(r.clone());
-        self.failures.extend_from_slice(new);
+        self.tally.add(r, new);
         if let Some(p) = self.progress.as_mut() {
             p(&Progress {
-                stage: &name,
+                stage: &self.names[r.stage],
                 step: r.step,
                 total_steps: self.total,
                 record: r,
-                failures: self.failures.len(),
+                failures: self.tally.failures(),
             });
         }
         Ok(())
@@ -185,15 +198,17 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
     tracked.dedup();
     let mut session = Session {
         files,
-        names: names.clone(),
+        names,
         stage_end,
         tracked,
         every: scene.output.every,
         total: acc,
+        keep: opts.keep_rows,
+        last_written: None,
         history: Vec::new(),
-        all_history: Vec::new(),
         failures: Vec::new(),
         cells: Vec::new(),
+        tally: Tally::default(),
         error: None,
         progress: opts.progress,
         interrupt: opts.interrupt,
@@ -205,42 +220,17 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         Err(_) => driver.stats().clone(),
     };
     // The last computed step is always in the history, also when the run stopped.
-    if let Some(last) = session.all_history.last() {
-        if session.history.last().map(|h| h.step) != Some(last.step) {
-            let last = last.clone();
-            let name = names[last.stage].clone();
-            let tracked = session.tracked.clone();
-            let mut crows = Vec::new();
-            let mut rows_ok = history_row(&name, &last).map(Some);
-            for &i in &tracked {
-                let cell = model.cell(i);
-                match cell_row(&name, last.step, &cell) {
-                    Ok(r) => crows.push(r),
-                    Err(e) => rows_ok = Err(e),
-                }
-                session.cells.push(CellRow {
-                    stage: last.stage,
-                    step: last.step,
-                    cell,
-                });
+    if let Some(last) = session.tally.last().cloned() {
+        if session.last_written != Some(last.step) && session.error.is_none() {
+            if let Err(e) = session.emit(&model, &last, &[], true) {
+                session.error = Some(e);
             }
-            if let (Ok(h), Some(f)) = (&rows_ok, session.files.as_mut()) {
-                if let Err(e) = f.write(h.as_deref(), &[], &crows) {
-                    session.error.get_or_insert(e);
-                }
-            }
-            session.history.push(last);
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    let mut summary = output::summarize(
-        scene,
-        &session.all_history,
-        &session.failures,
-        &stats,
-        wall,
-        model.orientations().mirrored,
-    );
+    let mut summary = session
+        .tally
+        .summary(scene, &stats, wall, model.orientations().mirrored);
     let err: Result<(), RunError> = match (outcome, session.error.take()) {
         (_, Some(e)) => Err(RunError::Output(e)),
         (Ok(_), None) => Ok(()),
@@ -248,11 +238,10 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
     };
     if let Err(e) = &err {
         summary.status = if e.is_interrupt() {
-            "interrupted"
+            RunStatus::Interrupted
         } else {
-            "failed"
-        }
-        .into();
+            RunStatus::Failed
+        };
         summary.message = Some(e.to_string());
     }
     let mut err = err;
@@ -265,7 +254,6 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
     }
     let result = RunResult {
         scene: scene.clone(),
-        stage_names: names,
         history: session.history,
         failures: session.failures,
         cells: session.cells,

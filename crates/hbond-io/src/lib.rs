@@ -1,0 +1,24 @@
+//! # hbond-io: scenes, output files and runs
+//!
+//! What the `hbond` command and the Python wheel share, and nothing they do
+//! not:
+//!
+//! - [`scene`]: YAML scenes, `--set` overrides and validation into a
+//!   resolved [`Scene`](scene::Scene) with every default filled in;
+//! - [`schema`]: the reference of every scene key, with its default read
+//!   from the code;
+//! - [`rows`]: one typed row per output file ([`HistoryRow`](rows::HistoryRow),
+//!   [`FailureRow`](rows::FailureRow), [`CellRow`](rows::CellRow)), with the
+//!   single column list used by every writer, reader and plot;
+//! - [`output`]: the streaming CSV writers, `summary.json` and its
+//!   [`Summary`](output::Summary), and reading a run's files back;
+//! - [`run`]: running a scene with streaming output, progress and
+//!   interruption.
+
+#![warn(missing_docs)]
+
+pub mod output;
+pub mod rows;
+pub mod run;
+pub mod scene;
+pub mod schema;

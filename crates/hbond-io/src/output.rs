@@ -1,0 +1,445 @@
+//! Output files: `history.csv`, `failures.csv`, `cells.csv`, `summary.json`
+//! and the resolved `scene.yaml`.
+//!
+//! Rows ([`crate::rows`]) are written with the `csv` crate and flushed after
+//! every step, so a killed run leaves a valid prefix. A non-finite value is
+//! never written: the writer refuses it with an error naming the file,
+//! column, step and cell.
+
+use crate::rows::{CellRow, FailureRow, HistoryRow, Row};
+use crate::scene::Scene;
+use hbond_core::driver::RunStats;
+use hbond_core::record::{FailureEvent, StepRecord};
+use hbond_core::FailureMode;
+use serde::{Deserialize, Serialize};
+use std::fs::File;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// An output error, with the file it concerns.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// The file system refused.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+    /// A value to write is NaN or infinite.
+    #[error("refusing to write a non-finite value to {file}: column `{column}` = {value} at step {step}{}", cell.map(|c| format!(", cell at {c} deg")).unwrap_or_default())]
+    NonFinite {
+        /// The file.
+        file: &'static str,
+        /// The column.
+        column: &'static str,
+        /// The step.
+        step: usize,
+        /// The cell orientation, for `cells.csv`.
+        cell: Option<f64>,
+        /// The value.
+        value: f64,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn csv_err(path: &Path) -> impl Fn(csv::Error) -> OutputError + '_ {
+    move |e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: io::Error::other(e),
+    }
+}
+
+/// The peak of `q`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Peak {
+    /// Peak deviatoric stress \[Pa\].
+    pub q: f64,
+    /// Axial strain at the peak.
+    pub eps11: f64,
+    /// Global step of the peak.
+    pub step: usize,
+}
+
+/// Failure counts by contact and mode.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FailureCounts {
+    /// Bond 1 (the four inclined contacts), by mode.
+    pub contact1: ModeCounts,
+    /// Bond 2 (the two axial contacts), by mode.
+    pub contact2: ModeCounts,
+    /// All failure events.
+    pub total: usize,
+}
+
+/// Counts by failure mode.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ModeCounts {
+    /// Compression failures.
+    pub compression: usize,
+    /// Traction failures.
+    pub traction: usize,
+    /// Shear failures.
+    pub shear: usize,
+}
+
+impl FailureCounts {
+    fn add(&mut self, f: &FailureEvent) {
+        let m = if f.contact == 1 {
+            &mut self.contact1
+        } else {
+            &mut self.contact2
+        };
+        match f.mode {
+            FailureMode::Compression => m.compression += 1,
+            FailureMode::Traction => m.traction += 1,
+            FailureMode::Shear => m.shear += 1,
+        }
+        self.total += 1;
+    }
+
+    /// Failures of both contacts in `mode`.
+    pub fn by_mode(&self, mode: FailureMode) -> usize {
+        let f = |m: &ModeCounts| match mode {
+            FailureMode::Compression => m.compression,
+            FailureMode::Traction => m.traction,
+            FailureMode::Shear => m.shear,
+        };
+        f(&self.contact1) + f(&self.contact2)
+    }
+}
+
+/// Newton statistics of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct NewtonSummary {
+    /// Mean evaluations per stress-controlled step.
+    pub mean_iterations: f64,
+    /// Most evaluations in one step.
+    pub max_iterations: usize,
+    /// Step halvings.
+    pub cuts: usize,
+    /// Relaxation increments after a failure jump.
+    pub relaxations: usize,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Scene name.
+    pub name: String,
+    /// How the run ended.
+    pub status: RunStatus,
+    /// The error message when not completed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+    /// Peak `q`.
+    pub peak: Peak,
+    /// Largest tensile axial stress reached, `max(−σ11)` \[Pa\], when positive:
+    /// the tensile strength of the specimen in a tension test.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tensile_strength: Option<f64>,
+    /// The last state.
+    #[serde(rename = "final")]
+    pub final_state: Option<StepRecord>,
+    /// Failures by contact and mode.
+    pub failures: FailureCounts,
+    /// Steps computed.
+    pub steps: usize,
+    /// Newton statistics.
+    pub newton: NewtonSummary,
+    /// Wall time of the computation \[s\].
+    pub wall_time_s: f64,
+    /// Mirror symmetry used (half the cells simulated).
+    pub mirrored: bool,
+    /// hbond version.
+    pub version: String,
+    /// The resolved scene.
+    pub scene: Scene,
+}
+
+/// How a run ended: the `status` of `summary.json` and of `sweep.csv`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// Every stage ran to its end.
+    Completed,
+    /// A stage could not be held; the results up to there are kept.
+    Failed,
+    /// Stopped by the user (Ctrl-C); the results up to there are kept.
+    Interrupted,
+}
+
+impl RunStatus {
+    /// `completed`, `failed` or `interrupted`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunStatus::Completed => "completed",
+            RunStatus::Failed => "failed",
+            RunStatus::Interrupted => "interrupted",
+        }
+    }
+}
+
+impl std::fmt::Display for RunStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Everything a run produced, as written to the files.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// The resolved scene.
+    pub scene: Scene,
+    /// The rows of `history.csv`.
+    pub history: Vec<HistoryRow>,
+    /// The rows of `failures.csv`.
+    pub failures: Vec<FailureRow>,
+    /// The rows of `cells.csv`.
+    pub cells: Vec<CellRow>,
+    /// The summary.
+    pub summary: Summary,
+}
+
+/// One streaming CSV file.
+struct Sink<R> {
+    path: PathBuf,
+    writer: csv::Writer<File>,
+    row: std::marker::PhantomData<R>,
+}
+
+impl<R: Row> Sink<R> {
+    fn create(dir: &Path) -> Result<Self, OutputError> {
+        let path = dir.join(R::FILE);
+        let f = File::create(&path).map_err(io_err(&path))?;
+        let mut writer = csv::Writer::from_writer(f);
+        writer.write_record(R::COLUMNS).map_err(csv_err(&path))?;
+        writer.flush().map_err(io_err(&path))?;
+        Ok(Sink {
+            path,
+            writer,
+            row: std::marker::PhantomData,
+        })
+    }
+
+    fn write(&mut self, rows: &[R]) -> Result<(), OutputError> {
+        for r in rows {
+            self.writer
+                .write_record(r.record()?)
+                .map_err(csv_err(&self.path))?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<(), OutputError> {
+        self.writer.flush().map_err(io_err(&self.path))
+    }
+}
+
+/// Streaming CSV files of one run.
+pub struct Files {
+    dir: PathBuf,
+    history: Sink<HistoryRow>,
+    failures: Sink<FailureRow>,
+    cells: Sink<CellRow>,
+}
+
+impl Files {
+    /// Check that `dir` can be written, create it and the three CSV files
+    /// with their headers, and write `scene.yaml`.
+    pub fn create(dir: &Path, scene: &Scene) -> Result<Files, OutputError> {
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+        let files = Files {
+            history: Sink::create(dir)?,
+            failures: Sink::create(dir)?,
+            cells: Sink::create(dir)?,
+            dir: dir.to_path_buf(),
+        };
+        let p = dir.join("scene.yaml");
+        std::fs::write(&p, scene.to_yaml()).map_err(io_err(&p))?;
+        Ok(files)
+    }
+
+    /// The output directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Append rows and flush. Every row is checked before any is written,
+    /// so a refused value leaves the files as they were.
+    pub fn write(
+        &mut self,
+        history: Option<&HistoryRow>,
+        failures: &[FailureRow],
+        cells: &[CellRow],
+    ) -> Result<(), OutputError> {
+        if let Some(h) = history {
+            h.record()?;
+        }
+        for r in failures {
+            r.record()?;
+        }
+        for r in cells {
+            r.record()?;
+        }
+        self.failures.write(failures)?;
+        self.cells.write(cells)?;
+        if let Some(h) = history {
+            self.history.write(std::slice::from_ref(h))?;
+        }
+        self.failures.flush()?;
+        self.cells.flush()?;
+        self.history.flush()
+    }
+
+    /// Write `summary.json`.
+    pub fn write_summary(&self, s: &Summary) -> Result<(), OutputError> {
+        write_summary(&self.dir, s)
+    }
+}
+
+/// Write `summary.json` into `dir`.
+pub fn write_summary(dir: &Path, s: &Summary) -> Result<(), OutputError> {
+    let p = dir.join("summary.json");
+    let text = serde_json::to_string_pretty(s).map_err(|e| OutputError::Io {
+        path: p.clone(),
+        source: io::Error::other(e),
+    })?;
+    let mut f = File::create(&p).map_err(io_err(&p))?;
+    f.write_all(text.as_bytes()).map_err(io_err(&p))?;
+    f.write_all(b"\n").map_err(io_err(&p))?;
+    Ok(())
+}
+
+/// Write every file of a finished run into `dir`: the same bytes as the
+/// streaming writer.
+pub fn write_result(dir: &Path, r: &RunResult) -> Result<(), OutputError> {
+    let mut files = Files::create(dir, &r.scene)?;
+    let (mut fi, mut ci) = (0, 0);
+    for h in &r.history {
+        let f0 = fi;
+        while fi < r.failures.len() && r.failures[fi].step <= h.step {
+            fi += 1;
+        }
+        let c0 = ci;
+        while ci < r.cells.len() && r.cells[ci].step <= h.step {
+            ci += 1;
+        }
+        files.write(Some(h), &r.failures[f0..fi], &r.cells[c0..ci])?;
+    }
+    files.write(None, &r.failures[fi..], &[])?;
+    files.write_summary(&r.summary)
+}
+
+/// The files of a run directory, read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunFiles {
+    /// `history.csv`.
+    pub history: Vec<HistoryRow>,
+    /// `failures.csv`.
+    pub failures: Vec<FailureRow>,
+    /// `cells.csv` (empty when the file is missing: no tracked cell).
+    pub cells: Vec<CellRow>,
+}
+
+/// Read the CSV files of a run directory.
+pub fn read_run(dir: &Path) -> Result<RunFiles, crate::rows::ReadError> {
+    let cells = dir.join(CellRow::FILE);
+    Ok(RunFiles {
+        history: crate::rows::read(&dir.join(HistoryRow::FILE))?,
+        failures: crate::rows::read(&dir.join(FailureRow::FILE))?,
+        cells: if cells.exists() {
+            crate::rows::read(&cells)?
+        } else {
+            Vec::new()
+        },
+    })
+}
+
+/// The figures of `summary.json` that accumulate over the steps: the peak,
+/// the tensile strength, the last state and the failure counts. It keeps
+/// no history, so its memory does not grow with the number of steps.
+#[derive(Clone, Debug)]
+pub struct Tally {
+    peak: Peak,
+    tension: f64,
+    last: Option<StepRecord>,
+    counts: FailureCounts,
+}
+
+impl Default for Tally {
+    fn default() -> Self {
+        Tally {
+            peak: Peak {
+                q: f64::NEG_INFINITY,
+                ..Peak::default()
+            },
+            tension: 0.0,
+            last: None,
+            counts: FailureCounts::default(),
+        }
+    }
+}
+
+impl Tally {
+    /// Count one step and its failures.
+    pub fn add(&mut self, r: &StepRecord, failures: &[FailureEvent]) {
+        if r.q > self.peak.q {
+            self.peak = Peak {
+                q: r.q,
+                eps11: r.strain[0],
+                step: r.step,
+            };
+        }
+        self.tension = self.tension.max(-r.stress[0]);
+        self.last = Some(r.clone());
+        for f in failures {
+            self.counts.add(f);
+        }
+    }
+
+    /// Failures counted so far.
+    pub fn failures(&self) -> usize {
+        self.counts.total
+    }
+
+    /// The last step counted.
+    pub fn last(&self) -> Option<&StepRecord> {
+        self.last.as_ref()
+    }
+
+    /// The summary of the run counted.
+    pub fn summary(&self, scene: &Scene, stats: &RunStats, wall: f64, mirrored: bool) -> Summary {
+        let mut peak = self.peak.clone();
+        if self.last.is_none() {
+            peak.q = 0.0;
+        }
+        Summary {
+            name: scene.name.clone(),
+            status: RunStatus::Completed,
+            message: None,
+            peak,
+            tensile_strength: (self.tension > 0.0).then_some(self.tension),
+            final_state: self.last.clone(),
+            failures: self.counts.clone(),
+            steps: stats.steps,
+            newton: NewtonSummary {
+                mean_iterations: stats.mean_iterations(),
+                max_iterations: stats.max_iterations,
+                cuts: stats.cuts,
+                relaxations: stats.relaxations,
+            },
+            wall_time_s: wall,
+            mirrored,
+            version: env!("CARGO_PKG_VERSION").into(),
+            scene: scene.clone(),
+        }
+    }
+}
