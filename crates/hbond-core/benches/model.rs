@@ -1,4 +1,4 @@
-//! Benchmarks of issue 6: cell updates per second on one core, the whole
+//! Benchmarks: cell updates per second on one core, the whole
 //! default scene, scaling with directions and threads, and the mirror
 //! reduction.
 //!

@@ -1,14 +1,16 @@
 //! One H-cell: its state, the residual-corrected 3×3 system and event stepping.
 //!
-//! # Mechanics (MODEL.md §1–6, §8)
+//! # Mechanics (docs/theory.md §2–6, §9.1)
+//!
+//! Sections and equation numbers below are those of `docs/theory.md`.
 //!
 //! A cell of six grains has two contact types: contact 1 (four contacts,
 //! branch length `d1`, inclined by `α` from the cell axis `n`, forces `Fn1`,
 //! `Ft1`) and contact 2 (two contacts, length `d2` along `n`, force `Fn2`).
-//! Its lengths are `l1 = d2 + 2 d1 cos α` and `l2 = 2 d1 sin α` (§1).
+//! Its lengths are `l1 = d2 + 2 d1 cos α` and `l2 = 2 d1 sin α` (eq. (4)).
 //!
-//! An increment imposes `δl1`, `δl2` (§2). The unknowns `x = (δd1, δd2, δα)`
-//! solve (§5)
+//! An increment imposes `δl1`, `δl2` (§2.2, eqs. (7)–(8)). The unknowns
+//! `x = (δd1, δd2, δα)` solve the cell system (§5.3, eq. (24))
 //!
 //! ```text
 //! 2 cos α δd1 + δd2 − 2 d1 sin α δα = δl1
@@ -16,18 +18,25 @@
 //! a31 δd1 − kn2 δd2 + a33 δα        = b3
 //! ```
 //!
-//! where row 3 is the linearised, residual-corrected equilibrium of grain 2,
-//! `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)` (§4), in its stick form
-//! (`a31 = kn1 cos α`, `a33 = Fn1 sin α − Ft1 cos α − kt1 d1 (sin α + g)`,
-//! `b3 = −R`) or its slide form (`Ft1 + δFt1 = ξ μ (Fn1 + δFn1)`). Rows 1–2
-//! are eliminated by hand, so a solve is a handful of flops.
+//! where rows 1–2 are the compatibility relations (eq. (9)) and row 3 is the
+//! linearised, residual-corrected equilibrium of grain 2,
+//! `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)` (§5.1–5.2, eqs. (22)–(23)), in its
+//! stick form (`a31 = kn1 cos α`, `a33 = Fn1 sin α − Ft1 cos α − kt1 d1 (sin α + g)`,
+//! `b3 = −R`, eq. (25)) or its slide form (`Ft1 + δFt1 = ξ μ (Fn1 + δFn1)`,
+//! eq. (26)). Rows 1–2 are eliminated by hand (eqs. (27)–(28)), so a solve
+//! is a handful of flops. After the increment, up to
+//! `numerics.equilibrium_corrections` Newton passes at fixed lengths restore
+//! the equilibrium (§5.6, eqs. (30)–(31)).
 //!
 //! Within an increment the linearised response is linear, so the first
 //! event (a bond reaching a strength, the Coulomb limit, a Broken contact's
 //! force reaching 0, a collapsed cell's contacts closing) is located by
-//! linear interpolation; the cell advances to it, changes state (§3) and
-//! solves again for the rest (§8, [`Scheme::Event`]). [`Scheme::Plain`]
-//! applies the whole increment, then tests the limits.
+//! linear interpolation (§9.1, eq. (49)); the cell advances to it, changes
+//! state (§3.3, §4.2, §6, eqs. (18)–(19), (33)–(34)) and solves again for
+//! the rest ([`Scheme::Event`]). [`Scheme::Plain`] applies the whole
+//! increment, then tests the limits (§9.2). A collapsed cell follows its
+//! lengths with `δα = 0` (§6.1, eq. (32)); its stress, with the secondary
+//! contacts, is eq. (39) (§6.3, §7.3).
 
 use crate::contact::{ContactLaw, ContactState, FailureMode, Slip};
 use crate::params::Scheme;
@@ -61,7 +70,7 @@ pub struct Cell {
     pub c1: ContactState,
     /// State of contact 2 (never sliding).
     pub c2: ContactState,
-    /// The cell has an Open contact and carries no stress (§6).
+    /// The cell has an Open contact and carries no stress (docs/theory.md §6.1).
     pub collapsed: bool,
     /// How bond 1 failed, if it did.
     pub failed1: Option<FailureMode>,
@@ -76,7 +85,8 @@ pub type Failures = [f64; 2];
 /// No failure in this increment.
 pub const NO_FAILURES: Failures = [-1.0, -1.0];
 
-/// Relative equilibrium tolerance `|R| / max|F|` of the end-of-increment corrections.
+/// Relative equilibrium tolerance `|R| / max|F|` of the end-of-increment
+/// corrections (docs/theory.md eq. (31)).
 pub const EQUILIBRIUM_TOL: f64 = 1e-12;
 
 /// Solution `(δd1, δd2, δα)` of the 3×3 system.
@@ -122,7 +132,7 @@ fn down(a0: f64, a1: f64, thr: f64) -> f64 {
 }
 
 impl Cell {
-    /// The initial cell: `d1 = d2 = 2r`, `α = α0`, no force (§1).
+    /// The initial cell: `d1 = d2 = 2r`, `α = α0`, no force (docs/theory.md eq. (5)).
     pub fn initial(law: &ContactLaw, alpha0: f64) -> Cell {
         let two_r = 2.0 * law.radius;
         let state = if law.bonded {
@@ -174,19 +184,20 @@ impl Cell {
         }
     }
 
-    /// Cell length along `n`: `l1 = d2 + 2 d1 cos α`.
+    /// Cell length along `n`: `l1 = d2 + 2 d1 cos α` (docs/theory.md eq. (4)).
     #[inline]
     pub fn l1(&self) -> f64 {
         self.d2 + 2.0 * self.d1 * self.ca
     }
 
-    /// Cell length along `t`: `l2 = 2 d1 sin α`.
+    /// Cell length along `t`: `l2 = 2 d1 sin α` (docs/theory.md eq. (4)).
     #[inline]
     pub fn l2(&self) -> f64 {
         2.0 * self.d1 * self.sa
     }
 
-    /// Equilibrium residual `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)` (§4).
+    /// Equilibrium residual `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)`
+    /// (docs/theory.md eq. (22)).
     #[inline]
     pub fn residual(&self, law: &ContactLaw) -> f64 {
         if self.collapsed {
@@ -203,7 +214,7 @@ impl Cell {
     }
 
     /// Meso-stress times volume in the cell frame, `((σV)nn, (σV)tt)`, with
-    /// the secondary contacts (§6).
+    /// the secondary contacts (docs/theory.md eqs. (35), (39)).
     #[inline]
     pub fn sigma_v(&self, law: &ContactLaw) -> (f64, f64) {
         let (mut nn, mut tt) = (0.0, 0.0);
@@ -232,7 +243,7 @@ impl Cell {
 
     /// Solve the 3×3 system for `(δl1, δl2)`, with the right-hand side of row
     /// 3 corrected by the residual when `corrected` is set. `None` when the
-    /// system is singular (a mechanism).
+    /// system is singular (a mechanism). docs/theory.md eqs. (24)–(28).
     #[inline(always)]
     fn solve(
         &self,
@@ -284,7 +295,8 @@ impl Cell {
     }
 
     /// The form of row 3 for the next pass, and the solution. A sliding
-    /// contact sticks again when the elastic trial reverses (§5).
+    /// contact sticks again when the elastic trial reverses (docs/theory.md
+    /// §5.5, eq. (29)).
     #[inline(always)]
     fn choose_and_solve(
         &mut self,
@@ -314,7 +326,7 @@ impl Cell {
         Some((Form::Stick, x))
     }
 
-    /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass.
+    /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass (docs/theory.md eq. (13)).
     #[inline(always)]
     fn trial_forces(&self, law: &ContactLaw, form: Form, x: &Increment) -> (f64, f64, f64) {
         let (kn1, kt1, kn2) = self.stiffness(law);
@@ -327,7 +339,8 @@ impl Cell {
         (fn1, ft1, fn2)
     }
 
-    /// The first event of the pass, as `(s, event)`, if any occurs in `[0, 1]`.
+    /// The first event of the pass, as `(s, event)`, if any occurs in `[0, 1]`
+    /// (docs/theory.md §9.1, eq. (49)).
     #[inline(always)]
     fn first_event(
         &self,
@@ -398,7 +411,7 @@ impl Cell {
         }
     }
 
-    /// Collapse the cell: every force is 0 (§6).
+    /// Collapse the cell: every force is 0 (docs/theory.md §6.1).
     #[inline]
     fn collapse(&mut self) {
         self.collapsed = true;
@@ -410,7 +423,7 @@ impl Cell {
         }
     }
 
-    /// Cap `Ft1` at the Coulomb limit after contact 1 became Broken.
+    /// Cap `Ft1` at the Coulomb limit after contact 1 became Broken (docs/theory.md eq. (19)).
     #[inline]
     fn coulomb_cap(&mut self, law: &ContactLaw) {
         let limit = law.mu * self.fn1;
@@ -425,7 +438,8 @@ impl Cell {
         }
     }
 
-    /// Apply a state change of §3. `snap` sets the force exactly to the limit
+    /// Apply a state change (docs/theory.md §3.3, §4.2: eqs. (18)–(19)).
+    /// `snap` sets the force exactly to the limit
     /// that was reached (event scheme). Returns the contact whose bond failed.
     #[inline]
     fn apply(&mut self, law: &ContactLaw, ev: Event, snap: bool) -> Option<u8> {
@@ -557,7 +571,8 @@ impl Cell {
         }
     }
 
-    /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with `δα = 0`.
+    /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with
+    /// `δα = 0` (docs/theory.md eq. (32)).
     #[inline(always)]
     fn collapsed_increment(&self, dl1: f64, dl2: f64) -> (f64, f64) {
         let (s, c) = (self.sa, self.ca);
@@ -565,7 +580,8 @@ impl Cell {
         (dd1, dl1 - 2.0 * c * dd1)
     }
 
-    /// Zero-force length used by the re-contact test: `2r` for a Bonded contact.
+    /// Zero-force length used by the re-contact test: `2r` for a Bonded
+    /// contact (docs/theory.md eq. (33)).
     #[inline(always)]
     fn closing_length(law: &ContactLaw, state: ContactState, d0: f64) -> f64 {
         if state == ContactState::Bonded {
@@ -604,8 +620,8 @@ impl Cell {
         }
     }
 
-    /// Re-form a collapsed cell (§6): Open contacts become Broken, every
-    /// force starts from 0 and `d0 = d` for both contacts.
+    /// Re-form a collapsed cell (docs/theory.md §6.2, eq. (34)): Open contacts
+    /// become Broken, every force starts from 0 and `d0 = d` for both contacts.
     #[inline]
     fn reform(&mut self) {
         self.collapsed = false;
@@ -622,14 +638,16 @@ impl Cell {
         self.d0_2 = self.d2;
     }
 
-    /// Advance the cell by the length increments `(δl1, δl2)` (§8). Returns
+    /// Advance the cell by the length increments `(δl1, δl2)` (docs/theory.md
+    /// §9.1). Returns
     /// the fractions of the increment at which its bonds failed.
     ///
     /// After the increment, the equilibrium is restored at fixed `(l1, l2)`
     /// by up to `law.corrections` Newton passes on `R` (each the same
     /// residual-corrected solve, with `δl = 0`), until
-    /// `|R| ≤ 1e-12 max|F|`. With `corrections = 0` this is exactly the
-    /// one-shot scheme of MODEL.md §4, whose residual is corrected by the next
+    /// `|R| ≤ 1e-12 max|F|` (docs/theory.md §5.6, eqs. (30)–(31), and §10.1).
+    /// With `corrections = 0` this is exactly the one-shot scheme of
+    /// docs/theory.md §5.2 (eq. (23)), whose residual is corrected by the next
     /// increment instead.
     pub fn advance(&mut self, law: &ContactLaw, dl1: f64, dl2: f64) -> Failures {
         let mut fails = NO_FAILURES;
@@ -646,7 +664,7 @@ impl Cell {
             // close to singular) Newton at fixed `(l1, l2)` can diverge: one
             // correction turned α by radians and d1 negative, and the next
             // ones "converged" on that inside-out cell. Such a correction is
-            // undone, and the residual left to the next increment (MODEL.md §4).
+            // undone, and the residual left to the next increment (docs/theory.md §5.2, §10.1).
             if !self.admissible() {
                 (*self, fails) = (kept, kept_fails);
                 break;
@@ -667,7 +685,7 @@ impl Cell {
 
     /// One equilibrium correction at fixed `(l1, l2)` when it crosses no
     /// limit (the common case); `false` leaves the cell unchanged for the
-    /// general event loop.
+    /// general event loop (docs/theory.md eq. (30)).
     #[inline(always)]
     fn correct(&mut self, law: &ContactLaw) -> bool {
         let form = match self.c1 {
@@ -813,7 +831,8 @@ impl Cell {
     }
 
     /// Local tangent `∂((σV)nn, (σV)tt)/∂(l1, l2)` of the current state,
-    /// with the secondary contacts. Rows: nn, tt; columns: l1, l2.
+    /// with the secondary contacts (docs/theory.md §9.7, eqs. (60)–(61)).
+    /// Rows: nn, tt; columns: l1, l2.
     pub fn local_tangent(&self, law: &ContactLaw) -> [[f64; 2]; 2] {
         let mut m = [[0.0; 2]; 2];
         if !self.collapsed {

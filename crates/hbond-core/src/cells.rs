@@ -6,7 +6,13 @@
 //! [`CHUNK`] cells. Each chunk sums its cells' weighted meso-stresses (and
 //! tangents) in order; the chunk sums are then added in chunk order. The
 //! arithmetic is therefore the same for any thread count, and the same with
-//! the `parallel` feature on or off: results are bitwise reproducible.
+//! the `parallel` feature on or off: results are bitwise reproducible
+//! (docs/theory.md §10.13).
+//!
+//! Each cell's lengths follow the strain by docs/theory.md eqs. (6)–(8)
+//! ([`length_increments`]); its meso-stress is rotated to the global frame
+//! by eq. (40), and its tangent goes through the length derivatives of
+//! eq. (59).
 
 use crate::cell::{Cell, Failures, NO_FAILURES};
 use crate::contact::{ContactLaw, ContactState, FailureMode};
@@ -244,7 +250,8 @@ impl Sums {
     }
 }
 
-/// Length increments `(δl1, δl2)` of a cell for the strain increment `de` (MODEL.md §2).
+/// Length increments `(δl1, δl2)` of a cell for the strain increment `de`
+/// (docs/theory.md §2.2, eqs. (6)–(8)).
 #[inline(always)]
 pub fn length_increments(
     kin: Kinematics,
@@ -262,7 +269,8 @@ pub fn length_increments(
     }
 }
 
-/// Add the contribution of one cell, weight `w`, orientation `(c, s)`.
+/// Add the contribution of one cell, weight `w`, orientation `(c, s)`
+/// (docs/theory.md eqs. (40), (59)).
 #[inline(always)]
 fn accumulate(
     sums: &mut Sums,

@@ -1,11 +1,12 @@
-//! Contact states, failure modes and the contact law (MODEL.md §3).
+//! Contact states, failure modes and the contact law (docs/theory.md §3–4).
 //!
-//! A contact is a closed set of states: [`ContactState::Bonded`] (the
-//! particle–bond–particle triad, eq. (3)–(4) of the paper: stiffness
-//! `kn = knp·knb/(2knb + knp)`), [`ContactState::Broken`] (an unbonded grain
-//! contact, `kn' = knp/2`, compressive and frictional) and
-//! [`ContactState::Open`] (no force). Bonds fail in one of three
-//! [`FailureMode`]s.
+//! A contact is a closed set of states (§3.3): [`ContactState::Bonded`] (the
+//! particle–bond–particle triad, eqs. 3–4 of the paper, docs/theory.md
+//! eq. (11): stiffness `kn = knp·knb/(2knb + knp)`), [`ContactState::Broken`]
+//! (an unbonded grain contact, `kn' = knp/2` by eq. (12), compressive and
+//! frictional, eqs. (14)–(15)) and [`ContactState::Open`] (no force). The
+//! incremental law is eq. (13), the rotation-constraint flag `g` eq. (16).
+//! Bonds fail in one of three [`FailureMode`]s (§4, eqs. (17)–(21)).
 
 use crate::params::{Material, Scheme};
 use serde::{Deserialize, Serialize};
@@ -63,7 +64,7 @@ impl ContactState {
     }
 }
 
-/// How a bond failed (MODEL.md §3).
+/// How a bond failed (docs/theory.md §4, eqs. (17)–(19)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FailureMode {
@@ -104,17 +105,18 @@ impl FailureMode {
 pub struct ContactLaw {
     /// Grain radius `r`.
     pub radius: f64,
-    /// Bonded normal stiffness `kn` (eq. 3); equals `kn_broken` for an unbonded specimen.
+    /// Bonded normal stiffness `kn` (paper eq. 3, docs/theory.md eq. (11)); equals
+    /// `kn_broken` for an unbonded specimen.
     pub kn_bonded: f64,
-    /// Bonded tangential stiffness `kt` (eq. 4).
+    /// Bonded tangential stiffness `kt` (paper eq. 4, docs/theory.md eq. (11)).
     pub kt_bonded: f64,
-    /// Unbonded normal stiffness `kn' = knp/2` (eq. 7).
+    /// Unbonded normal stiffness `kn' = knp/2` (paper eq. 7, docs/theory.md eq. (12)).
     pub kn_broken: f64,
-    /// Unbonded tangential stiffness `kt' = ktp/2` (eq. 8).
+    /// Unbonded tangential stiffness `kt' = ktp/2` (paper eq. 8, docs/theory.md eq. (12)).
     pub kt_broken: f64,
     /// Friction coefficient `μ = tan φ`.
     pub mu: f64,
-    /// The rotation-constraint flag `g` (1 or 0) of MODEL.md §4.
+    /// The rotation-constraint flag `g` (1 or 0) of docs/theory.md §3.4, eq. (16).
     pub g: f64,
     /// Compressive strength `Rnc` (may be infinite).
     pub rnc: f64,
@@ -130,7 +132,8 @@ pub struct ContactLaw {
     pub max_events: usize,
     /// Re-contact of collapsed cells.
     pub recontact: bool,
-    /// Equilibrium corrections after each increment (0: MODEL.md's one-shot scheme).
+    /// Equilibrium corrections after each increment (0: the one-shot scheme of
+    /// docs/theory.md §5.2; see §10.1).
     pub corrections: usize,
 }
 
@@ -196,7 +199,8 @@ impl ContactLaw {
     }
 }
 
-/// Stiffness of the triad particle–bond–particle in series (eq. 3–4):
+/// Stiffness of the triad particle–bond–particle in series (paper eqs. 3–4,
+/// docs/theory.md eq. (11)):
 /// `kp·kb / (2 kb + kp)`.
 #[inline]
 pub fn series(kp: f64, kb: f64) -> f64 {
@@ -209,7 +213,7 @@ mod tests {
 
     #[test]
     fn same_material_bond_is_softer_than_broken_contact() {
-        // MODEL.md §3: knb = knp gives kn = knp/3 < kn' = knp/2.
+        // docs/theory.md §3.1, eqs. (11)–(12): knb = knp gives kn = knp/3 < kn' = knp/2.
         let m = Material::default();
         let law = ContactLaw::new(&m, Scheme::Event, 16, true);
         approx::assert_relative_eq!(law.kn_bonded, 2.0e8 / 3.0, max_relative = 1e-15);

@@ -1,28 +1,30 @@
-//! The loading driver: stages, mixed control and Newton (MODEL.md §9).
+//! The loading driver: stages, mixed control and Newton (docs/theory.md
+//! §9.3–9.6, eqs. (50)–(57)).
 //!
 //! A stage sets each component (11, 22, 12) either strain-controlled (a
 //! prescribed increment per step) or stress-controlled (a target ramped
-//! linearly over the stage). For each step the unknown strain increments of
-//! the stress-controlled components are found by Newton iteration on the
-//! stress residual, with the analytical macro tangent of the latest trial
-//! state ([`Model::trial_tangent`]) and backtracking.
+//! linearly over the stage, eq. (50)). For each step the unknown strain
+//! increments of the stress-controlled components are found by Newton
+//! iteration on the stress residual (eqs. (52)–(56)), with the analytical
+//! macro tangent (§9.7) of the latest trial state ([`Model::trial_tangent`])
+//! and Broyden updates.
 //!
 //! The response is piecewise linear, and a brittle failure makes it jump.
 //! When Newton fails, a single stress-controlled component falls back to
-//! bracketing (bisection–secant); several are handled by cutting the step
-//! in halves, up to `numerics.max_step_cuts`. When the root lies in a jump
+//! bracketing (bisection–secant); an increment still unsolved is cut in
+//! halves, up to `numerics.max_step_cuts` (§9.6). When the root lies in a jump
 //! (a failure triggered by the iterate itself), the state past the failure
 //! is committed and equilibrium is restored by relaxation increments at
 //! frozen strain-controlled components: the failure cascade of the paper's
-//! "massive traction failure". A stress that cannot be held (every cell
+//! "massive traction failure" (§9.5). A stress that cannot be held (every cell
 //! collapsed, a vanishing tangent) stops the stage with
 //! [`HbondError::StageFailed`]; the steps before are kept, and so is the
 //! part of the failed step committed before it stopped (sub-increments of a
 //! cut step, a relaxed jump), reported as a last, partial step. A
 //! strain-controlled path has no such limit: when every cell has collapsed
 //! it continues at exactly zero stress. A strain that would invert the
-//! specimen (`I − ε` not positive definite, [`crate::model::strain_admissible`])
-//! stops the stage too.
+//! specimen (`I − ε` not positive definite, eq. (57),
+//! [`crate::model::strain_admissible`]) stops the stage too.
 
 use crate::error::{HbondError, Result};
 use crate::model::{Matrix3, Model};
@@ -287,7 +289,7 @@ impl<'a> Driver<'a> {
                 return Err(Failure::Lost(why));
             }
             // Under full strain control a specimen whose cells have all
-            // collapsed carries exactly zero stress (MODEL.md §6): the path
+            // collapsed carries exactly zero stress (docs/theory.md §6.1, §9.6): the path
             // goes on at σ = 0, and the cells re-form if their contacts close.
             self.model.commit();
             return Ok(1);

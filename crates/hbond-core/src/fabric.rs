@@ -1,10 +1,13 @@
-//! Orientations, weights and the initial volume (MODEL.md §7).
+//! Orientations, weights and the initial volume (docs/theory.md §7.1–7.2,
+//! §7.4, §8).
 //!
-//! `N` orientations `θ_i = iπ/N` carry the weights
-//! `w_i = (1 + a cos 2(θ_i − θa)) / N`. When the fabric is symmetric about
-//! the axes (θa a multiple of 90°) and no stage imposes shear, the cells at
-//! `θ` and `π − θ` are mirror images: only `i = 0 … ⌊N/2⌋` are simulated,
-//! each with the weight of its pair.
+//! `N` orientations `θ_i = iπ/N` (eq. (36)) carry the weights
+//! `w_i = (1 + a cos 2(θ_i − θa)) / N` (eq. (37)). When the fabric is
+//! symmetric about the axes (θa a multiple of 90°) and no stage imposes
+//! shear, the cells at `θ` and `π − θ` are mirror images (eq. (38)): only
+//! `i = 0 … ⌊N/2⌋` are simulated, each with the weight of its pair. The
+//! cell-volume conventions of [`cell_volume`] are eqs. (45)–(48); they set
+//! `V0` of eq. (41).
 
 use crate::params::{CellVolume, Fabric};
 
@@ -127,7 +130,8 @@ impl Orientations {
     }
 }
 
-/// Volume of one cell of lengths `l1`, `l2` and opening angle `α` under a convention.
+/// Volume of one cell of lengths `l1`, `l2` and opening angle `α` under a
+/// convention (docs/theory.md §8, eqs. (45)–(48)).
 pub fn cell_volume(kind: CellVolume, l1: f64, l2: f64, alpha: f64, r: f64) -> f64 {
     match kind {
         CellVolume::Hexagon => l1 * (l2 - 2.0 * r * alpha.cos()),

@@ -7,16 +7,24 @@
 //! becomes frictional, and an opened contact makes its cell vanish. The
 //! macroscopic stress is the homogenized sum of the cells' stresses.
 //!
-//! The normative formulation is MODEL.md; module docs cite its sections:
+//! The formulation is `docs/theory.md`; module docs cite its sections and
+//! equations:
 //!
-//! - [`params`]: validated parameters and loading stages;
-//! - [`contact`]: contact states, failure modes and the contact law (§3);
-//! - [`cell`]: one cell, its 3×3 system and event stepping (§4–6, §8);
-//! - [`cells`]: structure-of-arrays storage and the parallel update;
-//! - [`fabric`]: orientations, weights and volumes (§7);
-//! - [`model`]: the material point, homogenization and the macro tangent (§7, §9);
-//! - [`driver`]: stages, mixed control and Newton (§9);
-//! - [`record`]: histories, failure events and cell views.
+//! - [`params`]: validated parameters and loading stages (§9.3; every
+//!   option and its default, §10);
+//! - [`contact`]: contact states, failure modes and the contact law
+//!   (§3–4, eqs. (11)–(21));
+//! - [`cell`]: one cell, its 3×3 system and event stepping (§2, §5–6, §9.1,
+//!   eqs. (4)–(9), (22)–(35), (39), (49));
+//! - [`cells`]: structure-of-arrays storage and the parallel update (§2.2,
+//!   §7.3, §9.7, §10.13, eqs. (6)–(8), (40), (59));
+//! - [`fabric`]: orientations, weights and volumes (§7.1–7.2, §8,
+//!   eqs. (36)–(38), (45)–(48));
+//! - [`model`]: the material point, homogenization and the macro tangent
+//!   (§7.4–7.5, §9.7, eqs. (41)–(43), (57)–(58));
+//! - [`driver`]: stages, mixed control and Newton (§9.3–9.6, eqs. (50)–(57));
+//! - [`record`]: histories, failure events and cell views (§1, §4.4, §7.5,
+//!   eqs. (2), (10), (43)).
 //!
 //! The crate has no I/O: results reach the caller through an
 //! [`driver::Observer`].

@@ -2,17 +2,20 @@
 //!
 //! [`Model`] holds the committed (begin-of-step) cells and a scratch set of
 //! trial cells. [`Model::evaluate`] advances the trial cells from the
-//! committed ones by a strain increment and homogenizes (MODEL.md §7):
+//! committed ones by a strain increment and homogenizes (docs/theory.md §7.4,
+//! eqs. (41)–(42)):
 //!
 //! ```text
 //! V = V0 det(I − ε),   σ = (1/V) Σ w_i (σV)_i
 //! ```
 //!
-//! and, on request, the macro tangent `D = ∂σ/∂ε` (MODEL.md §9): each cell's
+//! and, on request, the macro tangent `D = ∂σ/∂ε` (docs/theory.md §9.7,
+//! eqs. (58)–(61)): each cell's
 //! 3×3 system solved for unit strains, weighted, divided by `V`, with the
 //! volume term `−σ ⊗ ∂V/∂ε / V`. [`Model::commit`] makes the trial the new
 //! committed state. A Newton iteration therefore restarts from the begin
-//! state and never clones the model.
+//! state and never clones the model. [`Model::record`] gives the reported
+//! scalars (eq. (2)) and the bond failure ratio (§7.5, eq. (43)).
 
 use crate::cell::Cell;
 use crate::cells::{self, CellArrays, Sums};
@@ -26,12 +29,13 @@ use std::sync::Arc;
 /// A 3×3 matrix over the components 11, 22, 12.
 pub type Matrix3 = [[f64; 3]; 3];
 
-/// True when `I − ε` is positive definite: the volume `V = V0 det(I − ε)`
-/// of MODEL.md §7 is positive and has stayed so along any straight path from
-/// `ε = 0`. Beyond it (for example `ε11 ≥ 1` in compression) the specimen
-/// would be inverted and the homogenized stress has no meaning, although the
-/// cells' multiplicative kinematics (§2) would still give finite lengths:
-/// the model's stress is then NaN, and the driver stops the stage.
+/// True when `I − ε` is positive definite (docs/theory.md eq. (57)): the
+/// volume `V = V0 det(I − ε)` of eq. (41) is positive and has stayed so along
+/// any straight path from `ε = 0`. Beyond it (for example `ε11 ≥ 1` in
+/// compression) the specimen would be inverted and the homogenized stress has
+/// no meaning, although the cells' multiplicative kinematics (§2.2) would
+/// still give finite lengths: the model's stress is then NaN, and the driver
+/// stops the stage.
 pub fn strain_admissible(e: &[f64; 3]) -> bool {
     let (a, b) = (1.0 - e[0], 1.0 - e[1]);
     a > 0.0 && a * b - e[2] * e[2] > 0.0

@@ -2,9 +2,9 @@
 //!
 //! These are plain data with serde derives, so a front end (the CLI's YAML
 //! scenes, the Python dicts) can fill them; every missing optional field
-//! takes the default of MODEL.md. [`Material::validate`], [`Fabric::validate`],
-//! [`Numerics::validate`] and [`Stage::validate`] check the ranges and name
-//! the offending field by its scene path.
+//! takes its default (the table of docs/theory.md §10). [`Material::validate`],
+//! [`Fabric::validate`], [`Numerics::validate`] and [`Stage::validate`] check
+//! the ranges and name the offending field by its scene path.
 //!
 //! Units are SI (m, N, Pa); compression is positive.
 
@@ -21,7 +21,7 @@ pub struct Stiffness {
     pub tangential: f64,
 }
 
-/// Bond strengths \[N\] (MODEL.md §3). Omitted strengths are infinite.
+/// Bond strengths \[N\] (docs/theory.md §4.1, eq. (17)). Omitted strengths are infinite.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Strength {
@@ -57,7 +57,7 @@ mod inf_as_null {
 }
 
 /// The solid bond between grains: its stiffness (in series with the two
-/// particles, MODEL.md §3) and its brittle strengths.
+/// particles, docs/theory.md §3.1, eq. (11)) and its brittle strengths.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Bond {
@@ -67,7 +67,7 @@ pub struct Bond {
     pub strength: Strength,
 }
 
-/// Grain and bond material (MODEL.md §1 and §3).
+/// Grain and bond material (docs/theory.md §2.1, §3 and §4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Material {
@@ -77,7 +77,7 @@ pub struct Material {
     pub particle_stiffness: Stiffness,
     /// Inter-particle friction angle `φ` \[deg\]; `μ = tan φ`.
     pub friction_angle_deg: f64,
-    /// The flag `g` of MODEL.md §4: `true` (g = 1) is the H-bond paper's
+    /// The flag `g` of docs/theory.md §3.4, eq. (16): `true` (g = 1) is the H-bond paper's
     /// model; `false` (g = 0) is the original 2011 H-model.
     pub rotation_constraint: bool,
     /// The bond; `None` for an unbonded specimen.
@@ -109,7 +109,7 @@ impl Default for Material {
     }
 }
 
-/// Orientation anisotropy of the fabric (MODEL.md §7).
+/// Orientation anisotropy of the fabric (docs/theory.md §7.1, eq. (37)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Anisotropy {
@@ -128,23 +128,28 @@ impl Default for Anisotropy {
     }
 }
 
-/// Convention for the volume of one cell (MODEL.md §7); it sets `V0`.
+/// Convention for the volume of one cell (docs/theory.md §8, eqs. (45)–(48));
+/// it sets `V0` (eq. (41)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CellVolume {
-    /// The hexagon through the grain centres: `l1 (l2 − 2r cos α)` (default).
+    /// `l1 (l2 − 2r cos α)` (default, eq. (45)): the 2011 H-model's `Vhexagon`.
+    /// Despite its name it is not the area of the hexagon through the grain
+    /// centres; that is [`CellVolume::Polygon`].
     Hexagon,
-    /// The box through the grain centres: `l1 l2`.
+    /// The box through the grain centres: `l1 l2` (eq. (46), the 2011
+    /// H-model's `Vboxin`).
     BoxIn,
-    /// The box around the grains: `(l1 + 2r)(l2 + 2r)`.
+    /// The box around the grains: `(l1 + 2r)(l2 + 2r)` (eq. (47), the 2011
+    /// H-model's `Vboxout`).
     BoxOut,
     /// The true area of the hexagon through the six grain centres,
-    /// `l2 (l1 − l2 / (2 tan α)) = l2 (d2 + d1 cos α)`: hbond's variant of
-    /// `hexagon` (see docs/model.md, "The hexagon volume").
+    /// `l2 (l1 − l2 / (2 tan α)) = l2 (d2 + d1 cos α)` (eq. (48)): hbond's
+    /// variant of `hexagon` (docs/theory.md §8 and §10.3).
     Polygon,
 }
 
-/// The statistical set of cells (MODEL.md §1 and §7).
+/// The statistical set of cells (docs/theory.md §2.1 and §7.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Fabric {
@@ -169,7 +174,7 @@ impl Default for Fabric {
     }
 }
 
-/// How a cell integrates one strain increment (MODEL.md §8).
+/// How a cell integrates one strain increment (docs/theory.md §9.1–9.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Scheme {
@@ -183,14 +188,16 @@ pub enum Scheme {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Kinematics {
-    /// `δl = −l (n·δε·n)` with `l` at the start of the increment (MODEL.md §2, default).
+    /// `δl = −l (n·δε·n)` with `l` at the start of the increment
+    /// (docs/theory.md eq. (7), default).
     Euler,
     /// The exact solution `l_end = l exp(−n·δε·n)` of the same rate equation:
-    /// second order in the step, an option of hbond beyond MODEL.md.
+    /// second order in the step, an option of hbond (docs/theory.md eq. (8), §10.2).
     Exponential,
 }
 
-/// Whether to use the mirror symmetry θ ↔ π − θ (compute one half of the cells).
+/// Whether to use the mirror symmetry θ ↔ π − θ (compute one half of the
+/// cells; docs/theory.md §7.2, §10.4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Symmetry {
@@ -210,7 +217,7 @@ pub struct Numerics {
     pub stress_tolerance: f64,
     /// Cap on the events located in one cell in one increment.
     pub max_events_per_step: usize,
-    /// Let collapsed cells re-form when their contacts close (MODEL.md §6).
+    /// Let collapsed cells re-form when their contacts close (docs/theory.md §6.2).
     pub recontact: bool,
     /// Worker threads; 0 means all cores.
     pub threads: usize,
@@ -223,7 +230,8 @@ pub struct Numerics {
     /// Mirror symmetry of the orientations.
     pub symmetry: Symmetry,
     /// Newton corrections of each cell's equilibrium at the end of an
-    /// increment (0: the one-shot residual-corrected scheme of MODEL.md §4).
+    /// increment (0: the one-shot residual-corrected scheme of docs/theory.md
+    /// §5.2; see §5.6 and §10.1).
     /// They stop as soon as `|R| ≤ 1e-12 max|F|`, so the cap costs nothing
     /// in the common case; the default 8 covers the hard ones (a slip that
     /// reverses during the corrections after a failure), where 3 could leave
@@ -258,7 +266,7 @@ pub enum Component {
     Stress(f64),
 }
 
-/// A loading stage (MODEL.md §9), tagged by `type`, run in `steps` equal increments.
+/// A loading stage (docs/theory.md §9.3), tagged by `type`, run in `steps` equal increments.
 ///
 /// Every variant has an optional `name` (default `stageN`) and its number of
 /// `steps`.
@@ -471,7 +479,7 @@ fn strain_range(field: &str, e: f64) -> Result<()> {
         return Err(HbondError::invalid(
             field,
             e,
-            "a strain increment over one stage must lie in (−0.5, 0.5): the kinematics of MODEL.md §2 is small-strain",
+            "a strain increment over one stage must lie in (−0.5, 0.5): the cell kinematics (docs/theory.md §2.2) is small-strain",
         ));
     }
     Ok(())
@@ -665,9 +673,10 @@ pub fn validate_stages(stages: &[Stage]) -> Result<()> {
 /// Check that no stage controls a stress that `material` can never carry.
 ///
 /// A material without tensile strength (no bond, or `Rnt = 0`) has
-/// compressive normal forces only. The trace of its Love–Weber sum is then
-/// `Σ w (4 d1 Fn1 + 2 d2 Fn2) ≥ 0`, and the secondary contacts are
-/// compressive too (MODEL.md §6), so `σ11 + σ22 ≥ 0` in every state. A stage
+/// compressive normal forces only. The trace of its Love–Weber sum
+/// (docs/theory.md eq. (39)) is then `Σ w (4 d1 Fn1 + 2 d2 Fn2) ≥ 0`, and
+/// the secondary contacts are compressive too (eq. (35)), so
+/// `σ11 + σ22 ≥ 0` in every state (docs/theory.md §9.3). A stage
 /// that controls both normal stresses with a negative sum (an isotropic
 /// tension) can never be reached, and is refused before the run.
 pub fn validate_reachable(material: &Material, stages: &[Stage]) -> Result<()> {

@@ -1,10 +1,11 @@
 //! What a run reports: one [`StepRecord`] per step (a row of `history.csv`),
-//! one [`FailureEvent`] per bond failure, and [`CellView`]s of single cells.
+//! one [`FailureEvent`] per bond failure, and [`CellView`]s of single cells
+//! (docs/theory.md §1, §4.4 and §7.5: eqs. (2), (10), (43)).
 
 use crate::contact::{ContactState, FailureMode};
 use serde::{Deserialize, Serialize};
 
-/// The macroscopic state after one step (MODEL.md §7).
+/// The macroscopic state after one step (docs/theory.md §1 eq. (2), §7.5 eqs. (43)–(44)).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepRecord {
     /// Index of the stage in the scene.
@@ -21,7 +22,8 @@ pub struct StepRecord {
     pub q: f64,
     /// Volumetric strain `εv = ε11 + ε22` (contraction positive).
     pub eps_v: f64,
-    /// Bond failure ratio (paper eq. 13): weighted broken bonds over all bonds.
+    /// Bond failure ratio (paper eq. 13, docs/theory.md eq. (43)): weighted
+    /// broken bonds over all bonds.
     pub bond_failure_ratio: f64,
     /// The ratio split by mode: compression, traction, shear.
     pub failed: [f64; 3],
@@ -33,7 +35,7 @@ pub struct StepRecord {
     pub iterations: usize,
 }
 
-/// One bond failure.
+/// One bond failure (docs/theory.md §4.4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FailureEvent {
     /// Index of the stage in the scene.
@@ -75,9 +77,9 @@ pub struct CellView {
     pub contact1: ContactState,
     /// State of contact 2.
     pub contact2: ContactState,
-    /// Meso-strain `(l1_0 − l1)/l1_0`.
+    /// Meso-strain `(l1_0 − l1)/l1_0` (docs/theory.md eq. (10)).
     pub eps_n: f64,
-    /// Meso-strain `(l2_0 − l2)/l2_0`.
+    /// Meso-strain `(l2_0 − l2)/l2_0` (docs/theory.md eq. (10)).
     pub eps_t: f64,
     /// Whether the cell is collapsed.
     pub collapsed: bool,
