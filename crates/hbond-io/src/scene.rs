@@ -821,6 +821,28 @@ mod tests {
         }
     }
 
+    /// The built-in paper scenes and their copies in `examples/paper/` are
+    /// one scene: they resolve to the same material, fabric, numerics and
+    /// stages (their names and output settings may differ).
+    #[test]
+    fn builtin_paper_scenes_equal_their_examples() {
+        for (builtin_name, file) in [
+            ("paper-biaxial-bonded", "biaxial-bonded.yaml"),
+            ("paper-biaxial-unbonded", "biaxial-unbonded.yaml"),
+        ] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../examples/paper")
+                .join(file);
+            let a = from_str(builtin(builtin_name).unwrap()).unwrap();
+            let b = from_path(&path, &[]).unwrap();
+            assert_eq!(
+                (&a.material, &a.fabric, &a.numerics, &a.stages),
+                (&b.material, &b.fabric, &b.numerics, &b.stages),
+                "{builtin_name} differs from examples/paper/{file}"
+            );
+        }
+    }
+
     #[test]
     fn unknown_key_suggests_the_nearest() {
         let e = from_str("fabric: {opening_angle: 40}\nstages: []\n").unwrap_err();
