@@ -1,16 +1,21 @@
-//! Regression tests of issue 5: every feature of the H-bond paper that
-//! hbond reproduces (docs/paper.md), asserted on CI-sized versions of the
-//! paper scenes (`examples/paper/*.yaml`): fewer directions (90, or 360
-//! where a tracked orientation such as 53.5° is needed) and shorter
-//! loadings, at the step size of the paper runs where a feature depends on
-//! it. A later change that breaks a reproduced feature fails here.
+//! Regression tests of the reproduction of the H-bond paper: every feature
+//! of the paper that hbond reproduces (docs/paper.md), asserted on
+//! CI-sized versions of the paper scenes (`examples/paper/*.yaml`): fewer
+//! directions (90, or 360 where a tracked orientation such as 53.5° is
+//! needed) and shorter loadings, at the step size of the paper runs where a
+//! feature depends on it. A later change that breaks a reproduced feature
+//! fails here.
 //!
 //! Strains are measured from the end of the consolidation, in %, as in
-//! docs/paper.md. The runs are shared by the tests (computed once each).
+//! docs/paper.md. The measurements (peaks, onsets, rates, jumps, the
+//! chronology of a cell) are those of `hbond_cli::analysis`, the module
+//! that also writes the paper's numbers (`docs/paper/numbers.md`). The runs
+//! are shared by the tests (computed once each).
 
+use hbond_cli::analysis::{argmax, first_peak, jump, peak_rate, rate, CellPoint, Loading, Point};
 use hbond_core::FailureMode;
 use hbond_io::output::RunResult;
-use hbond_io::rows::{CellRow, ContactLabel, HistoryRow};
+use hbond_io::rows::ContactLabel;
 use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene;
 use std::path::PathBuf;
@@ -41,95 +46,31 @@ fn run(name: &str, set: &[(&str, &str)]) -> Run {
     Run::new(result.expect("a result"))
 }
 
-/// A run, with ε1 and friends measured from the end of the consolidation.
+/// A run, and its loading from the end of the consolidation.
 struct Run {
     r: RunResult,
-    /// Index of the last consolidation step in the history.
-    base: usize,
-}
-
-/// One step after the consolidation: ε1, ε2, εv in %, q in kPa.
-#[derive(Clone, Copy, Debug)]
-struct Pt {
-    e1: f64,
-    e2: f64,
-    ev: f64,
-    q: f64,
-    ratio: f64,
-    failed: [f64; 3],
+    l: Loading,
 }
 
 impl Run {
     fn new(r: RunResult) -> Run {
-        let first = r.scene.stages[0].display_name(0);
-        let base = r
-            .history
-            .iter()
-            .rposition(|h| h.stage == first)
-            .unwrap_or(0);
-        Run { r, base }
+        let l = Loading::after_consolidation(&r.history, &r.failures, &r.cells).expect("a history");
+        Run { r, l }
     }
 
-    fn origin(&self) -> &HistoryRow {
-        &self.r.history[self.base]
-    }
-
-    fn pts(&self) -> Vec<Pt> {
-        let o = self.origin().clone();
-        self.r.history[self.base..]
-            .iter()
-            .map(|h| Pt {
-                e1: 100.0 * (h.eps11 - o.eps11),
-                e2: 100.0 * (h.eps22 - o.eps22),
-                ev: 100.0 * (h.eps_v - o.eps_v),
-                q: h.q / 1e3,
-                ratio: h.bond_failure_ratio,
-                failed: [h.failed_compression, h.failed_traction, h.failed_shear],
-            })
-            .collect()
+    /// The steps after the consolidation: ε1, ε2, εv in %, q in kPa.
+    fn pts(&self) -> &[Point] {
+        &self.l.points
     }
 
     /// ε1 of the first failure of `mode` (of `contact`, if given) [%].
     fn first(&self, mode: FailureMode, contact: Option<u8>) -> Option<f64> {
-        let e0 = self.origin().eps11;
-        self.r
-            .failures
-            .iter()
-            .filter(|f| f.mode == mode && contact.is_none_or(|c| f.contact == c))
-            .map(|f| 100.0 * (f.eps11 - e0))
-            .reduce(f64::min)
+        self.l.first_failure(mode, contact)
     }
 
-    /// The failures of the cell `theta`: (contact, mode, ε1 [%]), in order.
-    fn chronology(&self, theta: f64) -> Vec<(u8, FailureMode, f64)> {
-        let e0 = self.origin().eps11;
-        let mut v: Vec<(u8, FailureMode, f64)> = self
-            .r
-            .failures
-            .iter()
-            .filter(|f| (f.orientation_deg - theta).abs() < 1e-6)
-            .map(|f| (f.contact, f.mode, 100.0 * (f.eps11 - e0)))
-            .collect();
-        v.sort_by(|a, b| a.2.total_cmp(&b.2));
-        v
-    }
-
-    /// The tracked cell `theta` after the consolidation, with its ε1 [%].
-    fn cell(&self, theta: f64) -> Vec<(f64, CellRow)> {
-        let e0 = self.origin().eps11;
-        let step0 = self.origin().step;
-        let eps: std::collections::HashMap<usize, f64> = self
-            .r
-            .history
-            .iter()
-            .map(|h| (h.step, 100.0 * (h.eps11 - e0)))
-            .collect();
-        self.r
-            .cells
-            .iter()
-            .filter(|c| c.step >= step0 && (c.orientation_deg - theta).abs() < 1e-6)
-            .map(|c| (eps[&c.step], c.clone()))
-            .collect()
+    /// The tracked cell `theta` after the consolidation (forces in kN).
+    fn cell(&self, theta: f64) -> &[CellPoint] {
+        self.l.cell(theta)
     }
 }
 
@@ -189,83 +130,16 @@ fn lambdas() -> &'static [Run; 3] {
 
 // -------------------------------------------------------------- analysis
 
-/// The first peak of q: the first local maximum followed by a fall of at
-/// least 3 % before q rises above it again (as in paper_figures.rs).
-fn first_peak(h: &[Pt]) -> usize {
-    (1..h.len() - 1)
-        .find(|&i| {
-            if !(h[i].q >= h[i - 1].q && h[i].q > h[i + 1].q) {
-                return false;
-            }
-            let mut m = h[i].q;
-            for p in &h[i + 1..] {
-                if p.q > h[i].q {
-                    break;
-                }
-                m = m.min(p.q);
-            }
-            (h[i].q - m) / h[i].q > 0.03
-        })
-        .expect("a first peak")
+/// The first peak of q: the first local maximum followed by a fall of more
+/// than 3 % before q rises above it again (as in the paper's numbers).
+const PEAK_DROP: f64 = 0.03;
+
+/// ε1 of the largest per-step failure rate (at the end of its step).
+fn rate_peak(h: &[Point]) -> f64 {
+    peak_rate(&rate(h, 0.0, |p| p.ratio)).expect("rates").to
 }
 
-fn interp(h: &[Pt], e: f64, f: impl Fn(&Pt) -> f64) -> f64 {
-    for w in h.windows(2) {
-        if w[1].e1 >= e {
-            let t = (e - w[0].e1) / (w[1].e1 - w[0].e1);
-            return f(&w[0]) + t * (f(&w[1]) - f(&w[0]));
-        }
-    }
-    f(h.last().expect("points"))
-}
-
-fn argmax(h: &[Pt], f: impl Fn(&Pt) -> f64) -> usize {
-    (0..h.len())
-        .max_by(|&a, &b| f(&h[a]).total_cmp(&f(&h[b])))
-        .expect("points")
-}
-
-/// The per-step failure rate dR/dε1 at the end of each step.
-fn rates(h: &[Pt]) -> Vec<(f64, f64)> {
-    h.windows(2)
-        .map(|w| {
-            (
-                w[1].e1,
-                (w[1].ratio - w[0].ratio) / ((w[1].e1 - w[0].e1) / 100.0),
-            )
-        })
-        .collect()
-}
-
-/// ε1 of the largest per-step failure rate.
-fn rate_peak(h: &[Pt]) -> f64 {
-    let r = rates(h);
-    r.iter()
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .expect("rates")
-        .0
-}
-
-/// Largest |d f/dε1| within one step of `e`, and its median before `e − 0.1`.
-fn jump(h: &[Pt], e: f64, f: impl Fn(&Pt) -> f64) -> (f64, f64) {
-    let s: Vec<(f64, f64)> = h
-        .windows(2)
-        .map(|w| (w[1].e1, ((f(&w[1]) - f(&w[0])) / (w[1].e1 - w[0].e1)).abs()))
-        .collect();
-    let at = s
-        .iter()
-        .filter(|x| (x.0 - e).abs() <= 0.015)
-        .map(|x| x.1)
-        .fold(0.0, f64::max);
-    let mut before: Vec<f64> = s
-        .iter()
-        .filter(|x| x.0 > 0.05 && x.0 < e - 0.1)
-        .map(|x| x.1)
-        .collect();
-    before.sort_by(f64::total_cmp);
-    (at, before[before.len() / 2])
-}
-
+/// Indices of the failure ratios by mode in [`Point::failed`].
 const C: usize = 0;
 const T: usize = 1;
 const S: usize = 2;
@@ -277,8 +151,8 @@ const S: usize = 2;
 fn first_peak_of_the_bonded_curve_exceeds_the_unbonded_q_at_the_same_strain() {
     let b = bonded_long().pts();
     let u = unbonded_long().pts();
-    let fp = first_peak(&b);
-    let qu = interp(&u, b[fp].e1, |p| p.q);
+    let fp = first_peak(b, PEAK_DROP).expect("a first peak");
+    let qu = unbonded_long().l.at(b[fp].e1, |p| p.q);
     assert!(
         b[fp].q > 1.5 * qu,
         "first peak {:.0} kPa at {:.2} %, unbonded {qu:.0} kPa",
@@ -286,7 +160,7 @@ fn first_peak_of_the_bonded_curve_exceeds_the_unbonded_q_at_the_same_strain() {
         b[fp].e1
     );
     // It is also above the unbonded peak.
-    let up = argmax(&u, |p| p.q);
+    let up = argmax(u, |p| p.q).expect("points");
     assert!(
         b[fp].q > 1.5 * u[up].q,
         "first peak {:.0}, unbonded peak {:.0}",
@@ -300,9 +174,9 @@ fn first_peak_of_the_bonded_curve_exceeds_the_unbonded_q_at_the_same_strain() {
 fn bonded_softening_after_the_first_peak_is_stronger_than_the_unbonded() {
     let b = bonded_long().pts();
     let u = unbonded_long().pts();
-    let fp = first_peak(&b);
+    let fp = first_peak(b, PEAK_DROP).expect("a first peak");
     let trough = b[fp..].iter().map(|p| p.q).fold(f64::INFINITY, f64::min);
-    let up = argmax(&u, |p| p.q);
+    let up = argmax(u, |p| p.q).expect("points");
     let u_drop = (u[up].q - u[u.len() - 1].q) / u[up].q;
     let b_drop = (b[fp].q - trough) / b[fp].q;
     assert!(
@@ -324,12 +198,12 @@ fn bonded_softening_after_the_first_peak_is_stronger_than_the_unbonded() {
 fn bonded_curve_has_a_second_peak_and_rejoins_the_unbonded_curve() {
     let b = bonded_long().pts();
     let u = unbonded_long().pts();
-    let fp = first_peak(&b);
+    let fp = first_peak(b, PEAK_DROP).expect("a first peak");
     let trough = (fp..b.len())
         .filter(|&i| b[i].e1 < 2.0)
         .min_by(|&i, &j| b[i].q.total_cmp(&b[j].q))
         .expect("a trough");
-    let p2 = trough + argmax(&b[trough..], |p| p.q);
+    let p2 = trough + argmax(&b[trough..], |p| p.q).expect("points");
     assert!(
         b[p2].q > 1.08 * b[trough].q,
         "second peak {:.0} over trough {:.0}",
@@ -346,7 +220,7 @@ fn bonded_curve_has_a_second_peak_and_rejoins_the_unbonded_curve() {
         "softening after the second peak"
     );
     assert!(b[p2].q < 0.7 * b[fp].q, "the first peak is the higher one");
-    let up = argmax(&u, |p| p.q);
+    let up = argmax(u, |p| p.q).expect("points");
     assert!(
         (b[p2].q / u[up].q - 1.0).abs() < 0.05,
         "second peak {:.0}, unbonded peak {:.0}",
@@ -354,7 +228,7 @@ fn bonded_curve_has_a_second_peak_and_rejoins_the_unbonded_curve() {
         u[up].q
     );
     for e in [2.0, 3.0, 5.0] {
-        let ratio = interp(&b, e, |p| p.q) / interp(&u, e, |p| p.q);
+        let ratio = bonded_long().l.at(e, |p| p.q) / unbonded_long().l.at(e, |p| p.q);
         assert!(
             (ratio - 1.0).abs() < 0.08,
             "bonded/unbonded q at {e} %: {ratio:.2}"
@@ -368,8 +242,8 @@ fn bonded_curve_has_a_second_peak_and_rejoins_the_unbonded_curve() {
 fn bonded_specimen_contracts_more_at_small_strains() {
     let b = bonded_long().pts();
     let u = unbonded_long().pts();
-    let bi = argmax(&b, |p| p.ev);
-    let ui = argmax(&u, |p| p.ev);
+    let bi = argmax(b, |p| p.ev).expect("points");
+    let ui = argmax(u, |p| p.ev).expect("points");
     assert!(
         b[bi].ev > 2.0 * u[ui].ev,
         "max contraction {:.2} % against {:.2} %",
@@ -387,7 +261,8 @@ fn higher_shear_strength_raises_the_first_peak_and_delays_shear_and_traction() {
     let b = bonded();
     let s = rs800();
     let (hb, hs) = (b.pts(), s.pts());
-    let (pb, ps) = (hb[first_peak(&hb)], hs[first_peak(&hs)]);
+    let peak = |h: &[Point]| h[first_peak(h, PEAK_DROP).expect("a first peak")];
+    let (pb, ps) = (peak(hb), peak(hs));
     assert!(
         ps.q > 1.08 * pb.q,
         "Rs 800: {:.0} kPa, Rs 600: {:.0} kPa",
@@ -414,7 +289,8 @@ fn higher_shear_strength_raises_the_first_peak_and_delays_shear_and_traction() {
 #[test]
 fn higher_normal_strengths_raise_the_first_peak() {
     let (hb, hn) = (bonded().pts(), rn800().pts());
-    let (pb, pn) = (hb[first_peak(&hb)], hn[first_peak(&hn)]);
+    let peak = |h: &[Point]| h[first_peak(h, PEAK_DROP).expect("a first peak")];
+    let (pb, pn) = (peak(hb), peak(hn));
     assert!(
         pn.q > 1.08 * pb.q,
         "Rn 800: {:.0} kPa, Rn 500: {:.0} kPa",
@@ -433,9 +309,9 @@ fn higher_normal_strengths_raise_the_first_peak() {
 fn contractant_path_ends_at_its_maximum_and_dilatant_path_liquefies() {
     let [l08, l10, l12] = lambdas();
     let h = l08.pts();
-    let m = argmax(&h, |p| p.q);
+    let m = argmax(h, |p| p.q).expect("points");
     assert_eq!(m, h.len() - 1, "λ = −0.8: q is largest at the end");
-    let fp = first_peak(&h);
+    let fp = first_peak(h, PEAK_DROP).expect("a first peak");
     assert!(
         h[m].q > 1.5 * h[fp].q,
         "λ = −0.8: {:.0} against the early peak {:.0}",
@@ -449,14 +325,14 @@ fn contractant_path_ends_at_its_maximum_and_dilatant_path_liquefies() {
         "q at 5 %: −0.8 > −1 > −1.2"
     );
     let h = l12.pts();
-    let m = argmax(&h, |p| p.q);
+    let m = argmax(h, |p| p.q).expect("points");
     assert!(h[m].e1 < 1.0, "λ = −1.2: peak at {:.2} %", h[m].e1);
     assert!(
         h[h.len() - 1].q < 0.05 * h[m].q,
         "λ = −1.2: q falls to {:.0} kPa",
         h[h.len() - 1].q
     );
-    let active = l12.r.history.last().expect("history").active_fraction;
+    let active = l12.l.end().expect("points").active;
     assert!(
         active < 0.05,
         "λ = −1.2: most cells have collapsed ({active:.2} active)"
@@ -480,13 +356,7 @@ fn bond_2_fails_in_compression_before_traction_on_every_proportional_path() {
             c < t,
             "bond 2: compression at {c:.2} %, traction at {t:.2} %"
         );
-        let e0 = r.origin().eps11;
-        before.push(
-            r.r.failures
-                .iter()
-                .filter(|f| f.mode == FailureMode::Compression && 100.0 * (f.eps11 - e0) < t)
-                .count(),
-        );
+        before.push(r.l.count_failures(FailureMode::Compression, Some(t)));
     }
     assert!(
         before[0] > before[1] && before[1] > before[2],
@@ -515,30 +385,22 @@ fn first_traction_failure_comes_after_the_first_compression_failure() {
 #[test]
 fn failure_rate_peak_lies_within_0_1_percent_of_the_first_stress_peak() {
     let h = bonded().pts();
-    let fp = first_peak(&h);
-    let e = rate_peak(&h);
+    let fp = first_peak(h, PEAK_DROP).expect("a first peak");
+    let e = rate_peak(h);
     assert!(
         (e - h[fp].e1).abs() <= 0.1,
         "rate peak at {e:.3} %, stress peak at {:.3} %",
         h[fp].e1
     );
-    // The sharp decrease, on the rate over 0.05 % windows (90 directions
-    // make the per-step rate spiky).
-    let w: Vec<(f64, f64)> = h
-        .windows(6)
-        .step_by(5)
-        .map(|w| {
-            (
-                w[5].e1,
-                (w[5].ratio - w[0].ratio) / ((w[5].e1 - w[0].e1) / 100.0),
-            )
-        })
-        .collect();
-    let peak = w.iter().map(|x| x.1).fold(0.0, f64::max);
+    // The sharp decrease, on the rate over windows of five steps, 0.05 %
+    // (90 directions make the per-step rate spiky).
+    let step = h[1].e1 - h[0].e1;
+    let w = rate(h, 4.5 * step, |p| p.ratio);
+    let peak = w.iter().map(|x| x.value).fold(0.0, f64::max);
     let later = w
         .iter()
-        .filter(|x| x.0 > e + 0.3)
-        .map(|x| x.1)
+        .filter(|x| x.to > e + 0.3)
+        .map(|x| x.value)
         .fold(0.0, f64::max);
     assert!(
         later < 0.3 * peak,
@@ -551,14 +413,14 @@ fn failure_rate_peak_lies_within_0_1_percent_of_the_first_stress_peak() {
 #[test]
 fn an_early_burst_of_compression_failures_leaves_q_rising() {
     let h = bonded().pts();
-    let fp = first_peak(&h);
-    let r = rates(&h);
-    let (ea, ra) = r
-        .iter()
-        .filter(|x| x.0 < 0.5 * h[fp].e1)
-        .copied()
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .expect("rates");
+    let fp = first_peak(h, PEAK_DROP).expect("a first peak");
+    // The per-step rate, at the end of each step.
+    let r: Vec<_> = rate(h, 0.0, |p| p.ratio)
+        .into_iter()
+        .filter(|x| x.to < 0.5 * h[fp].e1)
+        .collect();
+    let a = peak_rate(&r).expect("rates");
+    let (ea, ra) = (a.to, a.value);
     assert!(ra > 0.0, "failures before half the peak strain");
     let i = h.iter().position(|p| p.e1 >= ea).expect("A");
     assert!(
@@ -577,15 +439,16 @@ fn an_early_burst_of_compression_failures_leaves_q_rising() {
 /// the B–D stage corresponds to a shear and a traction bond failure regime".
 #[test]
 fn failure_ratio_has_a_compression_regime_then_a_shear_and_traction_regime() {
-    let h = bonded_long().pts();
-    let fp = first_peak(&h);
+    let l = &bonded_long().l;
+    let h = &l.points;
+    let fp = first_peak(h, PEAK_DROP).expect("a first peak");
     let at_b = h[fp].failed;
     assert!(
         at_b[C] > 0.15 && at_b[T] + at_b[S] == 0.0,
         "up to B only compression: {at_b:?}"
     );
-    let after = interp(&h, h[fp].e1 + 0.2, |p| p.failed[T] + p.failed[S]);
-    let c_after = interp(&h, h[fp].e1 + 0.2, |p| p.failed[C]);
+    let after = l.at(h[fp].e1 + 0.2, |p| p.failed[T] + p.failed[S]);
+    let c_after = l.at(h[fp].e1 + 0.2, |p| p.failed[C]);
     assert!(after > 0.15, "shear and traction after B: {after:.3}");
     assert!(
         c_after - at_b[C] < 0.01,
@@ -594,8 +457,8 @@ fn failure_ratio_has_a_compression_regime_then_a_shear_and_traction_regime() {
     );
     // Shear and traction keep increasing to the end, compression does not.
     let end = h[h.len() - 1].failed;
-    assert!(end[S] > interp(&h, h[fp].e1 + 0.2, |p| p.failed[S]) + 0.05);
-    assert!(end[T] > interp(&h, h[fp].e1 + 0.2, |p| p.failed[T]) + 0.03);
+    assert!(end[S] > l.at(h[fp].e1 + 0.2, |p| p.failed[S]) + 0.05);
+    assert!(end[T] > l.at(h[fp].e1 + 0.2, |p| p.failed[T]) + 0.03);
 }
 
 /// Fig. 15: "a strong contractancy followed with a quick volume change ...
@@ -603,13 +466,13 @@ fn failure_ratio_has_a_compression_regime_then_a_shear_and_traction_regime() {
 #[test]
 fn volumetric_and_lateral_strains_jump_at_the_failure_rate_peak() {
     let h = bonded().pts();
-    let b = rate_peak(&h);
-    let (j2, m2) = jump(&h, b, |p| p.e2);
+    let b = rate_peak(h);
+    let (j2, m2) = jump(h, b, |p| p.e2);
     assert!(
         j2 > 5.0 * m2,
         "|dε2/dε1| {j2:.2} at B against {m2:.2} before"
     );
-    let (jv, mv) = jump(&h, b, |p| p.ev);
+    let (jv, mv) = jump(h, b, |p| p.ev);
     assert!(
         jv > 3.0 * mv,
         "|dεv/dε1| {jv:.2} at B against {mv:.2} before"
@@ -648,19 +511,19 @@ fn both_bonds_break_in_compression_first_then_bonds_2_in_traction() {
 #[test]
 fn cells_55_and_71_degrees_lose_bond_2_in_traction() {
     let r = tracked();
-    let c71 = r.chronology(71.0);
-    let c55 = r.chronology(55.0);
+    let c71 = r.l.chronology(71.0);
+    let c55 = r.l.chronology(55.0);
     assert_eq!(
-        c71.first().map(|f| (f.0, f.1)),
+        c71.first().map(|f| (f.contact, f.mode)),
         Some((2, FailureMode::Traction)),
         "71°: {c71:?}"
     );
     assert_eq!(
-        c55.first().map(|f| (f.0, f.1)),
+        c55.first().map(|f| (f.contact, f.mode)),
         Some((2, FailureMode::Traction)),
         "55°: {c55:?}"
     );
-    assert!(c71[0].2 < c55[0].2, "71° before 55°");
+    assert!(c71[0].e1 < c55[0].e1, "71° before 55°");
 }
 
 /// Figs. 18–19 (θ = 53.5°): meso-strains in compression first; after the
@@ -670,18 +533,18 @@ fn cells_55_and_71_degrees_lose_bond_2_in_traction() {
 #[test]
 fn cell_53_5_degrees_extends_along_its_axis_and_loses_bond_2_in_traction() {
     let r = tracked();
-    let b = rate_peak(&r.pts());
+    let b = rate_peak(r.pts());
     let cell = r.cell(53.5);
     assert!(!cell.is_empty(), "53.5° is tracked");
-    let (_, c0) = &cell[0];
+    let c0 = &cell[0];
     assert!(
         c0.eps_n > 0.0 && c0.eps_t > 0.0 && c0.fn1 > 0.0 && c0.fn2 > 0.0,
         "compression first"
     );
     let en_neg = cell
         .iter()
-        .find(|(_, c)| c.eps_n < 0.0)
-        .map(|(e, _)| *e)
+        .find(|c| c.eps_n < 0.0)
+        .map(|c| c.e1)
         .expect("εn turns negative");
     assert!(
         en_neg > b && en_neg < b + 0.4,
@@ -689,30 +552,30 @@ fn cell_53_5_degrees_extends_along_its_axis_and_loses_bond_2_in_traction() {
     );
     let fn2_neg = cell
         .iter()
-        .find(|(_, c)| c.fn2 < 0.0)
-        .map(|(e, _)| *e)
+        .find(|c| c.fn2 < 0.0)
+        .map(|c| c.e1)
         .expect("Fn2 turns to traction");
     assert!(
         fn2_neg > b - 0.05 && fn2_neg < en_neg + 0.05,
         "Fn2 < 0 from {fn2_neg:.2} %"
     );
-    let alive: Vec<_> = cell.iter().filter(|(_, c)| !c.collapsed).collect();
+    let alive: Vec<_> = cell.iter().filter(|c| !c.collapsed).collect();
     assert!(
-        alive.iter().all(|(_, c)| c.eps_t > 0.0 && c.fn1 > 0.0),
+        alive.iter().all(|c| c.eps_t > 0.0 && c.fn1 > 0.0),
         "εt and Fn1 stay in compression"
     );
-    let ch = r.chronology(53.5);
+    let ch = r.l.chronology(53.5);
     assert_eq!(
-        ch.first().map(|f| (f.0, f.1)),
+        ch.first().map(|f| (f.contact, f.mode)),
         Some((2, FailureMode::Traction)),
         "53.5°: {ch:?}"
     );
     let after = cell
         .iter()
-        .find(|(e, _)| *e > ch[0].2 + 0.02)
+        .find(|c| c.e1 > ch[0].e1 + 0.02)
         .expect("after the failure");
     assert!(
-        after.1.collapsed && after.1.fn1 == 0.0 && after.1.contact2 == ContactLabel::Open,
+        after.collapsed && after.fn1 == 0.0 && after.contact2 == ContactLabel::Open,
         "the cell vanishes"
     );
 }
@@ -725,27 +588,29 @@ fn cell_53_5_degrees_extends_along_its_axis_and_loses_bond_2_in_traction() {
 fn cell_49_degrees_goes_from_contraction_to_extension_until_bond_2_fails() {
     let r = tracked();
     let cell = r.cell(49.0);
-    let (_, c0) = &cell[0];
+    let c0 = &cell[0];
     assert!(
         c0.eps_n > 0.0 && c0.eps_t > 0.0 && c0.fn2 > 0.0,
         "contraction first"
     );
-    assert!(
-        cell.iter().any(|(_, c)| c.eps_n < 0.0),
-        "εn reaches extension"
+    assert!(cell.iter().any(|c| c.eps_n < 0.0), "εn reaches extension");
+    let ch = r.l.chronology(49.0);
+    let first = ch[0];
+    assert_eq!(
+        (first.contact, first.mode),
+        (2, FailureMode::Traction),
+        "49°: {ch:?}"
     );
-    let ch = r.chronology(49.0);
-    let (contact, mode, e) = ch[0];
-    assert_eq!((contact, mode), (2, FailureMode::Traction), "49°: {ch:?}");
     let last = cell
         .iter()
         .rev()
-        .find(|(x, _)| *x < e)
+        .find(|c| c.e1 < first.e1)
         .expect("before the failure");
-    let rnt = r.r.scene.material.bond.expect("bonded").strength.traction;
+    // Rnt in kN, as the forces of the cell.
+    let rnt = r.r.scene.material.bond.expect("bonded").strength.traction / 1e3;
     assert!(
-        last.1.fn2 < -0.95 * rnt,
+        last.fn2 < -0.95 * rnt,
         "Fn2 reaches −Rnt: {:.0} kN",
-        last.1.fn2 / 1e3
+        last.fn2
     );
 }

@@ -1,12 +1,17 @@
-//! The work-precision study of issue 6: error against wall time for the
-//! bonded biaxial and the proportional (λ = −1) paper scenes, over steps per
-//! loading stage, directions and schemes, against a reference run.
+//! The work-precision study: error against wall time for the bonded
+//! biaxial and the proportional (λ = −1) paper scenes, over steps per
+//! loading stage, directions and schemes, against a reference run, to
+//! choose the default scheme and resolution. The curves are compared with
+//! [`hbond_cli::analysis::interpolate_xy`] and drawn in the colours of
+//! [`hbond_cli::chart::palette`].
 //!
 //! `./scripts/accuracy` runs it; it writes `docs/accuracy.md`,
 //! `docs/accuracy.csv` and `docs/figures/work-precision.svg`.
 //!
 //! `cargo run --release -p hbond-cli --example accuracy -- [--quick] [SCENE ...]`
 
+use hbond_cli::analysis::interpolate_xy;
+use hbond_cli::chart::{palette, FONT};
 use hbond_core::params::{Kinematics, Scheme};
 use hbond_io::rows::{FailureRow, HistoryRow};
 use hbond_io::run::{run_scene, RunOptions};
@@ -62,13 +67,21 @@ fn configure(base: &Scene, steps: usize, directions: usize, v: Variant) -> Scene
     s
 }
 
+/// Give a stage `n` steps (a cyclic stage about `n`: whole cycles of a
+/// multiple of 4 steps each).
 fn set_steps(st: &mut hbond_core::params::Stage, n: usize) {
     use hbond_core::params::Stage::*;
     match st {
         Isotropic { steps, .. }
         | Biaxial { steps, .. }
         | Proportional { steps, .. }
-        | General { steps, .. } => *steps = n,
+        | General { steps, .. }
+        | ConstantP { steps, .. } => *steps = n,
+        Cyclic {
+            cycles,
+            steps_per_cycle,
+            ..
+        } => *steps_per_cycle = (n / (*cycles).max(1)).next_multiple_of(4).max(4),
     }
 }
 
@@ -104,18 +117,6 @@ fn curve(o: &Outcome) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn interp(c: &[(f64, f64)], x: f64) -> f64 {
-    match c.binary_search_by(|p| p.0.total_cmp(&x)) {
-        Ok(i) => c[i].1,
-        Err(0) => c[0].1,
-        Err(i) if i >= c.len() => c[c.len() - 1].1,
-        Err(i) => {
-            let (a, b) = (c[i - 1], c[i]);
-            a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0)
-        }
-    }
-}
-
 struct Errors {
     l1: f64,
     fail: f64,
@@ -132,8 +133,8 @@ fn errors(run: &Outcome, reference: &Outcome) -> Errors {
     let qp = peak(&r);
     let mut integral = 0.0;
     for w in c.windows(2) {
-        let e0 = (w[0].1 - interp(&r, w[0].0)).abs();
-        let e1 = (w[1].1 - interp(&r, w[1].0)).abs();
+        let e0 = (w[0].1 - interpolate_xy(&r, w[0].0)).abs();
+        let e1 = (w[1].1 - interpolate_xy(&r, w[1].0)).abs();
         integral += 0.5 * (e0 + e1) * (w[1].0 - w[0].0).abs();
     }
     let span = (c.last().unwrap().0 - c[0].0).abs().max(1e-300);
@@ -276,16 +277,6 @@ fn write_csv(p: &Path, rows: &[Row]) {
     }
 }
 
-fn colour(i: usize) -> RGBColor {
-    const C: [RGBColor; 4] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-    ];
-    C[i % 4]
-}
-
 fn plot(p: &Path, rows: &[Row], refs: &[(String, f64, usize)]) {
     let root = SVGBackend::new(p, (1400, 620)).into_drawing_area();
     root.fill(&WHITE).unwrap();
@@ -305,7 +296,7 @@ fn plot(p: &Path, rows: &[Row], refs: &[(String, f64, usize)]) {
             (a.min(r.e.l1), b.max(r.e.l1))
         });
         let mut chart = ChartBuilder::on(panel)
-            .caption(format!("Work-precision: {scene}"), ("sans-serif", 22))
+            .caption(format!("Work-precision: {scene}"), (FONT, 22))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(80)
@@ -318,7 +309,7 @@ fn plot(p: &Path, rows: &[Row], refs: &[(String, f64, usize)]) {
             .configure_mesh()
             .x_desc("wall time, one core [s]")
             .y_desc("L1 error of q(ε1) / peak q")
-            .label_style(("sans-serif", 14))
+            .label_style((FONT, 14))
             .x_labels(6)
             .y_labels(8)
             .x_label_formatter(&|v| format!("{v:.0e}"))
@@ -341,7 +332,7 @@ fn plot(p: &Path, rows: &[Row], refs: &[(String, f64, usize)]) {
                     .collect();
                 sel.sort_by_key(|r| r.steps);
                 let pts: Vec<(f64, f64)> = sel.iter().map(|r| (r.wall, r.e.l1)).collect();
-                let c = colour(k);
+                let c = palette(k);
                 let style = match v.name {
                     "plain" => ShapeStyle::from(c.mix(0.5)).stroke_width(1),
                     "event" => ShapeStyle::from(c).stroke_width(2),
@@ -381,7 +372,7 @@ fn plot(p: &Path, rows: &[Row], refs: &[(String, f64, usize)]) {
             .position(SeriesLabelPosition::UpperRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .label_font(("sans-serif", 12))
+            .label_font((FONT, 12))
             .draw()
             .unwrap();
     }
@@ -407,7 +398,7 @@ fn write_markdown(
     writeln!(s, "- **L1**: ∫|q − q_ref| dε1 over the loading stage, divided by its strain range and by the reference peak q;").unwrap();
     writeln!(s, "- **fail**: the largest error in the axial strain at failure, over the bonds matched by orientation and contact (bonds failing in one run only are counted as *unmatched*);").unwrap();
     writeln!(s, "- **peak**: the relative error of the peak q.\n").unwrap();
-    writeln!(s, "Schemes: `plain` applies each increment and then tests the limits; `event` locates every event inside the increment (MODEL.md §8, the default); `event+exp` adds the exact exponential update of the cell lengths, `l ← l·exp(−n·δε·n)`, in place of forward Euler (option `numerics.kinematics: exponential`).\n").unwrap();
+    writeln!(s, "Schemes: `plain` applies each increment and then tests the limits; `event` locates every event inside the increment (docs/theory.md §9.1, the default); `event+exp` adds the exact exponential update of the cell lengths, `l ← l·exp(−n·δε·n)`, in place of forward Euler (option `numerics.kinematics: exponential`).\n").unwrap();
     writeln!(s, "![work-precision](figures/work-precision.svg)\n").unwrap();
     for (scene, wall, nf) in refs {
         writeln!(s, "## {scene}\n").unwrap();

@@ -4,8 +4,16 @@
 //! ([`sweep`]) and the SVG figures of a run or a sweep ([`plot`]). Scenes,
 //! output files and runs live in `hbond-io`, shared with the Python wheel,
 //! which never compiles this crate.
+//!
+//! The figures are drawn by one chart layer ([`chart`]) from measurements
+//! made by one analysis module ([`analysis`]); the reproduction of the
+//! H-bond paper ([`paper`], the example `paper_figures` and
+//! `./scripts/paper`) and its regression tests (`tests/paper.rs`) use both.
 
 #![warn(missing_docs)]
 
+pub mod analysis;
+pub mod chart;
+pub mod paper;
 pub mod plot;
 pub mod sweep;

@@ -1,0 +1,144 @@
+//! The reproduction of the H-bond paper: one SVG per paper figure, Fig. 9
+//! to Fig. 21, drawn from the run directories of the paper scenes
+//! (`examples/paper/*.yaml`), and the numbers `docs/paper.md` quotes
+//! (`docs/paper/numbers.md`).
+//!
+//! `./scripts/paper` runs the scenes, then the example `paper_figures`,
+//! which calls [`reproduce`]. Each figure has its function (the
+//! [`FIGURES`]) and each figure's numbers theirs, grouped by the part of
+//! the paper: [`biaxial`] (Figs. 9, 10, 13–15), [`proportional`]
+//! (Figs. 11–12) and [`cells`] (Figs. 16–21); [`numbers()`] writes the whole
+//! Markdown file. Every measurement is the [`analysis`](crate::analysis)
+//! module's, so the regression tests of `tests/paper.rs` check the same
+//! numbers.
+//!
+//! Everywhere, the axial strain ε1 (and ε2, εv) is measured from the end of
+//! the isotropic consolidation, as in the paper's curves, which start at
+//! q = 0. The meso-strains εn, εt are measured from the unloaded cell.
+
+pub mod biaxial;
+pub mod cells;
+pub mod numbers;
+pub mod proportional;
+
+pub use numbers::{numbers, Numbers};
+
+use crate::analysis::{Loading, Point};
+use crate::chart::{DrawResult, Envelope};
+use hbond_io::output::read_run;
+use hbond_io::scene::{self, Scene};
+use std::path::Path;
+
+/// One paper run: its scene and its loading from the end of the
+/// consolidation.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The scene, as the run wrote it.
+    pub scene: Scene,
+    /// The run from the end of its consolidation.
+    pub loading: Loading,
+}
+
+impl Run {
+    /// Read the run directory `dir` (`scene.yaml` and the CSV files).
+    pub fn load(dir: &Path) -> Result<Run, String> {
+        let scene = scene::from_path(&dir.join("scene.yaml"), &[]).map_err(|e| e.to_string())?;
+        let files = read_run(dir).map_err(|e| e.to_string())?;
+        let loading = Loading::after_consolidation(&files.history, &files.failures, &files.cells)
+            .ok_or_else(|| format!("{}: empty history", dir.display()))?;
+        Ok(Run { scene, loading })
+    }
+
+    /// The steps after the consolidation.
+    pub fn points(&self) -> &[Point] {
+        &self.loading.points
+    }
+
+    /// The bond strengths and the friction of the material.
+    pub fn envelope(&self) -> Envelope {
+        Envelope::of(&self.scene.material)
+    }
+}
+
+/// The seven paper runs.
+#[derive(Clone, Debug)]
+pub struct Runs {
+    /// `biaxial-bonded`: the cemented specimen.
+    pub bonded: Run,
+    /// `biaxial-unbonded`: the uncemented reference.
+    pub unbonded: Run,
+    /// `biaxial-rs800`: the shear strength raised to 800 kN.
+    pub rs800: Run,
+    /// `biaxial-rn800`: the normal strengths raised to 800 kN.
+    pub rn800: Run,
+    /// `proportional-lambda-0.8`, `-1.0`, `-1.2`, with their λ.
+    pub lambdas: [(f64, Run); 3],
+}
+
+impl Runs {
+    /// Read the run directories in `dir`, one per scene, named after the
+    /// scene file.
+    pub fn load(dir: &Path) -> Result<Runs, String> {
+        let load = |n: &str| Run::load(&dir.join(n)).map_err(|e| format!("{n}: {e}"));
+        Ok(Runs {
+            bonded: load("biaxial-bonded")?,
+            unbonded: load("biaxial-unbonded")?,
+            rs800: load("biaxial-rs800")?,
+            rn800: load("biaxial-rn800")?,
+            lambdas: [
+                (-0.8, load("proportional-lambda-0.8")?),
+                (-1.0, load("proportional-lambda-1.0")?),
+                (-1.2, load("proportional-lambda-1.2")?),
+            ],
+        })
+    }
+}
+
+/// A figure: its file name and the function that draws it.
+pub type Figure = (&'static str, fn(&Path, &Runs) -> DrawResult);
+
+/// Every paper figure, in order.
+pub const FIGURES: [Figure; 13] = [
+    ("fig09.svg", biaxial::fig09),
+    ("fig10.svg", biaxial::fig10),
+    ("fig11.svg", proportional::fig11),
+    ("fig12.svg", proportional::fig12),
+    ("fig13.svg", biaxial::fig13),
+    ("fig14.svg", biaxial::fig14),
+    ("fig15.svg", biaxial::fig15),
+    ("fig16.svg", cells::fig16),
+    ("fig17.svg", cells::fig17),
+    ("fig18.svg", cells::fig18),
+    ("fig19.svg", cells::fig19),
+    ("fig20.svg", cells::fig20),
+    ("fig21.svg", cells::fig21),
+];
+
+/// Read the runs in `runs`, draw every figure into `figures` and write the
+/// numbers to `numbers`; `wrote` is told of each file written.
+pub fn reproduce(
+    runs: &Path,
+    figures: &Path,
+    numbers: &Path,
+    mut wrote: impl FnMut(&Path),
+) -> Result<(), String> {
+    std::fs::create_dir_all(figures).map_err(|e| format!("{}: {e}", figures.display()))?;
+    let r = Runs::load(runs)?;
+    let text = self::numbers(&r);
+    for (file, draw) in FIGURES {
+        let p = figures.join(file);
+        draw(&p, &r)?;
+        wrote(&p);
+    }
+    std::fs::write(numbers, text).map_err(|e| format!("{}: {e}", numbers.display()))?;
+    wrote(numbers);
+    Ok(())
+}
+
+/// The axis description of ε1 in every figure.
+const EPS1: &str = "axial strain ε1 [%] (from the end of consolidation)";
+
+/// `(ε1, f)` of every step.
+fn series(h: &[Point], f: impl Fn(&Point) -> f64) -> Vec<(f64, f64)> {
+    h.iter().map(|p| (p.e1, f(p))).collect()
+}
