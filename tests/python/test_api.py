@@ -66,3 +66,11 @@ def test_scene_sources_agree(scene, tmp_path):
     assert hbond.Scene(s.to_yaml()) == s
     assert hbond.Scene(s.to_dict()) == s
     assert hbond.Scene(None) == hbond.default_scene() == hbond.Scene.builtin(hbond.Scene.builtins()[0])
+
+
+def test_a_built_in_name_is_a_scene_and_a_file_of_that_name_wins(tmp_path, monkeypatch):
+    assert hbond.Scene("proportional") == hbond.Scene.builtin("proportional")
+    monkeypatch.chdir(tmp_path)
+    mine = hbond.Scene.builtin("general").to_yaml().replace("name: general", "name: mine")
+    (tmp_path / "proportional").write_text(mine)
+    assert hbond.Scene("proportional").to_dict()["name"] == "mine"

@@ -146,3 +146,56 @@ def test_cells_per_orientation():
     assert c["orientation_deg"][1] == pytest.approx(2.0)
     assert c["collapsed"].dtype == bool and not c["collapsed"].any()
     assert set(c["contact1"]) == {"bonded"} and all(f is None for f in c["failed1"])
+
+
+def test_one_set_of_defaults_at_every_entry_point():
+    """A key left out takes the paper's default, whichever entry point
+    parses it: Model(), Model with a partial section, Scene, run."""
+    full = hbond.Model()
+    partial = hbond.Model(fabric={"directions": 90}, material={"radius": 1.0})
+    assert partial.fabric == dict(full.fabric, directions=90)
+    assert partial.fabric["opening_angle_deg"] == 47.0
+    assert partial.material == full.material
+    assert partial.material["particle_stiffness"]["tangential"] == 1.6e8
+    assert partial.material["bond"]["stiffness"]["tangential"] == 1.6e8
+    scene = hbond.Scene({"stages": [ISOTROPIC]}).to_dict()
+    assert scene["material"] == full.material and scene["fabric"] == full.fabric
+    assert hbond.default_scene().to_dict()["material"] == full.material
+    # Unbonded is said explicitly.
+    assert hbond.Model(material={"bond": None}).material["bond"] is None
+
+
+def test_a_model_shared_by_threads_serialises_its_calls():
+    """Reading a model while another thread drives it waits for the lock:
+    no `RuntimeError: Already borrowed`, and the results are those of the
+    calls run one after the other."""
+    import threading
+
+    m = hbond.Model(fabric={"directions": 90})
+    m.run_stage(ISOTROPIC)
+    errors, reads = [], []
+
+    def drive():
+        try:
+            m.run_stage({"type": "biaxial", "lateral_stress": 1e5, "axial_strain": 0.01, "steps": 200})
+        except Exception as e:  # noqa: BLE001 - collected and asserted below
+            errors.append(e)
+
+    def read():
+        try:
+            for _ in range(200):
+                reads.append(m.stress.copy())
+        except Exception as e:  # noqa: BLE001
+            errors.append(e)
+
+    threads = [threading.Thread(target=drive), threading.Thread(target=read)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors, errors
+    assert len(reads) == 200
+    serial = hbond.Model(fabric={"directions": 90})
+    serial.run_stage(ISOTROPIC)
+    serial.run_stage({"type": "biaxial", "lateral_stress": 1e5, "axial_strain": 0.01, "steps": 200})
+    assert np.array_equal(m.stress, serial.stress)

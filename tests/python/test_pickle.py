@@ -41,7 +41,7 @@ def test_scene_pickle_round_trip(scene):
     general = hbond.Scene.builtin("general")
     assert pickle.loads(pickle.dumps(general)) == general
     unbounded = dict(scene)
-    unbounded["material"] = dict(scene["material"], bond={"stiffness": {"normal": 1e8, "tangential": 1e8}, "strength": {"shear": 1e5}})
+    unbounded["material"] = dict(scene["material"], bond={"stiffness": {"normal": 1e8, "tangential": 1e8}, "strength": {"shear": 1e5, "compression": None}})
     s = hbond.Scene(unbounded)
     assert s.to_dict()["material"]["bond"]["strength"]["compression"] is None
     assert pickle.loads(pickle.dumps(s)) == s

@@ -38,7 +38,7 @@ struct Cli {
 enum Command {
     /// Run a scene (the built-in default, the paper's bonded biaxial test, if none is given).
     Run {
-        /// The scene file (YAML). Omit it for the default scene.
+        /// The scene file (YAML) or a built-in scene's name. Omit it for the default scene.
         scene: Option<PathBuf>,
         /// Output directory (default: the scene's `output.dir`, or hbond-out/NAME).
         #[arg(short, long, value_name = "DIR")]
@@ -52,31 +52,41 @@ enum Command {
         /// Draw the figures (as `hbond plot`) at the end of the run.
         #[arg(long)]
         plot: bool,
+        /// Replace the results of an earlier run in the output directory
+        /// (its CSV, JSON and YAML files and its figures; no other file is touched).
+        #[arg(long)]
+        force: bool,
     },
     /// Check a scene without running it and print the resolved scene.
     Validate {
-        /// The scene file (YAML).
-        scene: PathBuf,
+        /// The scene file (YAML) or a built-in scene's name. Omit it for the default scene.
+        scene: Option<PathBuf>,
         /// Override a scalar of the scene by its dotted path.
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scene::parse_assignment)]
         set: Vec<(String, String)>,
     },
     /// Draw SVG figures of a run directory, or overlay the runs of a sweep directory.
     Plot {
-        /// A run's output directory (with history.csv) or a sweep's (with sweep.csv).
-        dir: PathBuf,
+        /// A run's output directory (with history.csv) or a sweep's (with sweep.csv);
+        /// default: the default scene's, hbond-out/paper-biaxial-bonded.
+        dir: Option<PathBuf>,
         /// Do not list the figures written.
         #[arg(short, long)]
         quiet: bool,
     },
     /// Run a scene for every combination of parameter values, in parallel.
     Sweep {
-        /// The scene file (YAML). Omit it for the default scene.
+        /// The scene file (YAML) or a built-in scene's name. Omit it for the default scene.
         scene: Option<PathBuf>,
         /// A swept key and its values, KEY=V1,V2,... (repeat for a Cartesian product;
         /// a single value is a fixed override).
-        #[arg(long = "set", value_name = "KEY=V1,V2,...", value_parser = sweep::parse_axis)]
+        #[arg(long = "set", value_name = "KEY=V1,V2,...", value_parser = sweep::parse_set)]
         set: Vec<Axis>,
+        /// Linked keys that move together, K1,K2=V1,V2,... (every key takes each value)
+        /// or K1,K2=A1:B1,A2:B2,... (one value per key): one axis of the product, zipped,
+        /// after the --set axes.
+        #[arg(long = "link", value_name = "K1,K2=V1,V2,...", value_parser = sweep::parse_link)]
+        link: Vec<Axis>,
         /// Sweep directory (default: hbond-out/NAME-sweep); each run gets a directory in it.
         #[arg(short, long, value_name = "DIR")]
         output: Option<PathBuf>,
@@ -123,12 +133,13 @@ fn out(text: &str) -> Result<(), Fail> {
     }
 }
 
-/// The YAML text of a scene: the file, or the built-in default.
+/// The YAML text of a scene: a file, a built-in scene by name (a file of
+/// that name takes precedence), or the built-in default.
 fn scene_text(path: Option<&PathBuf>) -> Result<(String, String), Fail> {
     match path {
-        Some(p) => std::fs::read_to_string(p)
-            .map(|t| (t, p.display().to_string()))
-            .map_err(|e| Fail::new(format!("cannot read {}: {e}", p.display()))),
+        Some(p) => scene::read_source(&p.to_string_lossy())
+            .map(|(t, src)| (t, src.to_string()))
+            .map_err(|e| Fail::new(e.message)),
         None => Ok((scene::BUILTIN[0].1.to_string(), "default scene".into())),
     }
 }
@@ -152,6 +163,12 @@ fn interrupt_flag() -> Arc<AtomicBool> {
 }
 
 fn plot_files(dir: &Path, quiet: bool) -> Result<(), Fail> {
+    if !dir.is_dir() {
+        return Err(Fail::new(format!(
+            "{} does not exist: give the output directory of a run (`hbond run -o DIR`) or of a sweep",
+            dir.display()
+        )));
+    }
     let files = plot::plot_dir(dir).map_err(|e| Fail::new(e.to_string()))?;
     if !quiet {
         let mut s = format!("  figures     {} in {}:", files.len(), dir.display());
@@ -169,29 +186,214 @@ fn plot_files(dir: &Path, quiet: bool) -> Result<(), Fail> {
     Ok(())
 }
 
+/// True for the name of a figure that `hbond plot` writes into a run or
+/// sweep directory (`q_eps1.svg`, `cell_45deg.svg`, ...).
+fn is_figure_name(name: &str) -> bool {
+    const FIXED: [&str; 6] = [
+        "q_eps1.svg",
+        "epsv_eps1.svg",
+        "bond_failure.svg",
+        "failure_map.svg",
+        "sigma12_eps12.svg",
+        "sweep_q_eps1.svg",
+    ];
+    FIXED.contains(&name) || (name.starts_with("cell_") && name.ends_with("deg.svg"))
+}
+
+/// Make `dir` ready for a new run: refuse when it holds another run's
+/// results, unless `force`, which removes them (and their figures) first.
+fn prepare_dir(dir: &Path, force: bool) -> Result<(), Fail> {
+    let results = hbond_io::output::existing_results(dir);
+    let figures: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| is_figure_name(n))
+        .collect();
+    if results.is_empty() && figures.is_empty() {
+        return Ok(());
+    }
+    if !force {
+        let mut found: Vec<&str> = results.clone();
+        found.extend(figures.iter().map(String::as_str).take(3));
+        return Err(Fail::new(format!(
+            "{} holds the results of another run ({}{}); give another directory with -o DIR, \
+             or --force to replace them",
+            dir.display(),
+            found.join(", "),
+            if figures.len() > 3 { ", ..." } else { "" }
+        )));
+    }
+    hbond_io::output::remove_files(dir, results)
+        .and_then(|()| hbond_io::output::remove_files(dir, figures.iter().map(String::as_str)))
+        .map_err(|e| Fail::new(e.to_string()))
+}
+
+/// The estimated cost of a run: wall time [s] and output size [bytes].
+fn estimate(scene: &Scene) -> (f64, f64) {
+    // Measured on the default scene: about 75 ns per cell update on one
+    // core, about 3 evaluations per stress-controlled step; a history row
+    // is about 330 bytes, a cell row about 250.
+    let cells = scene.fabric.directions as f64;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    let steps: f64 = scene.stages.iter().map(|s| s.steps() as f64).sum();
+    let time = steps * cells * 3.0 * 75e-9 / threads.min(2.0).max(1.0);
+    let rows = steps / scene.output.every as f64;
+    let bytes = rows * (330.0 + 250.0 * scene.output.track_orientations_deg.len() as f64);
+    (time, bytes)
+}
+
+/// `1.2 h`, `14 min`, `35 s`.
+fn duration(s: f64) -> String {
+    if s >= 5400.0 {
+        format!("{:.1} h", s / 3600.0)
+    } else if s >= 90.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{s:.0} s")
+    }
+}
+
+/// `3.1 GB`, `120 MB`.
+fn size(b: f64) -> String {
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else {
+        format!("{:.0} MB", b / 1e6)
+    }
+}
+
+/// One progress line, for a log (standard error not a terminal).
+fn progress_line(p: &Progress<'_>, elapsed: f64) -> String {
+    let frac = p.step as f64 / p.total_steps.max(1) as f64;
+    let left = if frac > 0.0 {
+        format!(", about {} left", duration(elapsed * (1.0 - frac) / frac))
+    } else {
+        String::new()
+    };
+    format!(
+        "hbond: step {}/{} ({:.1} %), stage {}, ε1 = {:.3} %, q = {:.1} kPa, {} bonds broken, {} elapsed{left}",
+        p.step,
+        p.total_steps,
+        100.0 * frac,
+        p.stage,
+        100.0 * p.record.strain[0],
+        p.record.q / 1e3,
+        p.failures,
+        duration(elapsed)
+    )
+}
+
+/// The summary printed at the end of a run.
+fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
+    let f = &s.failures;
+    let mut t = format!("{}: {}\n", s.name, s.status);
+    let what = if s.peak.q < 0.0 {
+        "extreme q"
+    } else {
+        "peak q    "
+    };
+    t.push_str(&format!(
+        "  {what}  {} kPa at ε1 = {} % from the start of stage `{}` ({} % total, step {})\n",
+        num(s.peak.q / 1e3, 1),
+        num(100.0 * s.peak.eps11_stage, 4),
+        s.peak.stage,
+        num(100.0 * s.peak.eps11, 4),
+        s.peak.step
+    ));
+    t.push_str(&format!(
+        "  failures    {} bond failure events: compression {}, traction {}, shear {} \
+         (bond 1, the 4 inclined contacts of a cell: {}/{}/{}; bond 2, its 2 axial contacts: {}/{}/{})\n",
+        f.total,
+        f.by_mode(FailureMode::Compression),
+        f.by_mode(FailureMode::Traction),
+        f.by_mode(FailureMode::Shear),
+        f.contact1.compression,
+        f.contact1.traction,
+        f.contact1.shear,
+        f.contact2.compression,
+        f.contact2.traction,
+        f.contact2.shear,
+    ));
+    if let Some(last) = &s.final_state {
+        t.push_str(&format!(
+            "  final       q = {} kPa, ε1 = {} % total; bond failure ratio {} % \
+             (of all contacts, weighted: a cell counts its 4 inclined and 2 axial contacts)\n",
+            num(last.q / 1e3, 1),
+            num(100.0 * last.strain[0], 4),
+            num(100.0 * last.bond_failure_ratio, 2)
+        ));
+        t.push_str(&format!(
+            "  active      {} % of the cells (weighted)\n",
+            num(100.0 * last.active_fraction, 2)
+        ));
+    }
+    t.push_str(&format!(
+        "  wall time   {:.3} s ({} steps)\n",
+        s.wall_time_s, s.steps
+    ));
+    t.push_str(&format!(
+        "  results in  {} (history.csv, failures.csv, cells.csv, summary.json, scene.yaml)\n",
+        dir.display()
+    ));
+    t
+}
+
+/// A number with `digits` decimals, `0` for zero.
+fn num(x: f64, digits: usize) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:.digits$}")
+    }
+}
+
 fn cmd_run(
     path: Option<PathBuf>,
     output: Option<PathBuf>,
     set: Vec<(String, String)>,
     quiet: bool,
     with_plot: bool,
+    force: bool,
 ) -> Result<(), Fail> {
-    let scene = load(path.as_ref(), &set)?;
+    let mut scene = load(path.as_ref(), &set)?;
     let dir = output.unwrap_or_else(|| scene.output_dir());
+    // The saved scene.yaml names the directory its results are in.
+    scene.output.dir = Some(dir.clone());
+    prepare_dir(&dir, force)?;
+    let (time, bytes) = estimate(&scene);
+    if !quiet && (time > 600.0 || bytes > 1e9) {
+        eprintln!(
+            "hbond: this run is large: about {} of computing and {} of output \
+             ({} steps at {} directions, a history row every {} steps); Ctrl-C stops it and keeps the results",
+            duration(time),
+            size(bytes),
+            scene.stages.iter().map(|s| s.steps()).sum::<usize>(),
+            scene.fabric.directions,
+            scene.output.every
+        );
+    }
     let interrupt = interrupt_flag();
-    let show_bar = !quiet && std::io::stderr().is_terminal();
-    let bar = show_bar.then(|| {
+    let terminal = std::io::stderr().is_terminal();
+    let bar = (!quiet && terminal).then(|| {
         let total: usize = scene.stages.iter().map(|s| s.steps()).sum();
         let b = indicatif::ProgressBar::new(total as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
-                "[{elapsed_precise}] {bar:30.cyan/blue} {pos}/{len} {msg}",
+                "[{elapsed_precise}] {bar:30.cyan/blue} {percent:>3}% {pos}/{len}, {eta} left  {msg}",
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("=> "),
         );
         b
     });
+    let t0 = Instant::now();
+    let mut last_line = 0.0f64;
+    let log_every = std::env::var("HBOND_PROGRESS_SECONDS")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(5.0);
     let mut on_progress = |p: &Progress<'_>| {
         if let Some(b) = &bar {
             b.set_position(p.step as u64);
@@ -202,6 +404,12 @@ fn cmd_run(
                 p.record.q / 1e3,
                 p.failures
             ));
+        } else if !quiet {
+            let el = t0.elapsed().as_secs_f64();
+            if el - last_line >= log_every {
+                last_line = el;
+                eprintln!("{}", progress_line(p, el));
+            }
         }
     };
     let opts = RunOptions {
@@ -216,49 +424,7 @@ fn cmd_run(
     }
     if !quiet {
         if let Some(r) = &result {
-            let s = &r.summary;
-            let f = &s.failures;
-            let mut t = format!("{}: {}\n", s.name, s.status);
-            t.push_str(&format!(
-                "  peak q      {:.1} kPa at ε1 = {:.4} % (step {})\n",
-                s.peak.q / 1e3,
-                100.0 * s.peak.eps11,
-                s.peak.step
-            ));
-            t.push_str(&format!(
-                "  failures    {} bonds: compression {}, traction {}, shear {} (bond 1: {}/{}/{}, bond 2: {}/{}/{})\n",
-                f.total,
-                f.by_mode(FailureMode::Compression),
-                f.by_mode(FailureMode::Traction),
-                f.by_mode(FailureMode::Shear),
-                f.contact1.compression,
-                f.contact1.traction,
-                f.contact1.shear,
-                f.contact2.compression,
-                f.contact2.traction,
-                f.contact2.shear,
-            ));
-            if let Some(last) = &s.final_state {
-                t.push_str(&format!(
-                    "  final       q = {:.1} kPa, ε1 = {:.4} %, failure ratio {:.2} %\n",
-                    last.q / 1e3,
-                    100.0 * last.strain[0],
-                    100.0 * last.bond_failure_ratio
-                ));
-                t.push_str(&format!(
-                    "  active      {:.2} % of the cells\n",
-                    100.0 * last.active_fraction
-                ));
-            }
-            t.push_str(&format!(
-                "  wall time   {:.3} s ({} steps)\n",
-                s.wall_time_s, s.steps
-            ));
-            t.push_str(&format!(
-                "  results in  {} (history.csv, failures.csv, cells.csv, summary.json, scene.yaml)\n",
-                dir.display()
-            ));
-            out(&t)?;
+            out(&summary_text(&r.summary, &dir))?;
         }
     }
     if with_plot && result.is_some() {
@@ -287,47 +453,78 @@ fn cmd_run(
 fn cmd_sweep(
     path: Option<PathBuf>,
     set: Vec<Axis>,
+    link: Vec<Axis>,
     output: Option<PathBuf>,
     jobs: usize,
     quiet: bool,
     with_plot: bool,
 ) -> Result<(), Fail> {
     let (text, origin) = scene_text(path.as_ref())?;
-    let (fixed, axes): (Vec<Axis>, Vec<Axis>) = set.into_iter().partition(|a| a.values.len() == 1);
+    // An axis of a single point is a fixed override of each of its keys.
+    let (fixed, axes): (Vec<Axis>, Vec<Axis>) =
+        set.into_iter().chain(link).partition(|a| a.len() == 1);
     let fixed: Vec<(String, String)> = fixed
         .into_iter()
-        .map(|a| (a.key, a.values[0].clone()))
+        .flat_map(|a| a.keys.into_iter().zip(a.points[0].clone()))
         .collect();
     let base =
         scene::from_str_with(&text, &fixed).map_err(|e| Fail::new(format!("{origin}: {e}")))?;
+    let plan = sweep::Sweep::new(axes).map_err(|e| Fail::new(e.to_string()))?;
     let dir =
         output.unwrap_or_else(|| PathBuf::from("hbond-out").join(format!("{}-sweep", base.name)));
-    let runs: usize = axes.iter().map(|a| a.values.len()).product();
+    let runs = plan.len();
     let interrupt = interrupt_flag();
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(runs as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
-                "[{elapsed_precise}] {bar:30.cyan/blue} {pos}/{len} runs {msg}",
+                "[{elapsed_precise}] {bar:30.cyan/blue} {pos}/{len} runs, {eta} left {msg}",
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
             .progress_chars("=> "),
         );
         b
     });
+    let t0 = Instant::now();
+    let log_every = std::env::var("HBOND_PROGRESS_SECONDS")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(5.0);
+    // (runs done, runs not completed, seconds at the last log line)
+    let tally = std::sync::Mutex::new((0usize, 0usize, 0.0f64));
     let on_done = |r: &SweepRow| {
+        let Ok(mut t) = tally.lock() else { return };
+        t.0 += 1;
+        t.1 += usize::from(r.status != SweepStatus::Completed);
         if let Some(b) = &bar {
             b.inc(1);
-            b.set_message(format!("last: {} {}", r.label, r.status.as_str()));
+            b.set_message(format!(
+                "last: {} {}",
+                r.combination.label,
+                r.status.as_str()
+            ));
+        } else if !quiet {
+            let el = t0.elapsed().as_secs_f64();
+            if el - t.2 >= log_every && t.0 < runs {
+                t.2 = el;
+                let left = el * (runs - t.0) as f64 / t.0 as f64;
+                eprintln!(
+                    "hbond: sweep: {}/{} runs done ({} did not complete), {} elapsed, about {} left",
+                    t.0,
+                    runs,
+                    t.1,
+                    duration(el),
+                    duration(left)
+                );
+            }
         }
     };
-    let t0 = Instant::now();
     let opts = SweepOptions {
         dir: dir.clone(),
         jobs,
         interrupt: Some(interrupt.clone()),
     };
-    let rows = sweep::run_sweep(&text, &fixed, &axes, &opts, &on_done)
+    let rows = sweep::run_sweep(&text, &fixed, &plan, &opts, &on_done)
         .map_err(|e| Fail::new(format!("{origin}: {e}")))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
@@ -346,18 +543,18 @@ fn cmd_sweep(
         );
         t.push_str("  run   status       peak q [kPa]  at ε1 [%]  failures c/t/s  parameters\n");
         for r in &rows {
-            let (pq, pe) = match r.peak {
-                Some((q, e)) => (format!("{:.1}", q / 1e3), format!("{:.3}", 100.0 * e)),
-                None => ("-".into(), "-".into()),
+            let (pq, pe) = match (r.peak_q, r.peak_eps11) {
+                (Some(q), Some(e)) => (format!("{:.1}", q / 1e3), format!("{:.3}", 100.0 * e)),
+                _ => ("-".into(), "-".into()),
             };
             t.push_str(&format!(
                 "  {:<5} {:<12} {:>12}  {:>9}  {:>14}  {}\n",
-                r.run,
+                r.combination.run,
                 r.status.as_str(),
                 pq,
                 pe,
                 format!("{}/{}/{}", r.failures[0], r.failures[1], r.failures[2]),
-                r.label
+                r.combination.label
             ));
         }
         t.push_str(&format!(
@@ -372,7 +569,9 @@ fn cmd_sweep(
     if sweep::interrupted(&Some(interrupt)) {
         return Err(Fail(
             format!(
-                "sweep interrupted; the results so far are in {}",
+                "sweep interrupted after {} of {} runs; their results are in {}",
+                rows.len(),
+                runs,
                 dir.display()
             ),
             130,
@@ -390,7 +589,10 @@ fn cmd_sweep(
             dir.join("sweep.csv").display()
         );
         for r in bad {
-            msg.push_str(&format!("\n  run {} ({}): {}", r.run, r.label, r.message));
+            msg.push_str(&format!(
+                "\n  run {} ({}): {}",
+                r.combination.run, r.combination.label, r.message
+            ));
         }
         return Err(Fail::new(msg));
     }
@@ -402,13 +604,13 @@ fn cmd_example(name: Option<String>) -> Result<(), Fail> {
         None => {
             let mut t = String::new();
             for (n, text) in scene::BUILTIN {
-                let about = text
+                // The scene's opening comment, whole.
+                let about: Vec<&str> = text
                     .lines()
-                    .next()
-                    .unwrap_or("")
-                    .trim_start_matches('#')
-                    .trim();
-                t.push_str(&format!("{n:24} {about}\n"));
+                    .take_while(|l| l.starts_with('#'))
+                    .map(|l| l.trim_start_matches('#').trim())
+                    .collect();
+                t.push_str(&format!("{n:24} {}\n", about.join(" ")));
             }
             out(&t)
         }
@@ -437,19 +639,24 @@ fn main() -> ExitCode {
             set,
             quiet,
             plot,
-        } => cmd_run(scene, output, set, quiet, plot),
+            force,
+        } => cmd_run(scene, output, set, quiet, plot, force),
         Command::Validate { scene, set } => {
-            load(Some(&scene), &set).and_then(|s| out(&s.to_yaml()))
+            load(scene.as_ref(), &set).and_then(|s| out(&s.to_yaml()))
         }
-        Command::Plot { dir, quiet } => plot_files(&dir, quiet),
+        Command::Plot { dir, quiet } => {
+            let dir = dir.unwrap_or_else(|| scene::default_scene().output_dir());
+            plot_files(&dir, quiet)
+        }
         Command::Sweep {
             scene,
             set,
+            link,
             output,
             jobs,
             quiet,
             plot,
-        } => cmd_sweep(scene, set, output, jobs, quiet, plot),
+        } => cmd_sweep(scene, set, link, output, jobs, quiet, plot),
         Command::Example { name } => cmd_example(name),
         Command::Schema => out(&schema::render()),
         Command::Completions { shell } => {

@@ -18,6 +18,7 @@ use crate::cell::{Cell, Failures, NO_FAILURES};
 use crate::contact::{ContactLaw, ContactState, FailureMode};
 use crate::fabric::Orientations;
 use crate::params::Kinematics;
+use serde::{Deserialize, Serialize};
 
 /// Cells per work unit.
 pub const CHUNK: usize = 64;
@@ -29,7 +30,7 @@ pub const PARALLEL_THRESHOLD: usize = 512;
 macro_rules! soa {
     ($(#[$m:meta])* $name:ident, $chunk:ident { $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)? }) => {
         $(#[$m])*
-        #[derive(Clone, Debug, Default, PartialEq)]
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
         pub struct $name {
             $($(#[$fm])* pub $f: Vec<$t>,)*
         }

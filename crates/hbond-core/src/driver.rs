@@ -1,23 +1,31 @@
 //! The loading driver: stages, mixed control and Newton (docs/theory.md
 //! §9.3–9.6, eqs. (50)–(57)).
 //!
-//! A stage sets each component (11, 22, 12) either strain-controlled (a
-//! prescribed increment per step) or stress-controlled (a target ramped
-//! linearly over the stage, eq. (50)). For each step the unknown strain
-//! increments of the stress-controlled components are found by Newton
-//! iteration on the stress residual (eqs. (52)–(56)), with the analytical
-//! macro tangent (§9.7) of the latest trial state ([`Model::trial_tangent`])
-//! and Broyden updates.
+//! Every step of a stage is controlled by three linear constraint rows
+//! `Σ aᵢ σᵢ + Σ bᵢ εᵢ = c` over the components 11, 22, 12
+//! ([`Constraint`], resolved by [`Stage::constraints`]). Strain control of a
+//! component is the row `b = e_j` (a prescribed increment per step),
+//! stress control the row `a = e_j` (a target ramped linearly over the
+//! stage, eq. (50)); the proportional path, the isochoric `δε11 + δε22 = 0`
+//! and a constant `p` are rows like any other. The kinematic rows (no stress
+//! term) are eliminated first: they fix the strain increment up to the
+//! free components. The unknown increments of those are found by Newton
+//! iteration on the residual of the other rows (eqs. (52)–(56)), with the
+//! analytical macro tangent (§9.7) of the latest trial state
+//! ([`Model::trial_tangent`]) and Broyden updates. Under per-component
+//! control every sum of the elimination reduces to the terms of the
+//! component-wise scheme, in its order: such stages give the same results,
+//! bit for bit, as a driver that fixes each component.
 //!
 //! The response is piecewise linear, and a brittle failure makes it jump.
-//! When Newton fails, a single stress-controlled component falls back to
+//! When Newton fails, a single row with a stress term falls back to
 //! bracketing (bisection–secant); an increment still unsolved is cut in
 //! halves, up to `numerics.max_step_cuts` (§9.6). When the root lies in a jump
 //! (a failure triggered by the iterate itself), the state past the failure
-//! is committed and equilibrium is restored by relaxation increments at
-//! frozen strain-controlled components: the failure cascade of the paper's
+//! is committed and equilibrium is restored by relaxation increments with
+//! the kinematic rows frozen: the failure cascade of the paper's
 //! "massive traction failure" (§9.5). A stress that cannot be held (every cell
-//! collapsed, a vanishing tangent) stops the stage with
+//! collapsed, a vanishing tangent, a load past the peak) stops the stage with
 //! [`HbondError::StageFailed`]; the steps before are kept, and so is the
 //! part of the failed step committed before it stopped (sub-increments of a
 //! cut step, a relaxed jump), reported as a last, partial step. A
@@ -25,10 +33,16 @@
 //! it continues at exactly zero stress. A strain that would invert the
 //! specimen (`I − ε` not positive definite, eq. (57),
 //! [`crate::model::strain_admissible`]) stops the stage too.
+//!
+//! Each step's record carries its cycle and its normalised second-order
+//! work ([`second_order_work`]); [`probe`] probes the response of a state
+//! in every direction.
+
+pub mod probe;
 
 use crate::error::{HbondError, Result};
 use crate::model::{Matrix3, Model};
-use crate::params::{Control, Stage};
+use crate::params::{Constraint, Rhs, Stage};
 use crate::record::{FailureEvent, StepRecord};
 
 /// Receives the results as they are computed.
@@ -107,9 +121,10 @@ pub struct Driver<'a> {
     step: usize,
     stats: RunStats,
     guess: [f64; 3],
+    /// The stress scale `S` of eq. (56) in place of the step's own: a
+    /// probe's, whose targets are far smaller than the stress.
+    scale: Option<f64>,
 }
-
-const COMPONENT: [&str; 3] = ["sigma11", "sigma22", "sigma12"];
 
 impl<'a> Driver<'a> {
     /// A driver on `model`, starting at global step 0.
@@ -119,6 +134,7 @@ impl<'a> Driver<'a> {
             step: 0,
             stats: RunStats::default(),
             guess: [0.0; 3],
+            scale: None,
         }
     }
 
@@ -134,22 +150,41 @@ impl<'a> Driver<'a> {
 
     /// Run every stage, reporting the initial state first.
     pub fn run(&mut self, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
-        crate::params::validate_stages(stages)?;
-        crate::params::validate_reachable(self.model.material(), stages)?;
-        let rec = self.model.record(0, 0, 0);
-        obs.on_step(self.model, &rec, &[])?;
+        self.start(stages, obs)?;
         for (i, s) in stages.iter().enumerate() {
             self.run_stage(i, s, obs)?;
         }
         Ok(self.stats.clone())
     }
 
+    /// Check `stages` and report the initial state (step 0), as [`Driver::run`]
+    /// does before its first stage.
+    pub fn start(&mut self, stages: &[Stage], obs: &mut dyn Observer) -> Result<()> {
+        crate::params::validate_stages(stages)?;
+        crate::params::validate_reachable(self.model.material(), stages)?;
+        let rec = self.model.record(0, 0, 0);
+        obs.on_step(self.model, &rec, &[])
+    }
+
     /// Run one stage (index `index` in its scene).
     pub fn run_stage(&mut self, index: usize, stage: &Stage, obs: &mut dyn Observer) -> Result<()> {
+        self.run_stage_until(index, stage, stage.steps(), obs)
+    }
+
+    /// Run the first `steps` steps of one stage (all of them if `steps` is
+    /// larger), with the increments of the whole stage: the state reached is
+    /// the state of [`Driver::run_stage`] at that step.
+    pub fn run_stage_until(
+        &mut self,
+        index: usize,
+        stage: &Stage,
+        steps: usize,
+        obs: &mut dyn Observer,
+    ) -> Result<()> {
         stage.validate(&format!("stages[{index}]"))?;
         let name = stage.display_name(index);
-        let controls = stage.controls(self.model.stress());
-        let n = stage.steps();
+        let start = self.model.stress();
+        let n = stage.steps().min(steps);
         self.guess = [0.0; 3];
         for k in 1..=n {
             if obs.interrupted() {
@@ -167,22 +202,9 @@ impl<'a> Driver<'a> {
             self.step += 1;
             self.model.set_label(index, self.step);
             let logged = self.model.failures().len();
-            let t0 = k as f64 - 1.0;
-            let mut de = [0.0; 3];
-            let mut stressed = [false; 3];
-            let (mut tb, mut te) = ([0.0; 3], [0.0; 3]);
-            for j in 0..3 {
-                match controls[j] {
-                    Control::Strain(e) => de[j] = e,
-                    Control::Stress { start, end } => {
-                        stressed[j] = true;
-                        tb[j] = start + (end - start) * t0 / n as f64;
-                        te[j] = start + (end - start) * k as f64 / n as f64;
-                    }
-                }
-            }
+            let rows = stage.constraints(k, start);
             let begin = (self.model.strain(), self.model.stress());
-            let iterations = match self.increment(&de, &stressed, &tb, &te, 0) {
+            let iterations = match self.increment(&rows, 0) {
                 Ok(it) => it,
                 Err(Failure::Lost(reason)) => {
                     let moved = (self.model.strain(), self.model.stress()) != begin
@@ -191,7 +213,7 @@ impl<'a> Driver<'a> {
                         // Part of the step was committed (cut halves, a
                         // relaxed jump): report it, so that the history, the
                         // failure log and the message agree on the state reached.
-                        let rec = self.model.record(index, self.step, 0);
+                        let rec = self.record(index, stage.cycle(k), begin, 0);
                         let new = self.model.failures()[logged..].to_vec();
                         obs.on_step(self.model, &rec, &new)?;
                     } else {
@@ -202,12 +224,12 @@ impl<'a> Driver<'a> {
                 Err(Failure::Jump(_)) => unreachable!("jumps are relaxed inside `increment`"),
             };
             self.stats.steps += 1;
-            if stressed.iter().any(|s| *s) {
+            if rows.iter().any(|r| !r.is_kinematic()) {
                 self.stats.controlled_steps += 1;
                 self.stats.newton_iterations += iterations;
                 self.stats.max_iterations = self.stats.max_iterations.max(iterations);
             }
-            let rec = self.model.record(index, self.step, iterations);
+            let rec = self.record(index, stage.cycle(k), begin, iterations);
             if rec
                 .stress
                 .iter()
@@ -226,41 +248,47 @@ impl<'a> Driver<'a> {
         Ok(())
     }
 
-    /// Solve and commit one increment: strain increments `de` for the
-    /// strain-controlled components, stress targets ramped from `tb` to `te`
-    /// for the `stressed` ones. Returns the evaluations spent.
+    /// The record of the step just committed, which began at `(strain, stress)`.
+    fn record(
+        &self,
+        index: usize,
+        cycle: usize,
+        begin: ([f64; 3], [f64; 3]),
+        iterations: usize,
+    ) -> StepRecord {
+        let mut rec = self.model.record(index, self.step, iterations);
+        let delta = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        rec.cycle = cycle;
+        rec.second_order_work =
+            second_order_work(delta(rec.stress, begin.1), delta(rec.strain, begin.0));
+        rec
+    }
+
+    /// Solve and commit one increment under the constraint rows `rows`.
+    /// Returns the evaluations spent.
     fn increment(
         &mut self,
-        de: &[f64; 3],
-        stressed: &[bool; 3],
-        tb: &[f64; 3],
-        te: &[f64; 3],
+        rows: &[Constraint; 3],
         depth: usize,
     ) -> std::result::Result<usize, Failure> {
-        match self.solve(de, stressed, te) {
+        match self.solve(rows) {
             Ok(it) => Ok(it),
             Err(Failure::Lost(r)) => {
                 if depth >= self.model.numerics().max_step_cuts {
                     return Err(Failure::Lost(r));
                 }
                 self.stats.cuts += 1;
-                let half = [de[0] * 0.5, de[1] * 0.5, de[2] * 0.5];
-                let mid = [
-                    0.5 * (tb[0] + te[0]),
-                    0.5 * (tb[1] + te[1]),
-                    0.5 * (tb[2] + te[2]),
-                ];
-                let a = self.increment(&half, stressed, tb, &mid, depth + 1)?;
-                let b = self.increment(&half, stressed, &mid, te, depth + 1)?;
+                let a = self.increment(&rows.map(|c| c.half(false)), depth + 1)?;
+                let b = self.increment(&rows.map(|c| c.half(true)), depth + 1)?;
                 Ok(a + b)
             }
             Err(Failure::Jump(mut it)) => {
-                // The jump's far side is committed: restore equilibrium at
-                // frozen strain-controlled components.
-                let frozen = [0.0; 3];
+                // The jump's far side is committed: restore equilibrium with
+                // the kinematic rows frozen.
+                let frozen = rows.map(|c| c.frozen());
                 for _ in 0..256 {
                     self.stats.relaxations += 1;
-                    match self.solve(&frozen, stressed, te) {
+                    match self.solve(&frozen) {
                         Ok(k) => return Ok(it + k),
                         Err(Failure::Jump(k)) => it += k,
                         Err(Failure::Lost(r)) => return Err(Failure::Lost(r)),
@@ -274,16 +302,14 @@ impl<'a> Driver<'a> {
         }
     }
 
-    /// Newton, then bracketing, on the stress-controlled components.
-    fn solve(
-        &mut self,
-        de: &[f64; 3],
-        stressed: &[bool; 3],
-        target: &[f64; 3],
-    ) -> std::result::Result<usize, Failure> {
-        let idx: Vec<usize> = (0..3).filter(|&j| stressed[j]).collect();
-        if idx.is_empty() {
-            let s = self.model.evaluate(*de, false);
+    /// Newton, then bracketing, on the rows with a stress term, the
+    /// kinematic rows eliminated.
+    fn solve(&mut self, rows: &[Constraint; 3]) -> std::result::Result<usize, Failure> {
+        let sigma0 = self.model.stress();
+        let eps0 = self.model.strain();
+        let sys = System::new(rows, &sigma0, &eps0).map_err(Failure::Lost)?;
+        if sys.statics.is_empty() {
+            let s = self.model.evaluate(sys.base, false);
             if s.iter().any(|x| !x.is_finite()) {
                 let why = crate::model::non_finite_reason(&self.model.trial_strain());
                 return Err(Failure::Lost(why));
@@ -295,16 +321,16 @@ impl<'a> Driver<'a> {
             return Ok(1);
         }
         let numerics = self.model.numerics().clone();
-        let sigma0 = self.model.stress();
-        let scale = idx
-            .iter()
-            .map(|&j| target[j].abs())
-            .chain(sigma0.iter().map(|x| x.abs()))
-            .fold(0.0, f64::max)
-            .max(1e-12 * self.model.material().particle_stiffness.normal);
+        let n = sys.free.len();
+        let scale = self.scale.unwrap_or_else(|| {
+            sys.targets
+                .iter()
+                .map(|t| t.abs())
+                .chain(sigma0.iter().map(|x| x.abs()))
+                .fold(0.0, f64::max)
+                .max(1e-12 * self.model.material().particle_stiffness.normal)
+        });
         let tol = numerics.stress_tolerance * scale;
-        let residual =
-            |s: &[f64; 3]| -> Vec<f64> { idx.iter().map(|&j| s[j] - target[j]).collect() };
         // `f64::max` ignores NaN: a non-finite residual must never pass for converged.
         let norm = |r: &[f64]| {
             r.iter().fold(0.0f64, |a, x| {
@@ -321,39 +347,33 @@ impl<'a> Driver<'a> {
         // improved by secant (Broyden) updates while it contracts, and
         // recomputed on the trial state when it does not. The response is
         // piecewise linear, so the secant Jacobian is usually exact.
-        let mut d = self.model.tangent();
-        let mut fresh = true;
-        let mut x: Vec<f64> = match solve_sub(&d, &idx, &rhs(&d, &idx, de, &sigma0, target)) {
+        let tangent = self.model.tangent();
+        let mut d = sys.jacobian(&tangent);
+        let mut x: Vec<f64> = match solve_block(&d, n, &sys.predictor(&tangent, &sigma0, &eps0)) {
             Some(v) if v.iter().all(|a| a.is_finite() && a.abs() < 0.5) => v,
             // When every cell has collapsed nothing resists a stress-controlled
             // component, and its strain is indeterminate: it is held (no
             // increment) rather than driven by the last increment, which ran
             // a tension test's lateral strain to −13. A target other than 0
             // cannot be reached then, and the stage stops.
-            _ if all_collapsed(self.model) => vec![0.0; idx.len()],
-            _ => idx.iter().map(|&j| self.guess[j]).collect(),
-        };
-        let compose = |x: &[f64]| {
-            let mut d = *de;
-            for (k, &j) in idx.iter().enumerate() {
-                d[j] = x[k];
-            }
-            d
+            _ if all_collapsed(self.model) => vec![0.0; n],
+            _ => sys.free.iter().map(|&j| self.guess[j]).collect(),
         };
         let mut evals = 0usize;
         let mut best: Option<(f64, Vec<f64>)> = None;
         let mut prev: Option<(Vec<f64>, Vec<f64>, f64)> = None;
         let mut refreshed = false;
         while evals < numerics.max_iterations {
-            let s = self.model.evaluate(compose(&x), false);
+            let de = sys.compose(&x);
+            let s = self.model.evaluate(de, false);
             evals += 1;
-            let r = residual(&s);
+            let r = sys.residual(&s, &eps0, &de);
             let nr = norm(&r);
             if !nr.is_finite() {
                 break;
             }
             if nr <= tol {
-                self.accept(&idx, &x);
+                self.accept(&sys.free, &x);
                 return Ok(evals);
             }
             if best.as_ref().is_none_or(|b| nr < b.0) {
@@ -366,19 +386,18 @@ impl<'a> Driver<'a> {
                     refreshed = true;
                     if let Some((_, xb)) = best.clone() {
                         if xb != x {
-                            let _ = self.model.evaluate(compose(&xb), false);
+                            let _ = self.model.evaluate(sys.compose(&xb), false);
                             evals += 1;
                             x = xb;
                         }
                     }
                     if let Some(t) = self.model.trial_tangent_now() {
-                        d = t;
-                        fresh = true;
+                        d = sys.jacobian(&t);
                     }
-                    let r = residual(&self.model.trial_stress());
+                    let r = sys.residual(&self.model.trial_stress(), &eps0, &sys.compose(&x));
                     let neg: Vec<f64> = r.iter().map(|v| -v).collect();
                     let Some(dx) =
-                        solve_sub(&d, &idx, &neg).filter(|v| v.iter().all(|a| a.is_finite()))
+                        solve_block(&d, n, &neg).filter(|v| v.iter().all(|a| a.is_finite()))
                     else {
                         break;
                     };
@@ -386,83 +405,83 @@ impl<'a> Driver<'a> {
                     x = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
                     continue;
                 }
-                broyden(&mut d, &idx, xp, &x, rp, &r);
+                broyden(&mut d, n, xp, &x, rp, &r);
             }
             let neg: Vec<f64> = r.iter().map(|v| -v).collect();
-            let dx = match solve_sub(&d, &idx, &neg) {
+            let dx = match solve_block(&d, n, &neg) {
                 Some(dx) if dx.iter().all(|v| v.is_finite()) => dx,
-                _ if !fresh => match self.model.trial_tangent_now() {
-                    Some(t) => {
-                        d = t;
-                        fresh = true;
-                        match solve_sub(&d, &idx, &neg) {
-                            Some(dx) if dx.iter().all(|v| v.is_finite()) => dx,
-                            _ => break,
-                        }
-                    }
-                    None => break,
-                },
                 _ => break,
             };
             prev = Some((x.clone(), r, nr));
             x = x.iter().zip(&dx).map(|(a, b)| a + b).collect();
         }
-        if idx.len() == 1 {
+        if n == 1 {
             let start = best.map(|b| b.1[0]).unwrap_or(x[0]);
-            return self.bracket(de, idx[0], target[idx[0]], tol, start, evals);
+            return self.bracket(&sys, &eps0, tol, start, evals);
         }
+        let labels: Vec<String> = sys.statics.iter().map(Constraint::label).collect();
+        let held: Vec<String> = labels
+            .iter()
+            .zip(&sys.targets)
+            .map(|(l, t)| format!("{l} = {} Pa", crate::error::sci(*t)))
+            .collect();
         let reason = format!(
-            "Newton on {} did not converge in {} iterations",
-            idx.iter()
-                .map(|&j| COMPONENT[j])
-                .collect::<Vec<_>>()
-                .join(", "),
+            "the stresses {} cannot be held together: Newton on {} did not converge in {} iterations",
+            held.join(", "),
+            labels.join(", "),
             numerics.max_iterations
         );
         Err(Failure::Lost(reason))
     }
 
-    fn accept(&mut self, idx: &[usize], x: &[f64]) {
+    fn accept(&mut self, free: &[usize], x: &[f64]) {
         self.model.commit();
-        for (k, &j) in idx.iter().enumerate() {
+        for (k, &j) in free.iter().enumerate() {
             self.guess[j] = x[k];
         }
     }
 
-    /// Bracketing on one stress-controlled component `j`.
+    /// Bracketing on the one row with a stress term, over the one free
+    /// strain component.
     fn bracket(
         &mut self,
-        de: &[f64; 3],
-        j: usize,
-        target: f64,
+        sys: &System,
+        eps0: &[f64; 3],
         tol: f64,
         start: f64,
         mut evals: usize,
     ) -> std::result::Result<usize, Failure> {
+        let target = sys.targets[0];
         let f = |me: &mut Self, x: f64, evals: &mut usize| -> f64 {
-            let mut d = *de;
-            d[j] = x;
+            let de = sys.compose(&[x]);
             *evals += 1;
-            me.model.evaluate(d, false)[j] - target
+            let s = me.model.evaluate(de, false);
+            sys.residual_of(0, &s, eps0, &de)
         };
         let lost = |why: &str| {
             Failure::Lost(format!(
-                "the stress {} = {target:.6e} Pa cannot be held: {why}",
-                COMPONENT[j]
+                "the stress {} = {} Pa cannot be held: {why}",
+                sys.statics[0].label(),
+                crate::error::sci(target)
             ))
         };
+        let free = [sys.free[0]];
         let x0 = start;
         let r0 = f(self, x0, &mut evals);
         if !r0.is_finite() {
             return Err(lost("the response is not finite"));
         }
         if r0.abs() <= tol {
-            self.accept(&[j], &[x0]);
+            self.accept(&free, &[x0]);
             return Ok(evals);
         }
         // The response stiffens with compression: search downwards for r0 > 0.
         let dir = if r0 > 0.0 { -1.0 } else { 1.0 };
-        let scale = de.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-6);
+        let scale = sys
+            .base
+            .iter()
+            .fold(0.0f64, |a, v| a.max(v.abs()))
+            .max(1e-6);
         let mut h = 1e-3 * scale;
         let (mut a, mut ra) = (x0, r0);
         let (mut b, mut rb) = (x0, r0);
@@ -493,7 +512,7 @@ impl<'a> Driver<'a> {
         }
         if rb.abs() <= tol {
             let _ = f(self, b, &mut evals);
-            self.accept(&[j], &[b]);
+            self.accept(&free, &[b]);
             return Ok(evals);
         }
         // Illinois regula falsi with a bisection safeguard.
@@ -512,7 +531,7 @@ impl<'a> Driver<'a> {
                 return Err(lost("the response is not finite"));
             }
             if rm.abs() <= tol {
-                self.accept(&[j], &[m]);
+                self.accept(&free, &[m]);
                 return Ok(evals);
             }
             if rm.signum() == ra.signum() {
@@ -550,15 +569,264 @@ impl<'a> Driver<'a> {
                 "the response jumps across it without a bond failure or a collapse",
             ));
         }
-        self.accept(&[j], &[x]);
+        self.accept(&free, &[x]);
         Err(Failure::Jump(evals))
     }
 }
 
-/// Broyden's rank-one update of the block `idx × idx` of `d` from the step
-/// `x0 → x1` and the residuals `r0 → r1`.
-fn broyden(d: &mut Matrix3, idx: &[usize], x0: &[f64], x1: &[f64], r0: &[f64], r1: &[f64]) {
-    let n = idx.len();
+/// The three rows of one step with the kinematic rows (those without a
+/// stress term) eliminated by Gauss–Jordan: the strain increment is
+/// `δε = base + N x` over the free components `x`, and the rows with a
+/// stress term are the residual of eq. (52). Under plain strain and stress
+/// control the kinematic rows are unit rows: `N` selects the
+/// stress-controlled components and every sum below reduces to the terms
+/// of the component-wise control, in the same order, so the results are
+/// bit for bit those of a stage that fixes each component.
+struct System {
+    /// The free components, ascending: the unknowns `x`.
+    free: Vec<usize>,
+    /// The components fixed by a kinematic row.
+    fixed: [bool; 3],
+    /// `δε` at `x = 0`.
+    base: [f64; 3],
+    /// `δε_p = base_p − Σ_f m[p][f] x_f` for a fixed component `p`.
+    m: Matrix3,
+    /// The rows with a stress term, in order.
+    statics: Vec<Constraint>,
+    /// Their right-hand sides at the end of the step.
+    targets: Vec<f64>,
+}
+
+/// `Σ a_i v(i)` over the non-zero `a_i`, from the first of them (so a unit
+/// `a` gives `v(j)` exactly).
+fn dot(a: &[f64; 3], v: impl Fn(usize) -> f64) -> f64 {
+    let mut acc: Option<f64> = None;
+    for (i, c) in a.iter().enumerate() {
+        if *c != 0.0 {
+            let t = c * v(i);
+            acc = Some(acc.map_or(t, |s| s + t));
+        }
+    }
+    acc.unwrap_or(0.0)
+}
+
+impl System {
+    fn new(
+        rows: &[Constraint; 3],
+        sigma0: &[f64; 3],
+        eps0: &[f64; 3],
+    ) -> std::result::Result<Self, String> {
+        let singular = || {
+            format!(
+                "the constraint rows {} do not determine the strain increment",
+                rows.iter()
+                    .map(Constraint::label)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        let mut kin: Vec<([f64; 3], f64)> = Vec::new();
+        let mut statics = Vec::new();
+        let mut targets = Vec::new();
+        for r in rows {
+            let strain_part = |e: &[f64; 3]| dot(&r.strain, |i| e[i]);
+            if r.is_kinematic() {
+                let g = match r.rhs {
+                    Rhs::Increment(g) => g,
+                    Rhs::Target { end, .. } => end - strain_part(eps0),
+                };
+                kin.push((r.strain, g));
+            } else {
+                targets.push(match r.rhs {
+                    Rhs::Target { end, .. } => end,
+                    Rhs::Increment(g) => dot(&r.stress, |i| sigma0[i]) + strain_part(eps0) + g,
+                });
+                statics.push(*r);
+            }
+        }
+        let mut fixed = [false; 3];
+        let mut pivots = Vec::with_capacity(kin.len());
+        for r in 0..kin.len() {
+            let b = kin[r].0;
+            let size = b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let mut best: Option<usize> = None;
+            for c in 0..3 {
+                if !fixed[c] && best.is_none_or(|p| b[c].abs() > b[p].abs()) {
+                    best = Some(c);
+                }
+            }
+            let c = best
+                .filter(|&c| b[c].is_finite() && b[c].abs() > 1e-12 * size && size > 0.0)
+                .ok_or_else(singular)?;
+            let pivot = b[c];
+            if pivot != 1.0 {
+                for v in kin[r].0.iter_mut() {
+                    *v /= pivot;
+                }
+                kin[r].1 /= pivot;
+            }
+            kin[r].0[c] = 1.0;
+            let (row, g) = kin[r];
+            for (s, other) in kin.iter_mut().enumerate() {
+                let f = other.0[c];
+                if s == r || f == 0.0 {
+                    continue;
+                }
+                for (k, &rk) in row.iter().enumerate() {
+                    if k != c && rk != 0.0 {
+                        other.0[k] -= f * rk;
+                    }
+                }
+                other.0[c] = 0.0;
+                other.1 -= f * g;
+            }
+            fixed[c] = true;
+            pivots.push(c);
+        }
+        let free: Vec<usize> = (0..3).filter(|&j| !fixed[j]).collect();
+        if free.len() != statics.len() {
+            return Err(singular());
+        }
+        let mut base = [0.0; 3];
+        let mut m = [[0.0; 3]; 3];
+        for (r, &c) in pivots.iter().enumerate() {
+            base[c] = kin[r].1;
+            for &f in &free {
+                m[c][f] = kin[r].0[f];
+            }
+        }
+        Ok(System {
+            free,
+            fixed,
+            base,
+            m,
+            statics,
+            targets,
+        })
+    }
+
+    /// The strain increment at the unknowns `x`.
+    fn compose(&self, x: &[f64]) -> [f64; 3] {
+        let mut d = self.base;
+        for (k, &f) in self.free.iter().enumerate() {
+            d[f] = x[k];
+        }
+        for (p, dp) in d.iter_mut().enumerate() {
+            if !self.fixed[p] {
+                continue;
+            }
+            for (k, &f) in self.free.iter().enumerate() {
+                if self.m[p][f] != 0.0 {
+                    *dp -= self.m[p][f] * x[k];
+                }
+            }
+        }
+        d
+    }
+
+    /// `∂δε_i/∂x_f`.
+    fn n(&self, i: usize, f: usize) -> f64 {
+        if self.fixed[i] {
+            -self.m[i][f]
+        } else if i == f {
+            1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// `(D N)_{if}`: the stress `σi` per unit of the free component `f`.
+    fn dn(&self, d: &Matrix3, i: usize, f: usize) -> f64 {
+        let mut v = d[i][f];
+        for (p, dip) in d[i].iter().enumerate() {
+            if self.fixed[p] && self.m[p][f] != 0.0 {
+                v -= dip * self.m[p][f];
+            }
+        }
+        v
+    }
+
+    /// The Jacobian of the residual in `x` for the macro tangent `d`:
+    /// `a·D N + b·N` per row.
+    fn jacobian(&self, d: &Matrix3) -> Matrix3 {
+        let mut j = [[0.0; 3]; 3];
+        for (s, row) in self.statics.iter().enumerate() {
+            for (k, &f) in self.free.iter().enumerate() {
+                let mut v = dot(&row.stress, |i| self.dn(d, i, f));
+                if row.strain != [0.0; 3] {
+                    v += dot(&row.strain, |i| self.n(i, f));
+                }
+                j[s][k] = v;
+            }
+        }
+        j
+    }
+
+    /// The residual of row `s`: `a·σ + b·ε − c`.
+    fn residual_of(&self, s: usize, sigma: &[f64; 3], eps0: &[f64; 3], de: &[f64; 3]) -> f64 {
+        let row = &self.statics[s];
+        let mut v = dot(&row.stress, |i| sigma[i]);
+        if row.strain != [0.0; 3] {
+            v += dot(&row.strain, |i| eps0[i] + de[i]);
+        }
+        v - self.targets[s]
+    }
+
+    /// The residuals of every row with a stress term (eq. (52)).
+    fn residual(&self, sigma: &[f64; 3], eps0: &[f64; 3], de: &[f64; 3]) -> Vec<f64> {
+        (0..self.statics.len())
+            .map(|s| self.residual_of(s, sigma, eps0, de))
+            .collect()
+    }
+
+    /// The right-hand side of the predictor (eq. (53)): the rows linearised
+    /// about the begin state with the tangent `d`, `c − a·σ − b·ε − (a·D +
+    /// b)·base`.
+    fn predictor(&self, d: &Matrix3, sigma0: &[f64; 3], eps0: &[f64; 3]) -> Vec<f64> {
+        self.statics
+            .iter()
+            .zip(&self.targets)
+            .map(|(row, t)| {
+                let mixed = row.strain != [0.0; 3];
+                let mut v = t - dot(&row.stress, |i| sigma0[i]);
+                if mixed {
+                    v -= dot(&row.strain, |i| eps0[i]);
+                }
+                for (k, bk) in self.base.iter().enumerate() {
+                    if self.fixed[k] {
+                        v -= dot(&row.stress, |i| d[i][k]) * bk;
+                    }
+                }
+                if mixed {
+                    v -= dot(&row.strain, |i| self.base[i]);
+                }
+                v
+            })
+            .collect()
+    }
+}
+
+/// The normalised second-order work of an increment, `Δσ:Δε / (|Δσ| |Δε|)`
+/// with the tensor contraction `Δσ11 Δε11 + Δσ22 Δε22 + 2 Δσ12 Δε12` and
+/// the norms of the same metric: the cosine of the angle between the
+/// stress and the strain increments, in [−1, 1]. It is 0 for an increment
+/// without a change of strain or of stress (or a non-finite one). A value
+/// ≤ 0 marks a direction in which the material can lose stability
+/// (Hill's condition).
+pub fn second_order_work(ds: [f64; 3], de: [f64; 3]) -> f64 {
+    let inner = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + 2.0 * a[2] * b[2];
+    let (ns, ne) = (inner(&ds, &ds).sqrt(), inner(&de, &de).sqrt());
+    let w = inner(&ds, &de) / (ns * ne);
+    if ns > 0.0 && ne > 0.0 && w.is_finite() {
+        w
+    } else {
+        0.0
+    }
+}
+
+/// Broyden's rank-one update of the `n × n` Jacobian `d` from the step
+/// `x0 → x1` and the residuals `r0 → r1` (eq. (55)).
+fn broyden(d: &mut Matrix3, n: usize, x0: &[f64], x1: &[f64], r0: &[f64], r1: &[f64]) {
     let dx: Vec<f64> = (0..n).map(|k| x1[k] - x0[k]).collect();
     let dr: Vec<f64> = (0..n).map(|k| r1[k] - r0[k]).collect();
     let dd: f64 = dx.iter().map(|v| v * v).sum();
@@ -567,14 +835,14 @@ fn broyden(d: &mut Matrix3, idx: &[usize], x0: &[f64], x1: &[f64], r0: &[f64], r
     }
     let mut u = vec![0.0; n];
     for a in 0..n {
-        let jdx: f64 = (0..n).map(|b| d[idx[a]][idx[b]] * dx[b]).sum();
+        let jdx: f64 = (0..n).map(|b| d[a][b] * dx[b]).sum();
         u[a] = (dr[a] - jdx) / dd;
     }
     for a in 0..n {
         for b in 0..n {
-            let v = d[idx[a]][idx[b]] + u[a] * dx[b];
+            let v = d[a][b] + u[a] * dx[b];
             if v.is_finite() {
-                d[idx[a]][idx[b]] = v;
+                d[a][b] = v;
             }
         }
     }
@@ -586,25 +854,9 @@ fn all_collapsed(model: &Model) -> bool {
     model.active_fraction() == 0.0 && model.stress() == [0.0; 3]
 }
 
-/// Right-hand side of the predictor: `(target − σ)_c − D_cs de_s`.
-fn rhs(d: &Matrix3, idx: &[usize], de: &[f64; 3], sigma: &[f64; 3], target: &[f64; 3]) -> Vec<f64> {
-    idx.iter()
-        .map(|&i| {
-            let mut v = target[i] - sigma[i];
-            for j in 0..3 {
-                if !idx.contains(&j) {
-                    v -= d[i][j] * de[j];
-                }
-            }
-            v
-        })
-        .collect()
-}
-
-/// Solve `D[idx, idx] x = b` (up to 3×3), `None` when singular.
-fn solve_sub(d: &Matrix3, idx: &[usize], b: &[f64]) -> Option<Vec<f64>> {
-    let n = idx.len();
-    let a = nalgebra::DMatrix::from_fn(n, n, |r, c| d[idx[r]][idx[c]]);
+/// Solve `d[..n, ..n] x = b` (n ≤ 3), `None` when singular.
+fn solve_block(d: &Matrix3, n: usize, b: &[f64]) -> Option<Vec<f64>> {
+    let a = nalgebra::DMatrix::from_fn(n, n, |r, c| d[r][c]);
     let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     if scale == 0.0 || !scale.is_finite() {
         return None;

@@ -6,6 +6,16 @@
 
 use thiserror::Error;
 
+/// A number in a message: `0` for zero, else in scientific notation with
+/// seven significant digits (`3.399863e-2`).
+pub fn sci(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:.6e}")
+    }
+}
+
 /// Any error the model can report.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum HbondError {
@@ -22,8 +32,8 @@ pub enum HbondError {
     /// A loading stage could not be continued. The results up to `step` are kept.
     #[error(
         "stage `{stage}` stopped at step {step}: {reason} \
-         (strain reached: eps11 = {e11:.6e}, eps22 = {e22:.6e}, eps12 = {e12:.6e})",
-        e11 = strain[0], e22 = strain[1], e12 = strain[2]
+         (strain reached: eps11 = {e11}, eps22 = {e22}, eps12 = {e12})",
+        e11 = sci(strain[0]), e22 = sci(strain[1]), e12 = sci(strain[2])
     )]
     StageFailed {
         /// The stage's name.

@@ -24,7 +24,10 @@
 //!   (§7.4–7.5, §9.7, eqs. (41)–(43), (57)–(58));
 //! - [`driver`]: stages, mixed control and Newton (§9.3–9.6, eqs. (50)–(57));
 //! - [`record`]: histories, failure events and cell views (§1, §4.4, §7.5,
-//!   eqs. (2), (10), (43)).
+//!   eqs. (2), (10), (43));
+//! - [`points`]: batched material points for a finite-element code, with
+//!   the consistent tangent (§9.7, eqs. (7)–(8), (49), (58)–(59));
+//! - [`snapshot`]: [`Model`] and [`Points`] to bytes and back.
 //!
 //! The crate has no I/O: results reach the caller through an
 //! [`driver::Observer`].
@@ -57,8 +60,12 @@ pub mod error;
 pub mod fabric;
 pub mod model;
 pub mod params;
+pub mod points;
 pub mod record;
+pub mod snapshot;
 
 pub use contact::{ContactState, FailureMode, Slip};
 pub use error::{HbondError, Result};
 pub use model::Model;
+pub use points::{FailureKind, Integration, PointFailure, Points};
+pub use snapshot::SnapshotError;

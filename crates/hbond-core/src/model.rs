@@ -48,9 +48,11 @@ pub(crate) fn non_finite_reason(e: &[f64; 3]) -> String {
     } else {
         format!(
             "the strain increment would invert the specimen: I − ε is no longer positive \
-             definite (eps11 = {:.6e}, eps22 = {:.6e}, eps12 = {:.6e}), so V = V0 det(I − ε) \
+             definite (eps11 = {}, eps22 = {}, eps12 = {}), so V = V0 det(I − ε) \
              vanishes",
-            e[0], e[1], e[2]
+            crate::error::sci(e[0]),
+            crate::error::sci(e[1]),
+            crate::error::sci(e[2])
         )
     }
 }
@@ -516,6 +518,19 @@ impl Model {
         t
     }
 
+    /// Probe the response in `directions` directions of the (11, 22) plane
+    /// with increments of magnitude `size`, each from a copy of the state,
+    /// by the mixed-control driver ([`crate::driver::probe::probe`]). The
+    /// model is unchanged.
+    pub fn probe(
+        &self,
+        directions: usize,
+        size: f64,
+        control: crate::driver::probe::ProbeControl,
+    ) -> Result<Vec<crate::driver::probe::Probe>> {
+        crate::driver::probe::probe(self, directions, size, control)
+    }
+
     /// The macroscopic record of the committed state.
     pub fn record(&self, stage: usize, step: usize, iterations: usize) -> StepRecord {
         let (mut total_w, mut active, mut sliding) = (0.0, 0.0, 0.0);
@@ -554,6 +569,8 @@ impl Model {
             active_fraction: active / total_w,
             sliding_fraction: sliding / total_w,
             iterations,
+            cycle: 0,
+            second_order_work: 0.0,
         }
     }
 
@@ -613,5 +630,48 @@ impl Model {
             &self.state.c2
         };
         v.iter().filter(|s| **s == state).count()
+    }
+}
+
+/// The parts of a model that a snapshot carries (`crate::snapshot`).
+impl Model {
+    /// The cached committed tangent and the failure label.
+    pub(crate) fn snapshot_extra(&self) -> (Option<Matrix3>, (usize, usize)) {
+        (self.tangent, self.label)
+    }
+
+    /// A model rebuilt from a snapshot's parts: validated as [`Model::new`]
+    /// validates, then given the committed state. The trial is empty.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn restore(
+        material: Material,
+        fabric: Fabric,
+        numerics: Numerics,
+        mirror: bool,
+        state: CellArrays,
+        strain: [f64; 3],
+        stress: [f64; 3],
+        tangent: Option<Matrix3>,
+        failures: Vec<FailureEvent>,
+        label: (usize, usize),
+        cell_updates: u64,
+    ) -> Result<Model> {
+        let mut m = Self::build(material, fabric, numerics, mirror)?;
+        if m.orient.mirrored != mirror || state.len() != m.state.len() {
+            return Err(HbondError::invalid(
+                "cells",
+                format!("{} cells", state.len()),
+                format!("the fabric has {} simulated orientations", m.state.len()),
+            ));
+        }
+        m.trial = state.clone();
+        m.state = state;
+        m.strain = strain;
+        m.stress = stress;
+        m.tangent = tangent;
+        m.failures = failures;
+        m.label = label;
+        m.cell_updates = cell_updates;
+        Ok(m)
     }
 }

@@ -11,6 +11,10 @@
 use crate::error::{HbondError, Result};
 use serde::{Deserialize, Serialize};
 
+/// The most steps one stage may have: 10⁸ (about 20 minutes at 90 directions
+/// on one core, and gigabytes of `history.csv` when every step is written).
+pub const MAX_STEPS_PER_STAGE: usize = 100_000_000;
+
 /// Normal and tangential stiffness of a spring pair [N/m].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -21,23 +25,41 @@ pub struct Stiffness {
     pub tangential: f64,
 }
 
-/// Bond strengths \[N\] (docs/theory.md §4.1, eq. (17)). Omitted strengths are infinite.
+/// Bond strengths \[N\] (docs/theory.md §4.1, eq. (17)). A strength left
+/// out takes its default (the paper's 500, 500 and 600 kN); `null` or
+/// `.inf` is an infinite strength: that mode never fails.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Strength {
     /// Compressive strength `Rnc`: the bond fails when `Fn ≥ Rnc`.
-    #[serde(default = "infinite", with = "inf_as_null")]
+    #[serde(with = "inf_as_null")]
     pub compression: f64,
     /// Tensile strength `Rnt` (a positive magnitude): fails when `Fn ≤ −Rnt`.
-    #[serde(default = "infinite", with = "inf_as_null")]
+    #[serde(with = "inf_as_null")]
     pub traction: f64,
     /// Shear strength `Rs` (contact 1 only): fails when `|Ft| ≥ Rs`.
-    #[serde(default = "infinite", with = "inf_as_null")]
+    #[serde(with = "inf_as_null")]
     pub shear: f64,
 }
 
-fn infinite() -> f64 {
-    f64::INFINITY
+impl Default for Strength {
+    /// The paper's strengths: `Rnc = Rnt = 500 kN`, `Rs = 600 kN`.
+    fn default() -> Self {
+        Strength {
+            compression: 5.0e5,
+            traction: 5.0e5,
+            shear: 6.0e5,
+        }
+    }
+}
+
+impl Strength {
+    /// No strength limit in any mode: a bond that never fails.
+    pub const UNBREAKABLE: Strength = Strength {
+        compression: f64::INFINITY,
+        traction: f64::INFINITY,
+        shear: f64::INFINITY,
+    };
 }
 
 /// Infinite strengths are written as `.inf` would not survive JSON; they are
@@ -59,12 +81,26 @@ mod inf_as_null {
 /// The solid bond between grains: its stiffness (in series with the two
 /// particles, docs/theory.md §3.1, eq. (11)) and its brittle strengths.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Bond {
     /// Bond stiffness `knb`, `ktb` [N/m].
     pub stiffness: Stiffness,
     /// Strengths `Rnc`, `Rnt`, `Rs` \[N\].
     pub strength: Strength,
+}
+
+impl Default for Bond {
+    /// The paper's bond: the particles' material (`knb = knp = 2e8 N/m`,
+    /// `ktb = ktp = 1.6e8 N/m`, docs/paper.md) and its strengths.
+    fn default() -> Self {
+        Bond {
+            stiffness: Stiffness {
+                normal: 2.0e8,
+                tangential: 1.6e8,
+            },
+            strength: Strength::default(),
+        }
+    }
 }
 
 /// Grain and bond material (docs/theory.md §2.1, §3 and §4).
@@ -80,31 +116,25 @@ pub struct Material {
     /// The flag `g` of docs/theory.md §3.4, eq. (16): `true` (g = 1) is the H-bond paper's
     /// model; `false` (g = 0) is the original 2011 H-model.
     pub rotation_constraint: bool,
-    /// The bond; `None` for an unbonded specimen.
+    /// The bond; `None` (`bond: null` in a scene) for an unbonded specimen.
+    /// Left out, it is [`Bond::default`].
     pub bond: Option<Bond>,
 }
 
 impl Default for Material {
+    /// The paper's calibrated material (docs/paper.md): `r = 1 m`,
+    /// `knp = 2e8 N/m`, `ktp = 0.8 knp`, `φ = 30°`, `g = 1`, bonded by
+    /// [`Bond::default`].
     fn default() -> Self {
         Material {
             radius: 1.0,
             particle_stiffness: Stiffness {
                 normal: 2.0e8,
-                tangential: 1.0e8,
+                tangential: 1.6e8,
             },
             friction_angle_deg: 30.0,
             rotation_constraint: true,
-            bond: Some(Bond {
-                stiffness: Stiffness {
-                    normal: 2.0e8,
-                    tangential: 1.0e8,
-                },
-                strength: Strength {
-                    compression: 5.0e5,
-                    traction: 5.0e5,
-                    shear: 6.0e5,
-                },
-            }),
+            bond: Some(Bond::default()),
         }
     }
 }
@@ -164,9 +194,10 @@ pub struct Fabric {
 }
 
 impl Default for Fabric {
+    /// The paper's dense specimen (docs/paper.md): `α0 = 47°`, 360 directions, isotropic.
     fn default() -> Self {
         Fabric {
-            opening_angle_deg: 40.0,
+            opening_angle_deg: 47.0,
             directions: 360,
             anisotropy: Anisotropy::default(),
             cell_volume: CellVolume::Hexagon,
@@ -266,10 +297,12 @@ pub enum Component {
     Stress(f64),
 }
 
-/// A loading stage (docs/theory.md §9.3), tagged by `type`, run in `steps` equal increments.
+/// A loading stage (docs/theory.md §9.3), tagged by `type`.
 ///
-/// Every variant has an optional `name` (default `stageN`) and its number of
-/// `steps`.
+/// Every variant has an optional `name` (default `stageN`). A `cyclic`
+/// stage runs `cycles × steps_per_cycle` increments, every other stage its
+/// `steps` equal increments. Each step's control is three linear
+/// constraint rows ([`Stage::constraints`], docs/theory.md §9.4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Stage {
@@ -326,20 +359,195 @@ pub enum Stage {
         #[serde(default, alias = "s12", skip_serializing_if = "Option::is_none")]
         e12: Option<Component>,
     },
+    /// A triangle wave of `ε11` or `σ11`: each cycle goes from the value at
+    /// the start of the stage up to start + A, down to start − A and back
+    /// to the start, in `steps_per_cycle` equal steps. The lateral
+    /// direction is held by `lateral`, and `ε12 = 0`.
+    Cyclic {
+        /// Name used in outputs.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The driven component and its amplitude.
+        control: CyclicControl,
+        /// What holds the lateral direction.
+        #[serde(default)]
+        lateral: Lateral,
+        /// Number of cycles.
+        cycles: usize,
+        /// Steps per cycle, a multiple of 4 (a quarter cycle is
+        /// `steps_per_cycle / 4` steps).
+        steps_per_cycle: usize,
+    },
+    /// Add `axial_strain` to ε11 at constant mean stress: `p = (σ11 +
+    /// σ22)/2` held at its value at the start of the stage, `ε12 = 0`.
+    ConstantP {
+        /// Name used in outputs.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Number of equal increments.
+        steps: usize,
+        /// Axial strain added over the stage.
+        axial_strain: f64,
+    },
 }
 
-/// Per-component control of a stage, resolved against the state at its start.
+/// The driven component of a `cyclic` stage: exactly one of `e11` (a
+/// strain wave) and `s11` (a stress wave).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CyclicControl {
+    /// Strain control: `ε11` follows the wave of this amplitude.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub e11: Option<Amplitude>,
+    /// Stress control: `σ11` follows the wave of this amplitude \[Pa\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub s11: Option<Amplitude>,
+}
+
+/// The amplitude of a cyclic wave.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Amplitude {
+    /// `A > 0`: a strain, or a stress \[Pa\].
+    pub amplitude: f64,
+}
+
+/// What holds the lateral direction of a `cyclic` stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Lateral {
+    /// `σ22` held at its value at the start of the stage: a drained test
+    /// (default).
+    #[default]
+    Stress,
+    /// `δε22 = −δε11`: the volume held, the undrained test of a dry analogue.
+    Isochoric,
+}
+
+/// The right-hand side of one [`Constraint`] row over one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Control {
-    /// Strain increment per step.
-    Strain(f64),
-    /// Stress ramped linearly from `start` to `end` over the stage.
-    Stress {
-        /// Value at the start of the stage.
-        start: f64,
-        /// Value at its end.
+pub enum Rhs {
+    /// A kinematic row (no stress term): `Σ b δε = increment` over the step.
+    Increment(f64),
+    /// A row with a stress term: `Σ a σ + Σ b ε = c` at the end of the
+    /// step. `c` goes from `begin` to `end` over the step (eq. (50)); a cut
+    /// step splits it at the midpoint.
+    Target {
+        /// `c` at the start of the step.
+        begin: f64,
+        /// `c` at its end.
         end: f64,
     },
+}
+
+/// One linear constraint row of a step (docs/theory.md §9.4, eqs.
+/// (52)–(53)): `Σ aᵢ σᵢ + Σ bᵢ εᵢ = c`, over the components 11, 22, 12.
+///
+/// A step has three rows. Strain control of a component (`b = e_j`, an
+/// [`Rhs::Increment`]), stress control (`a = e_j`, an [`Rhs::Target`]),
+/// the proportional path `δε22 = λ δε11` (two strain rows), the isochoric
+/// `δε11 + δε22 = 0` and a constant `p` (`a = (½, ½, 0)`) are all rows.
+/// The driver eliminates the kinematic rows (those without a stress term)
+/// and solves the others by Newton with the macro tangent.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constraint {
+    /// The stress coefficients `a` (11, 22, 12).
+    pub stress: [f64; 3],
+    /// The strain coefficients `b` (11, 22, 12).
+    pub strain: [f64; 3],
+    /// The right-hand side `c`.
+    pub rhs: Rhs,
+}
+
+const COMPONENTS: [&str; 3] = ["11", "22", "12"];
+
+impl Constraint {
+    /// Strain control of component `j`: `δεj = increment` over the step.
+    pub fn strain(j: usize, increment: f64) -> Constraint {
+        let mut b = [0.0; 3];
+        b[j] = 1.0;
+        Constraint {
+            stress: [0.0; 3],
+            strain: b,
+            rhs: Rhs::Increment(increment),
+        }
+    }
+
+    /// Stress control of component `j`: `σj` from `begin` to `end` over the step.
+    pub fn stress(j: usize, begin: f64, end: f64) -> Constraint {
+        let mut a = [0.0; 3];
+        a[j] = 1.0;
+        Constraint {
+            stress: a,
+            strain: [0.0; 3],
+            rhs: Rhs::Target { begin, end },
+        }
+    }
+
+    /// True for a row without a stress term.
+    pub fn is_kinematic(&self) -> bool {
+        self.stress == [0.0; 3]
+    }
+
+    /// The row over the first or the second half of its step: a strain
+    /// increment halved, a target split at its midpoint.
+    pub fn half(&self, second: bool) -> Constraint {
+        let rhs = match self.rhs {
+            Rhs::Increment(g) => Rhs::Increment(g * 0.5),
+            Rhs::Target { begin, end } => {
+                let mid = 0.5 * (begin + end);
+                if second {
+                    Rhs::Target { begin: mid, end }
+                } else {
+                    Rhs::Target { begin, end: mid }
+                }
+            }
+        };
+        Constraint { rhs, ..*self }
+    }
+
+    /// The row of a relaxation (docs/theory.md §9.5): kinematic rows
+    /// frozen (no increment), targets kept.
+    pub fn frozen(&self) -> Constraint {
+        match self.rhs {
+            Rhs::Increment(_) => Constraint {
+                rhs: Rhs::Increment(0.0),
+                ..*self
+            },
+            Rhs::Target { .. } => *self,
+        }
+    }
+
+    /// The controlled quantity, for messages: `sigma22`, `p`, or the
+    /// combination (`0.5 sigma11 + 0.5 sigma22 + 2 eps11`).
+    pub fn label(&self) -> String {
+        let unit = |v: &[f64; 3]| {
+            let nz: Vec<usize> = (0..3).filter(|&i| v[i] != 0.0).collect();
+            (nz.len() == 1 && v[nz[0]] == 1.0).then(|| nz[0])
+        };
+        if self.strain == [0.0; 3] {
+            if let Some(j) = unit(&self.stress) {
+                return format!("sigma{}", COMPONENTS[j]);
+            }
+            if self.stress == [0.5, 0.5, 0.0] {
+                return "p".into();
+            }
+        }
+        if self.stress == [0.0; 3] {
+            if let Some(j) = unit(&self.strain) {
+                return format!("eps{}", COMPONENTS[j]);
+            }
+        }
+        let mut terms = Vec::new();
+        for (name, v) in [("sigma", &self.stress), ("eps", &self.strain)] {
+            for (j, c) in v.iter().enumerate() {
+                if *c != 0.0 {
+                    terms.push(format!("{} {name}{}", crate::error::sci(*c), COMPONENTS[j]));
+                }
+            }
+        }
+        terms.join(" + ")
+    }
 }
 
 impl Stage {
@@ -349,58 +557,151 @@ impl Stage {
             Stage::Isotropic { name, .. }
             | Stage::Biaxial { name, .. }
             | Stage::Proportional { name, .. }
-            | Stage::General { name, .. } => name,
+            | Stage::General { name, .. }
+            | Stage::Cyclic { name, .. }
+            | Stage::ConstantP { name, .. } => name,
         };
         name.clone()
             .unwrap_or_else(|| format!("stage{}", index + 1))
     }
 
-    /// The number of increments of the stage.
+    /// The number of increments of the stage (`cycles × steps_per_cycle`
+    /// for a cyclic stage, saturating).
     pub fn steps(&self) -> usize {
         match self {
             Stage::Isotropic { steps, .. }
             | Stage::Biaxial { steps, .. }
             | Stage::Proportional { steps, .. }
-            | Stage::General { steps, .. } => *steps,
+            | Stage::General { steps, .. }
+            | Stage::ConstantP { steps, .. } => *steps,
+            Stage::Cyclic {
+                cycles,
+                steps_per_cycle,
+                ..
+            } => cycles.saturating_mul(*steps_per_cycle),
         }
     }
 
-    /// Resolve the three component controls against the stress at the start.
-    pub fn controls(&self, stress: [f64; 3]) -> [Control; 3] {
-        let n = self.steps().max(1) as f64;
-        let ramp = |j: usize, end: f64| Control::Stress {
-            start: stress[j],
-            end,
-        };
+    /// The cycle of step `k` (1-based in the stage): 1, 2, … in a cyclic
+    /// stage, 0 in any other.
+    pub fn cycle(&self, k: usize) -> usize {
         match self {
-            Stage::Isotropic { pressure, .. } => {
-                [ramp(0, *pressure), ramp(1, *pressure), Control::Strain(0.0)]
-            }
+            Stage::Cyclic {
+                steps_per_cycle, ..
+            } if k > 0 && *steps_per_cycle > 0 => (k - 1) / steps_per_cycle + 1,
+            _ => 0,
+        }
+    }
+
+    /// The three constraint rows of step `k` (1-based) of the stage,
+    /// resolved against the stress `start` at the start of the stage
+    /// (docs/theory.md §9.3–9.4). A stress target is ramped by eq. (50);
+    /// a strain is added in equal increments.
+    pub fn constraints(&self, k: usize, start: [f64; 3]) -> [Constraint; 3] {
+        let steps = self.steps().max(1);
+        let n = steps as f64;
+        let t0 = k as f64 - 1.0;
+        let ramp = |j: usize, end: f64| {
+            Constraint::stress(
+                j,
+                start[j] + (end - start[j]) * t0 / steps as f64,
+                start[j] + (end - start[j]) * k as f64 / steps as f64,
+            )
+        };
+        let no_shear = Constraint::strain(2, 0.0);
+        match self {
+            Stage::Isotropic { pressure, .. } => [ramp(0, *pressure), ramp(1, *pressure), no_shear],
             Stage::Biaxial {
                 lateral_stress,
                 axial_strain,
                 ..
             } => [
-                Control::Strain(axial_strain / n),
+                Constraint::strain(0, axial_strain / n),
                 ramp(1, *lateral_stress),
-                Control::Strain(0.0),
+                no_shear,
             ],
             Stage::Proportional {
                 lambda,
                 axial_strain,
                 ..
             } => [
-                Control::Strain(axial_strain / n),
-                Control::Strain(lambda * axial_strain / n),
-                Control::Strain(0.0),
+                Constraint::strain(0, axial_strain / n),
+                Constraint::strain(1, lambda * axial_strain / n),
+                no_shear,
             ],
             Stage::General { e11, e22, e12, .. } => {
                 let c = |j: usize, comp: &Option<Component>| match comp {
-                    None => Control::Strain(0.0),
-                    Some(Component::Strain(e)) => Control::Strain(e / n),
+                    None => Constraint::strain(j, 0.0),
+                    Some(Component::Strain(e)) => Constraint::strain(j, e / n),
                     Some(Component::Stress(s)) => ramp(j, *s),
                 };
                 [c(0, e11), c(1, e22), c(2, e12)]
+            }
+            Stage::Cyclic {
+                control,
+                lateral,
+                steps_per_cycle,
+                ..
+            } => {
+                let quarter = (steps_per_cycle / 4).max(1);
+                let q = quarter as f64;
+                // Position in the cycle: 1 ..= steps_per_cycle.
+                let i = (k.max(1) - 1) % (4 * quarter) + 1;
+                let axial = match (control.e11, control.s11) {
+                    (Some(Amplitude { amplitude }), _) => {
+                        let rising = i <= quarter || i > 3 * quarter;
+                        Constraint::strain(
+                            0,
+                            if rising {
+                                amplitude / q
+                            } else {
+                                -amplitude / q
+                            },
+                        )
+                    }
+                    (None, Some(Amplitude { amplitude })) => {
+                        // The wave's fraction of A after position i: exactly
+                        // 0 at the end of a cycle, so each cycle starts
+                        // from the same target.
+                        let w = |i: usize| {
+                            let i = i as f64;
+                            if i <= q {
+                                i / q
+                            } else if i <= 3.0 * q {
+                                (2.0 * q - i) / q
+                            } else {
+                                (i - 4.0 * q) / q
+                            }
+                        };
+                        Constraint::stress(
+                            0,
+                            start[0] + amplitude * w(i - 1),
+                            start[0] + amplitude * w(i),
+                        )
+                    }
+                    (None, None) => Constraint::strain(0, 0.0),
+                };
+                let side = match lateral {
+                    Lateral::Stress => Constraint::stress(1, start[1], start[1]),
+                    Lateral::Isochoric => Constraint {
+                        stress: [0.0; 3],
+                        strain: [1.0, 1.0, 0.0],
+                        rhs: Rhs::Increment(0.0),
+                    },
+                };
+                [axial, side, no_shear]
+            }
+            Stage::ConstantP { axial_strain, .. } => {
+                let p = 0.5 * (start[0] + start[1]);
+                [
+                    Constraint::strain(0, axial_strain / n),
+                    Constraint {
+                        stress: [0.5, 0.5, 0.0],
+                        strain: [0.0; 3],
+                        rhs: Rhs::Target { begin: p, end: p },
+                    },
+                    no_shear,
+                ]
             }
         }
     }
@@ -418,11 +719,29 @@ impl Stage {
 
     /// Check the stage; `path` is its scene path, e.g. `stages[1]`.
     pub fn validate(&self, path: &str) -> Result<()> {
+        if let Stage::Cyclic {
+            control,
+            cycles,
+            steps_per_cycle,
+            ..
+        } = self
+        {
+            return validate_cyclic(path, control, *cycles, *steps_per_cycle);
+        }
         if self.steps() == 0 {
             return Err(HbondError::invalid(
                 format!("{path}.steps"),
                 0,
                 "a stage needs at least 1 step",
+            ));
+        }
+        if self.steps() > MAX_STEPS_PER_STAGE {
+            return Err(HbondError::invalid(
+                format!("{path}.steps"),
+                self.steps(),
+                format!(
+                    "at most {MAX_STEPS_PER_STAGE} steps per stage (10⁸, hours of computing and gigabytes of output); split the path into stages, or take larger steps"
+                ),
             ));
         }
         let finite = |key: &str, v: f64| finite(&format!("{path}.{key}"), v);
@@ -469,8 +788,70 @@ impl Stage {
                     }
                 }
             }
+            Stage::ConstantP { axial_strain, .. } => {
+                finite("axial_strain", *axial_strain)?;
+                strain_range(&format!("{path}.axial_strain"), *axial_strain)?;
+            }
+            Stage::Cyclic { .. } => {}
         }
         Ok(())
+    }
+}
+
+/// Check a cyclic stage: exactly one driven component, a positive
+/// amplitude, at least one cycle of a multiple of 4 steps.
+fn validate_cyclic(
+    path: &str,
+    control: &CyclicControl,
+    cycles: usize,
+    steps_per_cycle: usize,
+) -> Result<()> {
+    let (key, amplitude) =
+        match (control.e11, control.s11) {
+            (Some(a), None) => ("e11", a.amplitude),
+            (None, Some(a)) => ("s11", a.amplitude),
+            (given, _) => return Err(HbondError::invalid(
+                format!("{path}.control"),
+                if given.is_some() { "e11 and s11" } else { "{}" },
+                "a cyclic stage drives exactly one component: `{e11: {amplitude: A}}` (strain) \
+                 or `{s11: {amplitude: A}}` (stress)",
+            )),
+        };
+    let field = format!("{path}.control.{key}.amplitude");
+    finite(&field, amplitude)?;
+    if amplitude <= 0.0 {
+        return Err(HbondError::invalid(
+            field,
+            amplitude,
+            "must be > 0: each cycle goes from the start up to start + A, down to start − A and back",
+        ));
+    }
+    if key == "e11" {
+        strain_range(&field, amplitude)?;
+    }
+    if cycles == 0 {
+        return Err(HbondError::invalid(
+            format!("{path}.cycles"),
+            0,
+            "a cyclic stage needs at least 1 cycle",
+        ));
+    }
+    if steps_per_cycle == 0 || steps_per_cycle % 4 != 0 {
+        return Err(HbondError::invalid(
+            format!("{path}.steps_per_cycle"),
+            steps_per_cycle,
+            "must be a positive multiple of 4: a cycle is four quarter cycles of equal steps",
+        ));
+    }
+    match cycles.checked_mul(steps_per_cycle) {
+        Some(n) if n <= MAX_STEPS_PER_STAGE => Ok(()),
+        _ => Err(HbondError::invalid(
+            format!("{path}.cycles"),
+            cycles,
+            format!(
+                "cycles × steps_per_cycle must be at most {MAX_STEPS_PER_STAGE} steps per stage; split the path into stages"
+            ),
+        )),
     }
 }
 

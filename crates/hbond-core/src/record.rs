@@ -33,6 +33,15 @@ pub struct StepRecord {
     pub sliding_fraction: f64,
     /// Newton iterations (cell-set evaluations) spent on this step.
     pub iterations: usize,
+    /// The cycle of a cyclic stage (1, 2, …); 0 outside cyclic stages and
+    /// for the initial state.
+    #[serde(default)]
+    pub cycle: usize,
+    /// The normalised second-order work of the step, `Δσ:Δε / (|Δσ| |Δε|)`
+    /// ([`crate::driver::second_order_work`]); 0 for the initial state and
+    /// for a step without a change of strain or of stress.
+    #[serde(default)]
+    pub second_order_work: f64,
 }
 
 /// One bond failure (docs/theory.md §4.4).

@@ -1,34 +1,14 @@
-//! Material-point tests of issue 2: tolerances of the event scheme, the
-//! Coulomb and equilibrium invariants, the unbonded limit, the g flag, the
-//! macro tangent, the mirror reduction and thread-count determinism.
+//! Material-point tests: tolerances of the event scheme, the Coulomb and
+//! equilibrium invariants, the unbonded limit, the g flag, the macro
+//! tangent, the mirror reduction, thread-count determinism and the same
+//! results with and without the `parallel` feature.
 
+use crate::util::{biaxial_test, check_state, fabric, material, Tolerance};
 use hbond_core::driver::{self, Observer, Recorder};
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{ContactState, HbondError, Model};
-
-fn fabric(n: usize) -> Fabric {
-    Fabric {
-        directions: n,
-        ..Fabric::default()
-    }
-}
-
-fn biaxial(steps: usize, strain: f64) -> Vec<Stage> {
-    vec![
-        Stage::Isotropic {
-            name: None,
-            steps: 20,
-            pressure: 1.0e5,
-        },
-        Stage::Biaxial {
-            name: None,
-            steps,
-            lateral_stress: 1.0e5,
-            axial_strain: strain,
-        },
-    ]
-}
+use std::path::Path;
 
 fn run(m: Material, f: Fabric, n: Numerics, stages: &[Stage]) -> (Model, Recorder) {
     let mut model = Model::for_stages(m, f, n, stages).expect("valid");
@@ -52,13 +32,13 @@ fn failure_strains_converge_with_event_location() {
         }]
     };
     let (_, coarse) = run(
-        Material::default(),
+        material(),
         fabric(90),
         Numerics::default(),
         &stages(100),
     );
     let (_, fine) = run(
-        Material::default(),
+        material(),
         fabric(90),
         Numerics::default(),
         &stages(10000),
@@ -95,30 +75,30 @@ impl Observer for Invariants {
     fn on_step(
         &mut self,
         m: &Model,
-        _r: &StepRecord,
+        r: &StepRecord,
         _f: &[FailureEvent],
     ) -> hbond_core::Result<()> {
+        // The Coulomb cone and |R| ≤ 1e-9 max|F| in every cell, with the
+        // other invariants of a committed state.
+        if let Err(e) = check_state(m, r, &Tolerance::tight(m.numerics())) {
+            panic!("{e}");
+        }
         let a = m.cell_arrays();
         for i in 0..a.len() {
             if a.collapsed[i] {
                 continue;
             }
             if let ContactState::Broken(_) = a.c1[i] {
-                let ratio = a.ft1[i].abs() / (self.mu * a.fn1[i]);
                 if a.fn1[i] > 0.0 {
+                    let ratio = a.ft1[i].abs() / (self.mu * a.fn1[i]);
                     self.worst_coulomb = self.worst_coulomb.max(ratio);
                 }
-                assert!(
-                    a.ft1[i].abs() <= self.mu * a.fn1[i] * (1.0 + 1e-12) + 1e-300,
-                    "Coulomb violated"
-                );
             }
             let c = a.get(i);
             let scale = c.force_scale();
             if scale > 0.0 {
                 let r = c.residual(m.law()).abs() / scale;
                 self.worst_residual = self.worst_residual.max(r);
-                assert!(r <= 1e-9, "residual {r} at cell {i}");
             }
         }
         self.steps += 1;
@@ -130,8 +110,8 @@ impl Observer for Invariants {
 /// after every step of the bonded biaxial test.
 #[test]
 fn coulomb_and_equilibrium_hold_after_every_step() {
-    let m = Material::default();
-    let stages = biaxial(300, 0.06);
+    let m = material();
+    let stages = biaxial_test(300, 0.06);
     let mut model = Model::for_stages(m.clone(), fabric(90), Numerics::default(), &stages).unwrap();
     let mut obs = Invariants {
         mu: m.friction_angle_deg.to_radians().tan(),
@@ -151,8 +131,8 @@ fn coulomb_and_equilibrium_hold_after_every_step() {
 /// specimen to a relative 1e-6.
 #[test]
 fn negligible_bonds_equal_the_unbonded_specimen() {
-    let stages = biaxial(200, 0.04);
-    let mut weak = Material::default();
+    let stages = biaxial_test(200, 0.04);
+    let mut weak = material();
     weak.bond = weak.bond.map(|mut b| {
         b.strength = Strength {
             compression: 1e-9,
@@ -163,7 +143,7 @@ fn negligible_bonds_equal_the_unbonded_specimen() {
     });
     let unbonded = Material {
         bond: None,
-        ..Material::default()
+        ..material()
     };
     let (_, a) = run(weak, fabric(90), Numerics::default(), &stages);
     let (_, b) = run(unbonded, fabric(90), Numerics::default(), &stages);
@@ -189,10 +169,10 @@ fn negligible_bonds_equal_the_unbonded_specimen() {
 /// scene: the g term is wired into the cell system.
 #[test]
 fn rotation_constraint_flag_changes_a_sliding_response() {
-    let stages = biaxial(100, 0.03);
+    let stages = biaxial_test(100, 0.03);
     let unbonded = Material {
         bond: None,
-        ..Material::default()
+        ..material()
     };
     let g0 = Material {
         rotation_constraint: false,
@@ -214,7 +194,7 @@ fn rotation_constraint_flag_changes_a_sliding_response() {
 /// The macro tangent agrees with central finite differences of the stress.
 #[test]
 fn macro_tangent_matches_finite_differences() {
-    let mut model = Model::new(Material::default(), fabric(36), Numerics::default()).unwrap();
+    let mut model = Model::new(material(), fabric(36), Numerics::default()).unwrap();
     for _ in 0..10 {
         model.strain_increment([1e-4, -2e-5, 3e-5]).unwrap();
     }
@@ -243,18 +223,18 @@ fn macro_tangent_matches_finite_differences() {
 /// The mirror reduction gives the full computation's results to 1e-12.
 #[test]
 fn mirror_reduction_matches_the_full_set() {
-    let stages = biaxial(200, 0.05);
+    let stages = biaxial_test(200, 0.05);
     let full = Numerics {
         symmetry: Symmetry::Off,
         ..Numerics::default()
     };
     let (mm, a) = run(
-        Material::default(),
+        material(),
         fabric(90),
         Numerics::default(),
         &stages,
     );
-    let (mf, b) = run(Material::default(), fabric(90), full, &stages);
+    let (mf, b) = run(material(), fabric(90), full, &stages);
     assert!(mm.orientations().mirrored && !mf.orientations().mirrored);
     let scale = b
         .history
@@ -291,12 +271,12 @@ fn mirror_reduction_matches_the_full_set() {
 /// for the parallel path to be taken).
 #[test]
 fn bitwise_identical_across_thread_counts() {
-    let stages = biaxial(60, 0.02);
+    let stages = biaxial_test(60, 0.02);
     let runs: Vec<Recorder> = [1usize, 2, 4]
         .iter()
         .map(|&t| {
             run(
-                Material::default(),
+                material(),
                 fabric(2048),
                 Numerics {
                     threads: t,
@@ -326,7 +306,7 @@ fn lost_stress_control_is_a_clean_error() {
         axial_strain: -0.05,
     }];
     let mut model = Model::for_stages(
-        Material::default(),
+        material(),
         fabric(36),
         Numerics::default(),
         &stages,
@@ -350,17 +330,20 @@ fn lost_stress_control_is_a_clean_error() {
         .all(|h| h.stress.iter().all(|s| s.is_finite())));
 }
 
-/// Writes a digest of a run's bits for the `parallel` feature parity check:
-/// `scripts/check` runs this test with the feature on and off and compares
-/// the two digests (bitwise identity with or without rayon).
+/// Results are bitwise the same with and without the `parallel` feature
+/// (rayon): the digest of a run's bits must be the one committed in
+/// `tests/digest.txt`. `scripts/check` runs the core tests with the feature
+/// on and off, so both builds are held to that digest. A change that moves
+/// results on purpose rewrites it with `HBOND_UPDATE_DIGEST=1` (and says
+/// so in its commit).
 #[test]
 fn digest_for_feature_parity() {
-    let stages = biaxial(60, 0.02);
+    let stages = biaxial_test(60, 0.02);
     let n = Numerics {
         threads: 2,
         ..Numerics::default()
     };
-    let (model, rec) = run(Material::default(), fabric(1024), n, &stages);
+    let (model, rec) = run(material(), fabric(1024), n, &stages);
     let mut h: u64 = 0xcbf29ce484222325;
     let mut eat = |x: f64| {
         for b in x.to_bits().to_le_bytes() {
@@ -375,13 +358,23 @@ fn digest_for_feature_parity() {
     for f in model.failures() {
         f.strain.iter().for_each(|x| eat(*x));
     }
+    assert!(rec.failures.len() > 100, "the run exercises failures");
     let feature = if cfg!(feature = "parallel") {
         "parallel"
     } else {
         "serial"
     };
-    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join(format!("hbond-digest-{feature}.txt"));
-    std::fs::write(&path, format!("{h:016x}\n")).unwrap();
-    assert!(rec.failures.len() > 100, "the run exercises failures");
+    let got = format!("{h:016x}");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/digest.txt");
+    if std::env::var_os("HBOND_UPDATE_DIGEST").is_some() {
+        std::fs::write(&path, format!("{got}\n")).unwrap();
+        return;
+    }
+    let want = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(
+        got,
+        want.trim(),
+        "the digest of the run ({feature}) differs from crates/hbond-core/tests/digest.txt \
+         (a deliberate change of the results rewrites it with HBOND_UPDATE_DIGEST=1)"
+    );
 }

@@ -1,18 +1,19 @@
-//! Property test of issue 7: random valid materials, fabrics and numerics
-//! under random strain paths and random mixed-control stages. Whatever is
-//! drawn, the model never panics and never produces a non-finite value;
-//! every cell stays a hexagon (`d > 0`, `0 < α < π`) and keeps its Broken
-//! contact inside the Coulomb cone (`|Ft1| ≤ μ Fn1 (1 + 1e-12)`); every
-//! cell that does not slide is in equilibrium (`|R| / max|F|` below
-//! tolerance after each step); a driven run completes or stops with a clean
-//! `StageFailed` whose strain is that of the last step reported.
+//! Property tests: random valid materials, fabrics and numerics under
+//! random strain paths and random mixed-control stages. Whatever is drawn,
+//! the model never panics and never produces a non-finite value; every
+//! cell stays a hexagon (`d > 0`, `0 < α < π`) and keeps its Broken contact
+//! inside the Coulomb cone (`|Ft1| ≤ μ Fn1 (1 + 1e-12)`); every cell that
+//! does not slide is in equilibrium (`|R| / max|F|` below tolerance after
+//! each step, [`Tolerance::random_inputs`]); a driven run completes or
+//! stops with a clean `StageFailed` whose strain is that of the last step
+//! reported.
 //!
-//! The case count is `PROPTEST_CASES`. Without it (CI) the test runs 32
-//! cases from a fixed seed, so that it is deterministic; with it the seed
-//! is random unless `PROPTEST_RNG_SEED` sets one. A long local run:
+//! The case count is `PROPTEST_CASES`. Without it (CI) each property runs
+//! 32 cases from a fixed seed, so that it is deterministic; with it the
+//! seed is random unless `PROPTEST_RNG_SEED` sets one. A long local run:
 //!
 //! ```text
-//! PROPTEST_CASES=2000 cargo test --release -p hbond-core --test proptest_paths
+//! PROPTEST_CASES=2000 cargo test --release -p hbond-core --test tests proptest_paths
 //! ```
 //!
 //! Failures are not persisted: proptest prints the minimal input, and
@@ -22,40 +23,17 @@
 //! the strain-path property): a cell near a mechanism can take a rotation
 //! of a radian or more in one increment (one was folded to α = 171° with
 //! contact 1 crushed to `d1 = 0.007`), far outside what the linearised
-//! increment of MODEL.md §8 can follow; its residual is then not bounded.
+//! increment (docs/theory.md §5.2) can follow; its residual is then not
+//! bounded.
 
+use crate::util::{check_state, Tolerance};
 use hbond_core::driver::{Driver, Observer};
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
-use hbond_core::{ContactState, HbondError, Model};
+use hbond_core::{HbondError, Model};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use std::time::{Duration, Instant};
-
-/// Largest `|R| / max|F|` accepted after a step in a cell whose contact 1
-/// does not slide. The end-of-increment corrections (the default) bring it
-/// to about 1e-12, and within 1e-6 for the increments drawn here (up to
-/// 5 %; single increments of 15–20 % can leave 1e-3). Without corrections,
-/// the one-shot scheme of MODEL.md §4 leaves the residual of the
-/// linearisation and of any force drop at the end of the increment (a
-/// Coulomb cap found by the last pass) to the next increment's
-/// residual-corrected solve: it does not accumulate, but it is not bounded
-/// step by step, and only the other invariants are checked then.
-///
-/// Sliding cells are not held to it, a finding of this test: a sliding
-/// cell near a limit point of its sliding branch (the slide-form system of
-/// MODEL.md §5 close to singular, [`slide_softening`] near 0 or negative)
-/// has no stable equilibrium at fixed lengths, and Newton cannot reach one;
-/// residuals of 1e-2 to 1 were seen with the default numerics, left to the
-/// next increments. Such cells are required to stay finite, hexagons, and
-/// inside the Coulomb cone.
-fn residual_tol(n: &Numerics) -> f64 {
-    if n.equilibrium_corrections == 0 {
-        f64::INFINITY
-    } else {
-        1e-6
-    }
-}
 
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES")
@@ -210,6 +188,8 @@ fn path() -> impl Strategy<Value = Vec<[f64; 3]>> {
     })
 }
 
+/// The invariants of the state after step `step` ([`check_state`] with
+/// [`Tolerance::random_inputs`]), `stress` the stress the step returned.
 fn check(model: &Model, n: &Numerics, step: usize, stress: &[f64; 3]) -> Result<(), TestCaseError> {
     prop_assert!(
         stress.iter().all(|s| s.is_finite()),
@@ -217,79 +197,12 @@ fn check(model: &Model, n: &Numerics, step: usize, stress: &[f64; 3]) -> Result<
         step,
         stress
     );
-    let rec = model.record(0, step, 0);
-    let values = rec
-        .stress
-        .iter()
-        .chain(&rec.strain)
-        .chain(&rec.failed)
-        .chain([
-            &rec.p,
-            &rec.q,
-            &rec.bond_failure_ratio,
-            &rec.active_fraction,
-        ]);
-    for v in values {
-        prop_assert!(v.is_finite(), "step {}: record {:?}", step, rec);
-    }
-    let a = model.cell_arrays();
-    let law = model.law();
-    let mu = law.mu;
-    for i in 0..a.len() {
-        let c = a.get(i);
-        let scale = c.force_scale();
-        let res = if scale > 0.0 {
-            c.residual(law).abs() / scale
-        } else {
-            0.0
-        };
-        let softening = slide_softening(law, &c);
-        // A sliding cell may be left out of equilibrium (see `residual_tol`).
-        let tol = if softening.is_some() {
-            f64::INFINITY
-        } else {
-            residual_tol(n)
-        };
-        prop_assert!(
-            res <= tol,
-            "step {}: cell {} residual {:e} (slide/stick {:?}) {:?}",
-            step,
-            i,
-            res,
-            softening,
-            c
-        );
-        for v in [
-            a.d1[i], a.d2[i], a.alpha[i], a.fn1[i], a.ft1[i], a.fn2[i], a.d0_1[i], a.d0_2[i],
-        ] {
-            prop_assert!(v.is_finite(), "step {}: cell {} not finite", step, i);
-        }
-        if let ContactState::Broken(_) = a.c1[i] {
-            prop_assert!(
-                a.ft1[i].abs() <= mu * a.fn1[i] * (1.0 + 1e-12),
-                "step {}: cell {} outside the Coulomb cone: Ft1 = {:e}, mu Fn1 = {:e}",
-                step,
-                i,
-                a.ft1[i],
-                mu * a.fn1[i]
-            );
-        }
-        if a.collapsed[i] {
-            prop_assert!(a.fn1[i] == 0.0 && a.ft1[i] == 0.0 && a.fn2[i] == 0.0);
-        } else {
-            prop_assert!(
-                a.d1[i] > 0.0
-                    && a.d2[i] > 0.0
-                    && a.alpha[i] > 0.0
-                    && a.alpha[i] < std::f64::consts::PI,
-                "step {}: cell {} is not a hexagon: {:?}",
-                step,
-                i,
-                c
-            );
-        }
-    }
-    Ok(())
+    check_state(
+        model,
+        &model.record(0, step, 0),
+        &Tolerance::random_inputs(n),
+    )
+    .map_err(TestCaseError::fail)
 }
 
 proptest! {
@@ -427,27 +340,4 @@ proptest! {
             Err(e) => prop_assert!(false, "unexpected error {}", e),
         }
     }
-}
-
-/// For a sliding contact 1: the ratio of the slide-form to the stick-form
-/// reduced stiffness `den = a31 q1 − kn2 q2 + a33` of the cell system
-/// (MODEL.md §5, rows 1–2 eliminated as in `cell.rs`). Near 0 or negative,
-/// the cell is at or past a limit point of its sliding branch.
-fn slide_softening(
-    law: &hbond_core::contact::ContactLaw,
-    c: &hbond_core::cell::Cell,
-) -> Option<f64> {
-    let xi = match c.c1 {
-        ContactState::Broken(slip) if c.c1.is_sliding() => slip.xi(),
-        _ => return None,
-    };
-    let (kn1, kt1) = law.stiffness(c.c1);
-    let (kn2, _) = law.stiffness(c.c2);
-    let (s, co) = c.alpha.sin_cos();
-    let sg = s + law.g;
-    let q1 = -c.d1 * co / s;
-    let q2 = 2.0 * c.d1 / s;
-    let stick = kn1 * co * q1 - kn2 * q2 + (c.fn1 * s - c.ft1 * co - kt1 * c.d1 * sg);
-    let slide = kn1 * (co + xi * law.mu * sg) * q1 - kn2 * q2 + (c.fn1 * s - c.ft1 * co);
-    Some(slide / stick)
 }

@@ -13,12 +13,16 @@
 //! - [`output`]: the streaming CSV writers, `summary.json` and its
 //!   [`Summary`](output::Summary), and reading a run's files back;
 //! - [`run`]: running a scene with streaming output, progress and
-//!   interruption.
+//!   interruption;
+//! - [`probe`]: running a scene up to a stage and a step, probing the
+//!   response there and writing `probe.csv` (`hbond probe`).
 
 #![warn(missing_docs)]
 
 pub mod output;
+pub mod probe;
 pub mod rows;
 pub mod run;
 pub mod scene;
 pub mod schema;
+pub mod sweep;

@@ -57,13 +57,20 @@ fn csv_err(path: &Path) -> impl Fn(csv::Error) -> OutputError + '_ {
     }
 }
 
-/// The peak of `q`.
+/// The extreme of `q`: its largest magnitude, with its sign (negative in an
+/// extension test).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Peak {
-    /// Peak deviatoric stress \[Pa\].
+    /// The deviatoric stress of largest magnitude \[Pa\], with its sign.
     pub q: f64,
-    /// Axial strain at the peak.
+    /// The total axial strain at the peak, from the unloaded state.
     pub eps11: f64,
+    /// The axial strain at the peak, from the start of its stage (for a
+    /// loading stage after a consolidation: from the end of the
+    /// consolidation, the strain the figures plot).
+    pub eps11_stage: f64,
+    /// The stage of the peak.
+    pub stage: String,
     /// Global step of the peak.
     pub step: usize,
 }
@@ -139,7 +146,7 @@ pub struct Summary {
     /// The error message when not completed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
-    /// Peak `q`.
+    /// The extreme of `q` (largest magnitude, with its sign), and where.
     pub peak: Peak,
     /// Largest tensile axial stress reached, `max(−σ11)` \[Pa\], when positive:
     /// the tensile strength of the specimen in a tension test.
@@ -150,6 +157,11 @@ pub struct Summary {
     pub final_state: Option<StepRecord>,
     /// Failures by contact and mode.
     pub failures: FailureCounts,
+    /// Per stage, the first step whose normalised second-order work is ≤ 0
+    /// (a step without a change of strain or of stress is not counted);
+    /// stages where it stays positive are not listed.
+    #[serde(default)]
+    pub second_order_work_first_nonpositive: Vec<StageStep>,
     /// Steps computed.
     pub steps: usize,
     /// Newton statistics.
@@ -162,6 +174,17 @@ pub struct Summary {
     pub version: String,
     /// The resolved scene.
     pub scene: Scene,
+}
+
+/// A step of a stage, with the value found there.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StageStep {
+    /// The stage's name.
+    pub stage: String,
+    /// Global step.
+    pub step: usize,
+    /// The normalised second-order work of that step.
+    pub second_order_work: f64,
 }
 
 /// How a run ended: the `status` of `summary.json` and of `sweep.csv`.
@@ -305,6 +328,19 @@ impl Files {
     }
 }
 
+/// Write the rows of one file (`R::FILE`) into `dir`, created if need be,
+/// every row checked before any is written; returns the file's path.
+pub fn write_rows<R: Row>(dir: &Path, rows: &[R]) -> Result<PathBuf, OutputError> {
+    for r in rows {
+        r.record()?;
+    }
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut sink = Sink::<R>::create(dir)?;
+    sink.write(rows)?;
+    sink.flush()?;
+    Ok(sink.path)
+}
+
 /// Write `summary.json` into `dir`.
 pub fn write_summary(dir: &Path, s: &Summary) -> Result<(), OutputError> {
     let p = dir.join("summary.json");
@@ -338,6 +374,41 @@ pub fn write_result(dir: &Path, r: &RunResult) -> Result<(), OutputError> {
     files.write_summary(&r.summary)
 }
 
+/// The files a run writes into its directory.
+pub const RESULT_FILES: [&str; 5] = [
+    "history.csv",
+    "failures.csv",
+    "cells.csv",
+    "summary.json",
+    "scene.yaml",
+];
+
+/// The result files of a run that `dir` already holds.
+pub fn existing_results(dir: &Path) -> Vec<&'static str> {
+    RESULT_FILES
+        .iter()
+        .copied()
+        .filter(|f| dir.join(f).exists())
+        .collect()
+}
+
+/// Remove the files of `names` from `dir` (those that exist); nothing else
+/// is touched.
+pub fn remove_files<'a>(
+    dir: &Path,
+    names: impl IntoIterator<Item = &'a str>,
+) -> Result<(), OutputError> {
+    for n in names {
+        let p = dir.join(n);
+        match std::fs::remove_file(&p) {
+            Ok(()) => {}
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+            Err(e) => return Err(io_err(&p)(e)),
+        }
+    }
+    Ok(())
+}
+
 /// The files of a run directory, read back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunFiles {
@@ -366,39 +437,46 @@ pub fn read_run(dir: &Path) -> Result<RunFiles, crate::rows::ReadError> {
 /// The figures of `summary.json` that accumulate over the steps: the peak,
 /// the tensile strength, the last state and the failure counts. It keeps
 /// no history, so its memory does not grow with the number of steps.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Tally {
-    peak: Peak,
+    peak: Option<Peak>,
     tension: f64,
     last: Option<StepRecord>,
     counts: FailureCounts,
-}
-
-impl Default for Tally {
-    fn default() -> Self {
-        Tally {
-            peak: Peak {
-                q: f64::NEG_INFINITY,
-                ..Peak::default()
-            },
-            tension: 0.0,
-            last: None,
-            counts: FailureCounts::default(),
-        }
-    }
+    nonpositive: Vec<StageStep>,
+    /// The stage index of the last entry of `nonpositive`.
+    nonpositive_stage: Option<usize>,
 }
 
 impl Tally {
-    /// Count one step and its failures.
-    pub fn add(&mut self, r: &StepRecord, failures: &[FailureEvent]) {
-        if r.q > self.peak.q {
-            self.peak = Peak {
+    /// Count one step and its failures; `row` is its history row.
+    pub fn add(&mut self, r: &StepRecord, row: &HistoryRow, failures: &[FailureEvent]) {
+        if self.peak.as_ref().is_none_or(|p| r.q.abs() > p.q.abs()) {
+            self.peak = Some(Peak {
                 q: r.q,
                 eps11: r.strain[0],
+                eps11_stage: row.eps11_stage,
+                stage: row.stage.clone(),
                 step: r.step,
-            };
+            });
         }
         self.tension = self.tension.max(-r.stress[0]);
+        if let Some(prev) = &self.last {
+            let moved = |a: &[f64; 3], b: &[f64; 3]| a != b;
+            let first_in_stage = self.nonpositive_stage != Some(r.stage);
+            if r.second_order_work <= 0.0
+                && moved(&r.stress, &prev.stress)
+                && moved(&r.strain, &prev.strain)
+                && first_in_stage
+            {
+                self.nonpositive.push(StageStep {
+                    stage: row.stage.clone(),
+                    step: r.step,
+                    second_order_work: r.second_order_work,
+                });
+                self.nonpositive_stage = Some(r.stage);
+            }
+        }
         self.last = Some(r.clone());
         for f in failures {
             self.counts.add(f);
@@ -417,18 +495,15 @@ impl Tally {
 
     /// The summary of the run counted.
     pub fn summary(&self, scene: &Scene, stats: &RunStats, wall: f64, mirrored: bool) -> Summary {
-        let mut peak = self.peak.clone();
-        if self.last.is_none() {
-            peak.q = 0.0;
-        }
         Summary {
             name: scene.name.clone(),
             status: RunStatus::Completed,
             message: None,
-            peak,
+            peak: self.peak.clone().unwrap_or_default(),
             tensile_strength: (self.tension > 0.0).then_some(self.tension),
             final_state: self.last.clone(),
             failures: self.counts.clone(),
+            second_order_work_first_nonpositive: self.nonpositive.clone(),
             steps: stats.steps,
             newton: NewtonSummary {
                 mean_iterations: stats.mean_iterations(),

@@ -1,5 +1,6 @@
 //! One typed row per output file: [`HistoryRow`] (`history.csv`),
-//! [`FailureRow`] (`failures.csv`) and [`CellRow`] (`cells.csv`).
+//! [`FailureRow`] (`failures.csv`), [`CellRow`] (`cells.csv`) and
+//! [`ProbeRow`] (`probe.csv`, written by `hbond probe`).
 //!
 //! Each row type is declared once, by [`row!`](crate::rows), and that one
 //! declaration gives its fields, its column list ([`Row::COLUMNS`], the
@@ -15,6 +16,7 @@
 //! the known names is an error, never a default.
 
 use crate::output::OutputError;
+use hbond_core::driver::probe::Probe;
 use hbond_core::record::{CellView, FailureEvent, StepRecord};
 use hbond_core::{ContactState, FailureMode};
 use serde::de::DeserializeOwned;
@@ -157,10 +159,14 @@ pub trait Row: Serialize + DeserializeOwned + Clone {
 
 /// Declare a row type: the struct, its serde derives, and its [`Row`]
 /// implementation (file, columns, kinds and values) from the one field list.
+/// A row has a `step` field, unless it is declared `without step` (a probe
+/// row, which belongs to no step of a run).
 macro_rules! row {
+    (@step $s:ident) => { $s.step };
+    (@step $s:ident step) => { 0 };
     (
         $(#[$meta:meta])*
-        pub struct $name:ident in $file:literal $(, located by $orient:ident)? {
+        pub struct $name:ident in $file:literal $(, located by $orient:ident)? $(, without $nostep:ident)? {
             $( $(#[$fmeta:meta])* pub $field:ident : $ty:ty, )*
         }
     ) => {
@@ -179,7 +185,7 @@ macro_rules! row {
                 vec![$( Column::value(&self.$field) ),*]
             }
             fn step(&self) -> usize {
-                self.step
+                row!(@step self $($nostep)?)
             }
             $(fn orientation(&self) -> Option<f64> {
                 Some(self.$orient)
@@ -196,12 +202,18 @@ row! {
         pub stage: String,
         /// Global step counter; 0 is the initial state.
         pub step: usize,
+        /// The cycle of a cyclic stage (1, 2, …); 0 outside cyclic stages.
+        pub cycle: usize,
         /// Axial strain ε11 (compression positive).
         pub eps11: f64,
         /// Lateral strain ε22.
         pub eps22: f64,
         /// Tensor shear strain ε12.
         pub eps12: f64,
+        /// ε11 measured from the start of the row's own stage (for a
+        /// loading stage after a consolidation: from the end of the
+        /// consolidation, as the paper measures it).
+        pub eps11_stage: f64,
         /// Axial stress σ11 \[Pa\].
         pub sig11: f64,
         /// Lateral stress σ22 \[Pa\].
@@ -226,6 +238,10 @@ row! {
         pub active_fraction: f64,
         /// Weight fraction of the cells whose contact 1 slides.
         pub sliding_fraction: f64,
+        /// The normalised second-order work of the step, `Δσ:Δε / (|Δσ|
+        /// |Δε|)` (tensor contraction, shear counted twice); 0 for the
+        /// initial state and a step without a change of strain or stress.
+        pub second_order_work: f64,
         /// Newton iterations (cell-set evaluations) of the step.
         pub iterations: usize,
     }
@@ -287,15 +303,61 @@ row! {
     }
 }
 
+row! {
+    /// A row of `probe.csv`: the response of a state to one probe
+    /// direction ([`hbond_core::driver::probe`]).
+    pub struct ProbeRow in "probe.csv", without step {
+        /// The direction ψ in the (11, 22) plane \[deg\], from axis 11.
+        pub angle_deg: f64,
+        /// Strain increment dε11.
+        pub de11: f64,
+        /// Strain increment dε22.
+        pub de22: f64,
+        /// Strain increment dε12.
+        pub de12: f64,
+        /// Stress increment dσ11 \[Pa\].
+        pub ds11: f64,
+        /// Stress increment dσ22 \[Pa\].
+        pub ds22: f64,
+        /// Stress increment dσ12 \[Pa\].
+        pub ds12: f64,
+        /// The normalised second-order work `dσ:dε / (|dσ| |dε|)`.
+        pub w2: f64,
+        /// False when the increment could not be solved (a stress probe
+        /// past a limit point); the increments and `w2` are then 0.
+        pub ok: bool,
+    }
+}
+
+impl ProbeRow {
+    /// The row of one probe direction.
+    pub fn new(p: &Probe) -> Self {
+        ProbeRow {
+            angle_deg: p.angle_deg,
+            de11: p.strain[0],
+            de22: p.strain[1],
+            de12: p.strain[2],
+            ds11: p.stress[0],
+            ds22: p.stress[1],
+            ds12: p.stress[2],
+            w2: p.second_order_work,
+            ok: p.ok,
+        }
+    }
+}
+
 impl HistoryRow {
-    /// The row of a step record in the stage named `stage`.
-    pub fn new(stage: &str, r: &StepRecord) -> Self {
+    /// The row of a step record in the stage named `stage`, which started
+    /// at the axial strain `stage_origin`.
+    pub fn new(stage: &str, r: &StepRecord, stage_origin: f64) -> Self {
         HistoryRow {
             stage: stage.to_string(),
             step: r.step,
+            cycle: r.cycle,
             eps11: r.strain[0],
             eps22: r.strain[1],
             eps12: r.strain[2],
+            eps11_stage: r.strain[0] - stage_origin,
             sig11: r.stress[0],
             sig22: r.stress[1],
             sig12: r.stress[2],
@@ -308,6 +370,7 @@ impl HistoryRow {
             failed_shear: r.failed[2],
             active_fraction: r.active_fraction,
             sliding_fraction: r.sliding_fraction,
+            second_order_work: r.second_order_work,
             iterations: r.iterations,
         }
     }

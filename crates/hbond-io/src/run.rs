@@ -72,6 +72,11 @@ struct Session<'a, 'b> {
     keep: bool,
     /// The step of the last history row written.
     last_written: Option<usize>,
+    /// The stage of the last step, and ε11 at its start.
+    stage: usize,
+    stage_origin: f64,
+    /// ε11 of the last step.
+    last_eps11: f64,
     history: Vec<HistoryRow>,
     failures: Vec<FailureRow>,
     cells: Vec<CellRow>,
@@ -82,16 +87,21 @@ struct Session<'a, 'b> {
 }
 
 impl Session<'_, '_> {
+    /// The history row of a step of the current stage.
+    fn row(&self, r: &StepRecord) -> HistoryRow {
+        HistoryRow::new(&self.names[r.stage], r, self.stage_origin)
+    }
+
     /// Write (and keep, if asked) the rows of one step: its history row if
     /// `written`, its new failures, and the tracked cells with the history.
     fn emit(
         &mut self,
         model: &Model,
-        r: &StepRecord,
+        row: &HistoryRow,
         new: &[FailureEvent],
         written: bool,
     ) -> Result<(), OutputError> {
-        let name = &self.names[r.stage];
+        let name = &row.stage;
         let frows: Vec<FailureRow> = new
             .iter()
             .map(|f| FailureRow::new(&self.names[f.stage], f))
@@ -100,20 +110,20 @@ impl Session<'_, '_> {
             let crows: Vec<CellRow> = self
                 .tracked
                 .iter()
-                .map(|&i| CellRow::new(name, r.step, &model.cell(i)))
+                .map(|&i| CellRow::new(name, row.step, &model.cell(i)))
                 .collect();
-            (Some(HistoryRow::new(name, r)), crows)
+            (Some(row), crows)
         } else {
             (None, Vec::new())
         };
         if let Some(f) = &mut self.files {
-            f.write(h.as_ref(), &frows, &crows)?;
+            f.write(h, &frows, &crows)?;
         }
-        if written {
-            self.last_written = Some(r.step);
+        if let Some(h) = h {
+            self.last_written = Some(h.step);
         }
         if self.keep {
-            self.history.extend(h);
+            self.history.extend(h.cloned());
             self.failures.extend(frows);
             self.cells.extend(crows);
         }
@@ -129,12 +139,18 @@ impl Observer for Session<'_, '_> {
         new: &[FailureEvent],
     ) -> hbond_core::Result<()> {
         let written = r.step == 0 || r.step % self.every == 0 || self.stage_end.contains(&r.step);
-        if let Err(e) = self.emit(model, r, new, written) {
+        if r.stage != self.stage {
+            self.stage = r.stage;
+            self.stage_origin = self.last_eps11;
+        }
+        self.last_eps11 = r.strain[0];
+        let row = self.row(r);
+        if let Err(e) = self.emit(model, &row, new, written) {
             let msg = e.to_string();
             self.error = Some(e);
             return Err(HbondError::Observer(msg));
         }
-        self.tally.add(r, new);
+        self.tally.add(r, &row, new);
         if let Some(p) = self.progress.as_mut() {
             p(&Progress {
                 stage: &self.names[r.stage],
@@ -205,6 +221,9 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         total: acc,
         keep: opts.keep_rows,
         last_written: None,
+        stage: 0,
+        stage_origin: 0.0,
+        last_eps11: 0.0,
         history: Vec::new(),
         failures: Vec::new(),
         cells: Vec::new(),
@@ -222,7 +241,8 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
     // The last computed step is always in the history, also when the run stopped.
     if let Some(last) = session.tally.last().cloned() {
         if session.last_written != Some(last.step) && session.error.is_none() {
-            if let Err(e) = session.emit(&model, &last, &[], true) {
+            let row = session.row(&last);
+            if let Err(e) = session.emit(&model, &row, &[], true) {
                 session.error = Some(e);
             }
         }

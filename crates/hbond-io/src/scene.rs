@@ -148,6 +148,57 @@ pub fn suggest<'a>(key: &str, candidates: impl IntoIterator<Item = &'a str>) -> 
         .map(|(_, c)| c)
 }
 
+/// What the value at `path` must be, in the scene's terms (`an integer in
+/// [1, 1000]`), from the schema.
+fn expected_at(path: &str) -> Option<String> {
+    let ty = crate::schema::key(path)?.ty;
+    let ty = ty
+        .replace("float", "a number")
+        .replace("integer", "a whole number")
+        .replace("bool", "`true` or `false`")
+        .replace("mapping", "a mapping")
+        .replace("list of floats", "a list of numbers")
+        .replace("list", "a list");
+    Some(ty.replace(">=", "≥"))
+}
+
+/// Rewrite serde's message at `path` into ours: the scene's terms instead
+/// of Rust's (types, `unit value`, `struct`), and a suggestion for an
+/// unknown key.
+fn humanize_at(msg: &str, path: &str) -> String {
+    let m = humanize(msg);
+    let expected = expected_at(path);
+    if m.contains("invalid type: unit value") || m.contains("invalid type: null") {
+        return match expected {
+            Some(e) => format!("needs a value ({e})"),
+            None => "needs a value".into(),
+        };
+    }
+    if m.contains("expected struct") || m.contains("expected a mapping") {
+        return "must be a mapping of keys to values".into();
+    }
+    if let Some(rest) = m.strip_prefix("invalid type: string \"") {
+        let value = rest.split('"').next().unwrap_or("");
+        let wants_number = expected.as_deref().is_some_and(|e| e.contains("number"));
+        let has_unit = value.chars().any(|c| c.is_ascii_alphabetic())
+            && value
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_digit() || c == '-');
+        if wants_number && has_unit {
+            return format!(
+                "`{value}` is not a number: values are plain numbers in SI units (Pa for stresses, N for forces, m, N/m), without a unit; write 1.0e5 for 100 kPa"
+            );
+        }
+    }
+    match (m.find(", expected "), expected) {
+        (Some(i), Some(e)) if m.starts_with("invalid type") || m.starts_with("invalid value") => {
+            format!("{}, expected {e}", &m[..i])
+        }
+        _ => m,
+    }
+}
+
 /// Rewrite serde's message into ours, with a suggestion for unknown keys.
 fn humanize(msg: &str) -> String {
     // serde_yaml may prefix its own path ("fabric: unknown field …") and
@@ -437,7 +488,7 @@ mod locate {
 /// internally tagged enum, so a stage that fails to parse is parsed again
 /// through this mirror of [`Stage`] to name the offending key.
 mod stage_check {
-    use hbond_core::params::Component;
+    use hbond_core::params::{Component, CyclicControl, Lateral};
     use serde::Deserialize;
 
     #[allow(dead_code)]
@@ -475,6 +526,21 @@ mod stage_check {
             #[serde(default, alias = "s12")]
             e12: Option<Component>,
         },
+        Cyclic {
+            #[serde(default)]
+            name: Option<String>,
+            control: CyclicControl,
+            #[serde(default)]
+            lateral: Lateral,
+            cycles: usize,
+            steps_per_cycle: usize,
+        },
+        ConstantP {
+            #[serde(default)]
+            name: Option<String>,
+            steps: usize,
+            axial_strain: f64,
+        },
     }
 }
 
@@ -511,14 +577,44 @@ fn refine_stage_error(stage: &serde_yaml::Value) -> Option<(Vec<Seg>, String)> {
         .into_iter()
         .skip(1)
         .collect();
-    Some((segs, humanize(&e.into_inner().to_string())))
+    let path =
+        render_path(&[vec![Seg::Key("stages".into()), Seg::Index(0)], segs.clone()].concat());
+    Some((segs, humanize_at(&e.into_inner().to_string(), &path)))
+}
+
+/// A float with no fraction becomes an integer (`steps: 1e3`, `directions:
+/// 90.0`), so that whole-number keys accept it; a number key reads an
+/// integer as well, so nothing else changes.
+fn whole_numbers(v: &mut serde_yaml::Value) {
+    use serde_yaml::{Number, Value};
+    match v {
+        Value::Number(n) if n.is_f64() => {
+            let x = n.as_f64().unwrap_or(f64::NAN);
+            if x.is_finite() && x.fract() == 0.0 && x.abs() < 9.0e15 && x != 0.0 {
+                *v = Value::Number(if x >= 0.0 {
+                    Number::from(x as u64)
+                } else {
+                    Number::from(x as i64)
+                });
+            } else if x == 0.0 && x.is_sign_positive() {
+                *v = Value::Number(Number::from(0u64));
+            }
+        }
+        Value::Sequence(s) => s.iter_mut().for_each(whole_numbers),
+        Value::Mapping(m) => m.iter_mut().for_each(|(_, x)| whole_numbers(x)),
+        Value::Tagged(t) => whole_numbers(&mut t.value),
+        _ => {}
+    }
 }
 
 /// Deserialize a scene from a YAML value; the error has a path but no location.
 fn deserialize_scene(value: &serde_yaml::Value) -> Result<Scene, (Vec<Seg>, String)> {
+    let mut value = value.clone();
+    whole_numbers(&mut value);
+    let value = &value;
     serde_path_to_error::deserialize::<_, Scene>(value.clone()).map_err(|e| {
         let mut segs = segments(&e.path().to_string());
-        let mut message = humanize(&e.into_inner().to_string());
+        let mut message = humanize_at(&e.into_inner().to_string(), &render_path(&segs));
         if let [Seg::Key(k), Seg::Index(i)] = segs.as_slice() {
             if k == "stages" {
                 if let Some((sub, msg)) = value
@@ -566,24 +662,14 @@ fn located(
 }
 
 /// Deserialize and validate a YAML value; errors are located in `text`
-/// (the value's source, if any) or in the overrides.
-/// A `material` given without `bond` is an unbonded specimen, as `bond:
-/// null` is; a scene without `material` takes the core's default material,
-/// which is bonded.
-fn prepare(value: &serde_yaml::Value) -> serde_yaml::Value {
-    let mut value = value.clone();
-    if let Some(serde_yaml::Value::Mapping(m)) = value.get_mut("material") {
-        m.entry("bond".into()).or_insert(serde_yaml::Value::Null);
-    }
-    value
-}
-
+/// (the value's source, if any) or in the overrides. A key left out takes
+/// the core's default (the paper's calibrated material and fabric), at
+/// every level: `bond: null` is the way to say "unbonded".
 fn resolve(
     value: &serde_yaml::Value,
     text: Option<&str>,
     overrides: &[(String, String)],
 ) -> Result<Scene, SceneError> {
-    let value = &prepare(value);
     let scene =
         deserialize_scene(value).map_err(|(segs, msg)| located(&segs, msg, text, overrides))?;
     validate(&scene).map_err(|e| {
@@ -618,8 +704,8 @@ pub fn from_str_with(text: &str, overrides: &[(String, String)]) -> Result<Scene
     // An override lands on the file's scene with every default filled in,
     // so `--set material.bond.strength.shear=8e5` keeps the default
     // stiffness of a bond the file does not spell out.
-    let base = deserialize_scene(&prepare(&value))
-        .map_err(|(segs, msg)| located(&segs, msg, Some(text), &[]))?;
+    let base =
+        deserialize_scene(&value).map_err(|(segs, msg)| located(&segs, msg, Some(text), &[]))?;
     value = base.to_plain_value();
     for (k, v) in overrides {
         apply_override(&mut value, k, v)?;
@@ -799,6 +885,49 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("general", include_str!("../scenes/general.yaml")),
 ];
 
+/// Where a scene's text came from, for error messages.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// A file.
+    File(PathBuf),
+    /// A built-in scene, by name.
+    Builtin(&'static str),
+}
+
+impl std::fmt::Display for Source {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Source::File(p) => write!(f, "{}", p.display()),
+            Source::Builtin(n) => write!(f, "built-in scene `{n}`"),
+        }
+    }
+}
+
+/// The text of the scene named by `arg`: a file of that name, or else the
+/// built-in scene of that name (a file takes precedence).
+pub fn read_source(arg: &str) -> Result<(String, Source), SceneError> {
+    let path = Path::new(arg);
+    if path.exists() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::plain("", format!("cannot read {arg}: {e}")))?;
+        return Ok((text, Source::File(path.to_path_buf())));
+    }
+    if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == arg) {
+        return Ok((text.to_string(), Source::Builtin(name)));
+    }
+    let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+    let hint = suggest(arg, names.iter().copied())
+        .map(|s| format!("; did you mean `{s}`?"))
+        .unwrap_or_default();
+    Err(SceneError::plain(
+        "",
+        format!(
+            "cannot read {arg}: no such file, and no built-in scene of that name{hint} (built-in: {})",
+            names.join(", ")
+        ),
+    ))
+}
+
 /// The built-in scene called `name`.
 pub fn builtin(name: &str) -> Option<&'static str> {
     BUILTIN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
@@ -855,19 +984,25 @@ mod tests {
     }
 
     #[test]
-    fn omitted_bond_is_unbonded_and_omitted_strength_infinite() {
-        let s = from_str(
-            "material: {radius: 1.0}\nstages: [{type: isotropic, pressure: 1e5, steps: 1}]\n",
-        )
-        .unwrap();
+    fn a_key_left_out_takes_the_paper_default_at_every_level() {
+        let stage = "stages: [{type: isotropic, pressure: 1e5, steps: 1}]\n";
+        let s = from_str(&format!("material: {{radius: 1.0}}\n{stage}")).unwrap();
+        assert_eq!(s.material, Material::default());
+        assert_eq!(s.fabric.opening_angle_deg, 47.0);
+        assert_eq!(s.material.particle_stiffness.tangential, 1.6e8);
+        let s = from_str(&format!("material: {{bond: null}}\n{stage}")).unwrap();
         assert!(s.material.bond.is_none());
-        let s = from_str(
-            "material: {bond: {stiffness: {normal: 1e8, tangential: 1e8}, strength: {shear: 1e5}}}\n\
-             stages: [{type: isotropic, pressure: 1e5, steps: 1}]\n",
-        )
+        let s = from_str(&format!(
+            "material: {{bond: {{strength: {{shear: 1e5, traction: .inf, compression: null}}}}}}\n{stage}"
+        ))
         .unwrap();
         let b = s.material.bond.unwrap();
-        assert!(b.strength.compression.is_infinite() && b.strength.shear == 1e5);
+        assert_eq!(b.stiffness, hbond_core::params::Bond::default().stiffness);
+        assert!(b.strength.compression.is_infinite() && b.strength.traction.is_infinite());
+        assert_eq!(b.strength.shear, 1e5);
+        // The default scene, a scene without material and the core agree.
+        assert_eq!(default_scene().material, Material::default());
+        assert_eq!(default_scene().fabric, Fabric::default());
     }
 
     #[test]

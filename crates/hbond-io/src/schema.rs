@@ -39,18 +39,18 @@ const fn k(
 /// Every key of a scene, in the order of the scene format.
 pub const KEYS: &[Key] = &[
     k("name", "string", "", "-", "Name of the scene; the default output directory is `hbond-out/<name>`."),
-    k("material", "mapping", "(the material below, bonded)", "-", "Grain and bond material (docs/theory.md §2.1, §3, §4)."),
+    k("material", "mapping", "(the paper's material below, bonded)", "-", "Grain and bond material (docs/theory.md §2.1, §3, §4). Every key left out, at any level, takes the default below: the paper's calibrated material (docs/paper.md)."),
     k("material.radius", "float > 0", "", "m", "Grain radius `r`."),
     k("material.particle_stiffness.normal", "float > 0", "", "N/m", "Particle normal stiffness `knp`."),
     k("material.particle_stiffness.tangential", "float > 0", "", "N/m", "Particle tangential stiffness `ktp`."),
     k("material.friction_angle_deg", "float in (0, 90)", "", "deg", "Inter-particle friction angle `φ`; `μ = tan φ`."),
     k("material.rotation_constraint", "bool", "", "-", "The flag `g`: `true` is the H-bond paper's model (g = 1), `false` the 2011 H-model (g = 0)."),
-    k("material.bond", "mapping or null", "null when `material` is given", "-", "The solid bond; null or left out of a given `material` for an unbonded specimen. A scene without `material` gets the bond below."),
-    k("material.bond.stiffness.normal", "float > 0", "(required in a bond)", "N/m", "Bond normal stiffness `knb`, in series with the particles."),
-    k("material.bond.stiffness.tangential", "float > 0", "(required in a bond)", "N/m", "Bond tangential stiffness `ktb`."),
-    k("material.bond.strength.compression", "float >= 0 or null", "(.inf if left out of `strength`)", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`."),
-    k("material.bond.strength.traction", "float >= 0 or null", "(.inf if left out of `strength`)", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`."),
-    k("material.bond.strength.shear", "float >= 0 or null", "(.inf if left out of `strength`)", "N", "Shear strength `Rs` (contact 1): the bond fails when the magnitude of `Ft` reaches `Rs`."),
+    k("material.bond", "mapping or null", "(the bond below)", "-", "The solid bond; `null` for an unbonded specimen."),
+    k("material.bond.stiffness.normal", "float > 0", "", "N/m", "Bond normal stiffness `knb`, in series with the particles."),
+    k("material.bond.stiffness.tangential", "float > 0", "", "N/m", "Bond tangential stiffness `ktb`."),
+    k("material.bond.strength.compression", "float >= 0 or null", "", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`; `null` or `.inf`: never."),
+    k("material.bond.strength.traction", "float >= 0 or null", "", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`; `null` or `.inf`: never."),
+    k("material.bond.strength.shear", "float >= 0 or null", "", "N", "Shear strength `Rs` (contact 1): the bond fails when the magnitude of `Ft` reaches `Rs`; `null` or `.inf`: never."),
     k("fabric.opening_angle_deg", "float in (30, 90)", "", "deg", "Initial opening angle `α0` of the cells."),
     k("fabric.directions", "integer >= 2", "", "-", "Number `N` of cell orientations `θi = iπ/N`."),
     k("fabric.anisotropy.amplitude", "float in [0, 1)", "", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
@@ -67,20 +67,42 @@ pub const KEYS: &[Key] = &[
     k("numerics.symmetry", "auto or off", "", "-", "Use the mirror symmetry θ ↔ π − θ when it holds (half the cells computed)."),
     k("numerics.equilibrium_corrections", "integer in [0, 20]", "", "-", "Newton corrections of each cell's equilibrium at the end of an increment; 0 is the one-shot residual-corrected scheme (docs/theory.md §5.2, §10.1)."),
     k("stages", "list", "required", "-", "Loading stages, run in order; each has a `type`."),
-    k("stages[].type", "isotropic, biaxial, proportional or general", "required", "-", "The kind of stage."),
+    k("stages[].type", "isotropic, biaxial, proportional, general, cyclic or constant_p", "required", "-", "The kind of stage. Each step of a stage is three linear constraint rows `Σ a σ + Σ b ε = c` over 11, 22, 12 (docs/theory.md §9.3–9.4)."),
     k("stages[].name", "string", "stageN", "-", "Name of the stage in the outputs (N counts from 1)."),
-    k("stages[].steps", "integer >= 1", "required", "-", "Number of equal increments."),
+    k("stages[].steps", "integer in [1, 100000000]", "required (not cyclic)", "-", "Number of equal increments; at most 10⁸ per stage (`hbond_core::params::MAX_STEPS_PER_STAGE`)."),
     k("stages[].pressure", "float", "required (isotropic)", "Pa", "Isotropic: `σ11 = σ22` ramped to this value, `ε12 = 0`."),
     k("stages[].lateral_stress", "float", "required (biaxial)", "Pa", "Biaxial: `σ22` held at this value (ramped from the current one), `ε12 = 0`."),
-    k("stages[].axial_strain", "float in (-0.5, 0.5)", "required (biaxial, proportional)", "-", "Axial strain added to `ε11` over the stage."),
+    k("stages[].axial_strain", "float in (-0.5, 0.5)", "required (biaxial, proportional, constant_p)", "-", "Axial strain added to `ε11` over the stage. Constant_p: at constant `p = (σ11 + σ22)/2`, held at its value at the start of the stage, with `ε12 = 0`."),
     k("stages[].lambda", "float", "required (proportional)", "-", "Proportional: `δε22 = λ δε11`; -1 is isochoric."),
     k("stages[].e11", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: component 11, a total strain increment over the stage or a stress target at its end (ramped); `s11` is a synonym."),
     k("stages[].e22", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: component 22, as `e11`; `s22` is a synonym."),
     k("stages[].e12", "{strain: x} or {stress: x}", "{strain: 0}", "- or Pa", "General: the tensor shear component 12, as `e11`; `s12` is a synonym."),
+    k("stages[].control", "mapping", "required (cyclic)", "-", "Cyclic: the one driven component, `{e11: {amplitude: A}}` (strain) or `{s11: {amplitude: A}}` (stress). Each cycle is a triangle wave from the value at the start of the stage up to start + A, down to start − A and back to the start; `ε12 = 0`."),
+    k("stages[].control.e11.amplitude", "float in (0, 0.5)", "required (cyclic, strain)", "-", "Cyclic: the amplitude `A` of `ε11`."),
+    k("stages[].control.s11.amplitude", "float > 0", "required (cyclic, stress)", "Pa", "Cyclic: the amplitude `A` of `σ11`. A load the specimen cannot carry stops the stage with the steps before it kept."),
+    k("stages[].lateral", "stress or isochoric", "stress", "-", "Cyclic: `stress` holds `σ22` at its value at the start of the stage (drained); `isochoric` imposes `δε22 = −δε11` (the undrained test of a dry analogue)."),
+    k("stages[].cycles", "integer >= 1", "required (cyclic)", "-", "Cyclic: the number of cycles; `history.csv` numbers them in `cycle`."),
+    k("stages[].steps_per_cycle", "integer >= 4, a multiple of 4", "required (cyclic)", "-", "Cyclic: the steps of one cycle, a quarter cycle being `steps_per_cycle / 4` equal steps; the stage has `cycles × steps_per_cycle` steps."),
     k("output.dir", "path", "hbond-out/<name>", "-", "Output directory (`-o DIR` overrides it)."),
     k("output.every", "integer >= 1", "", "-", "Write every n-th step to `history.csv` and `cells.csv`; the last step of each stage is always written."),
     k("output.track_orientations_deg", "list of floats", "", "deg", "Orientations whose cells go to `cells.csv`; each is the nearest discrete orientation."),
 ];
+
+/// The key of the scene format at a scene path (`stages[2].steps` is the
+/// key `stages[].steps`).
+pub fn key(path: &str) -> Option<&'static Key> {
+    let mut generic = String::new();
+    let mut chars = path.chars().peekable();
+    while let Some(c) = chars.next() {
+        generic.push(c);
+        if c == '[' {
+            while chars.peek().is_some_and(|d| d.is_ascii_digit()) {
+                chars.next();
+            }
+        }
+    }
+    KEYS.iter().find(|k| k.path == generic)
+}
 
 /// The resolved scene of a file that gives nothing but a stage: every default.
 fn defaults() -> serde_yaml::Value {
@@ -216,7 +238,7 @@ mod tests {
             text.contains("| `fabric.directions` | integer >= 2 | `360` |"),
             "{text}"
         );
-        assert!(text.contains("| `material.bond.strength.shear` | float >= 0 or null | `6e5` (.inf if left out of `strength`) |"));
+        assert!(text.contains("| `material.bond.strength.shear` | float >= 0 or null | `6e5` |"));
     }
 
     /// Every stage key of every stage type is documented.
@@ -226,7 +248,9 @@ mod tests {
             - {name: a, type: isotropic, pressure: 1.0e5, steps: 1}\n\
             - {name: b, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.01, steps: 1}\n\
             - {name: c, type: proportional, lambda: -1, axial_strain: 0.01, steps: 1}\n\
-            - {name: d, type: general, steps: 1, e11: {strain: 0.01}, e22: {stress: 1.0e5}, e12: {strain: 0}}\n";
+            - {name: d, type: general, steps: 1, e11: {strain: 0.01}, e22: {stress: 1.0e5}, e12: {strain: 0}}\n\
+            - {name: e, type: cyclic, control: {e11: {amplitude: 1.0e-3}}, lateral: isochoric, cycles: 2, steps_per_cycle: 8}\n\
+            - {name: f, type: constant_p, axial_strain: 0.01, steps: 1}\n";
         let s = crate::scene::from_str(text).unwrap();
         let v = serde_yaml::to_value(&s.stages).unwrap();
         for stage in v.as_sequence().unwrap() {
@@ -235,6 +259,33 @@ mod tests {
             }
         }
         key("stages[].type");
+        key("stages[].control.e11.amplitude");
+        key("stages[].control.s11.amplitude");
+    }
+
+    /// The stage types listed are the types the parser accepts, and the
+    /// lateral conditions of a cyclic stage too.
+    #[test]
+    fn documented_stage_types_are_the_accepted_ones() {
+        for (path, text) in [
+            ("stages[].type", "stages: [{type: zzz, steps: 1}]"),
+            (
+                "stages[].lateral",
+                "stages: [{type: cyclic, control: {e11: {amplitude: 1e-3}}, lateral: zzz, cycles: 1, steps_per_cycle: 4}]",
+            ),
+        ] {
+            let documented: Vec<String> = key(path)
+                .ty
+                .replace(" or ", ", ")
+                .split(", ")
+                .map(|v| format!("`{v}`"))
+                .collect();
+            let e = crate::scene::from_str(text).unwrap_err();
+            let valid = e.message.split("(valid: ").nth(1).unwrap_or_default();
+            let valid = valid.split(')').next().unwrap_or_default();
+            let accepted: Vec<String> = valid.split(", ").map(str::to_string).collect();
+            assert_eq!(documented, accepted, "`{path}`: {e}");
+        }
     }
 
     /// The values listed for a key with a closed set of values are exactly

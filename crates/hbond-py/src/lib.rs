@@ -6,8 +6,12 @@
 //! ships the stubs and `py.typed`.
 //!
 //! - [`scene`]: `hbond.Scene`, scenes from dicts, YAML text or files;
+//! - [`sweep`]: the sweep core behind `hbond.sweep`, `hbond.calibrate`
+//!   and `hbond.ensemble` (threads or Dask, in `python/hbond/_distributed.py`);
 //! - [`result`]: `hbond.run` and `hbond.Result`;
 //! - [`model`]: `hbond.Model`, the material point;
+//! - [`points`]: `hbond.MaterialPoints`, batched material points for a
+//!   finite-element code;
 //! - [`conv`]: conversions between Python objects, numpy arrays and Rust;
 //! - [`errors`]: `hbond.HbondError` and the panic guard.
 //!
@@ -18,8 +22,10 @@
 pub mod conv;
 pub mod errors;
 pub mod model;
+pub mod points;
 pub mod result;
 pub mod scene;
+pub mod sweep;
 
 use pyo3::prelude::*;
 
@@ -38,12 +44,18 @@ fn _hbond(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     let err = py.get_type::<errors::HbondError>();
     err.setattr("result", py.None())?;
+    err.setattr("point", py.None())?;
+    err.setattr("step_factor", py.None())?;
     m.add("HbondError", err)?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<result::PyRunResult>()?;
     m.add_class::<model::PyModel>()?;
+    m.add_class::<points::PyMaterialPoints>()?;
     m.add_function(wrap_pyfunction!(result::run, m)?)?;
     m.add_function(wrap_pyfunction!(default_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_columns, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

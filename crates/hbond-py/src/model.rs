@@ -8,7 +8,8 @@ use hbond_io::rows::HistoryRow;
 use hbond_io::scene::{self, SceneError};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyMapping};
+use pyo3::types::{PyBytes, PyDict, PyMapping, PyTuple};
+use std::sync::Mutex;
 use serde_yaml::{Mapping, Value};
 
 /// The H-bond material point: a statistical set of cells, one per
@@ -22,23 +23,47 @@ use serde_yaml::{Mapping, Value};
 /// Components are ordered ``[11, 22, 12]`` (tensor shear component),
 /// compression positive, stresses in Pa.
 ///
-/// A model is used from one thread at a time (a call from a second thread
-/// while one runs raises ``RuntimeError``); :meth:`copy` gives independent
-/// models for parallel probes.
+/// A model may be shared by Python threads: its calls are serialised by a
+/// lock, so a call from a second thread waits until the first one is done
+/// (the lock is taken with the GIL released). For parallel work, give each
+/// thread its own model with :meth:`copy`.
 ///
 /// >>> m = hbond.Model(fabric={"directions": 90})
 /// >>> s = m.strain_increment([1e-4, 1e-4, 0.0])    # stress [s11, s22, s12]
 /// >>> m.tangent().shape
 /// (3, 3)
-#[pyclass(module = "hbond", name = "Model")]
+#[pyclass(frozen, module = "hbond", name = "Model")]
 pub struct PyModel {
+    state: Mutex<State>,
+}
+
+/// The model and the number of stages it ran (for default stage names).
+#[derive(Clone)]
+struct State {
     inner: hbond_core::Model,
     stages_run: usize,
 }
 
+impl PyModel {
+    fn from_state(state: State) -> Self {
+        PyModel {
+            state: Mutex::new(state),
+        }
+    }
+
+    /// Run `f` on the state, holding its lock, with the GIL released (so a
+    /// second thread waits for the lock without blocking the first).
+    fn with<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut State) -> T + Send) -> PyResult<T> {
+        detached(py, || {
+            let mut g = self.state.lock().unwrap_or_else(|p| p.into_inner());
+            f(&mut g)
+        })
+    }
+}
+
 /// Parse the three sections through the CLI's scene parser, so that errors
 /// name the field as in a scene file (`material.bond.strength.shear`).
-fn sections(
+pub(crate) fn sections(
     material: Option<&Bound<'_, PyAny>>,
     fabric: Option<&Bound<'_, PyAny>>,
     numerics: Option<&Bound<'_, PyAny>>,
@@ -116,51 +141,87 @@ impl PyModel {
             hbond_core::Model::new(s.material, s.fabric, s.numerics)
         })?
         .map_err(|e| core_error(&e))?;
-        Ok(PyModel {
+        Ok(PyModel::from_state(State {
             inner: model,
             stages_run: 0,
-        })
+        }))
     }
 
     /// Advance by the strain increment ``[d11, d22, d12]`` under full
     /// strain control, commit it, and return the new stress ``[s11, s22,
     /// s12]`` [Pa].
     fn strain_increment<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         increment: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let de = conv::three(increment, "strain_increment")?;
-        let model = &mut self.inner;
-        let s = detached(py, || model.strain_increment(de))?.map_err(|e| core_error(&e))?;
+        let s = self
+            .with(py, |st| st.inner.strain_increment(de))?
+            .map_err(|e| core_error(&e))?;
         Ok(conv::vector3(py, s))
     }
 
     /// The current (committed) stress ``[s11, s22, s12]`` [Pa].
     #[getter]
-    fn stress<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        conv::vector3(py, self.inner.stress())
+    fn stress<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(conv::vector3(py, self.with(py, |st| st.inner.stress())?))
     }
 
     /// The current (committed) strain ``[e11, e22, e12]``.
     #[getter]
-    fn strain<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        conv::vector3(py, self.inner.strain())
+    fn strain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(conv::vector3(py, self.with(py, |st| st.inner.strain())?))
     }
 
     /// The current volume ``V0 det(I - strain)``.
     #[getter]
-    fn volume(&self) -> f64 {
-        self.inner.volume()
+    fn volume(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with(py, |st| st.inner.volume())
     }
 
     /// The 3×3 macro tangent ``dσ/dε`` of the current state (rows s11, s22,
     /// s12; columns e11, e22, e12), the operator the mixed-control Newton
     /// of the driver uses.
-    fn tangent<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let model = &mut self.inner;
-        let t = detached(py, || model.tangent())?;
+    fn tangent<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let t = self.with(py, |st| st.inner.tangent())?;
         conv::matrix3(py, t)
+    }
+
+    /// Probe the response of the current state in ``directions``
+    /// directions ``psi = 360° i / directions`` of the (11, 22) plane, each
+    /// from a copy of the state: the model itself is unchanged.
+    ///
+    /// ``control="strain"`` imposes ``dε = size (cos psi, sin psi, 0)``
+    /// (``e12`` held); ``control="stress"`` imposes ``dσ = size (cos psi,
+    /// sin psi)`` [Pa] on ``(s11, s22)`` with ``s12`` held, solved by the
+    /// mixed-control Newton of the driver. Returns ``{column:
+    /// numpy.ndarray}`` with ``angle_deg``, the increments ``de11``,
+    /// ``de22``, ``de12``, ``ds11``, ``ds22``, ``ds12``, the normalised
+    /// second-order work ``w2 = dσ:dε / (|dσ| |dε|)`` (``<= 0``: a direction
+    /// of possible instability) and ``ok``, false for a stress probe that
+    /// cannot be held (past a limit point in that direction; its values
+    /// are then 0).
+    ///
+    /// >>> p = hbond.Model(fabric={"directions": 90}).probe(directions=8)
+    /// >>> sorted(p) == sorted(["angle_deg", "de11", "de22", "de12", "ds11", "ds22", "ds12", "w2", "ok"])
+    /// True
+    #[pyo3(signature = (directions = 36, size = 1e-5, control = "strain"))]
+    fn probe<'py>(
+        &self,
+        py: Python<'py>,
+        directions: usize,
+        size: f64,
+        control: &str,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let control: hbond_core::driver::probe::ProbeControl =
+            control.parse().map_err(|e| core_error(&e))?;
+        let probes = self
+            .with(py, |st| st.inner.probe(directions, size, control))?
+            .map_err(|e| core_error(&e))?;
+        let rows: Vec<hbond_io::rows::ProbeRow> =
+            probes.iter().map(hbond_io::rows::ProbeRow::new).collect();
+        conv::table(py, &rows)
     }
 
     /// Run one loading stage, a dict in the scene format, e.g.
@@ -173,22 +234,25 @@ impl PyModel {
     /// when the stage is invalid or cannot be held; the model then stays at
     /// the last step reached.
     fn run_stage<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         stage: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let stage = crate::errors::guarded(|| parse_stage(stage))?;
-        let index = self.stages_run;
-        self.stages_run += 1;
-        let model = &mut self.inner;
-        let mut rec = Recorder::default();
-        let outcome = detached(py, || Driver::new(model).run_stage(index, &stage, &mut rec))?;
+        let (index, origin, rec, outcome) = self.with(py, |st| {
+            let index = st.stages_run;
+            st.stages_run += 1;
+            let origin = st.inner.strain()[0];
+            let mut rec = Recorder::default();
+            let outcome = Driver::new(&mut st.inner).run_stage(index, &stage, &mut rec);
+            (index, origin, rec, outcome)
+        })?;
         outcome.map_err(|e| core_error(&e))?;
         let name = stage.display_name(index);
         let rows: Vec<HistoryRow> = rec
             .history
             .iter()
-            .map(|r| HistoryRow::new(&name, r))
+            .map(|r| HistoryRow::new(&name, r, origin))
             .collect();
         conv::table(py, &rows)
     }
@@ -196,12 +260,7 @@ impl PyModel {
     /// An independent deep copy, for branching probes (finite differences,
     /// trial increments).
     fn copy(&self, py: Python<'_>) -> PyResult<Self> {
-        let model = &self.inner;
-        let inner = detached(py, || model.clone())?;
-        Ok(PyModel {
-            inner,
-            stages_run: self.stages_run,
-        })
+        Ok(PyModel::from_state(self.with(py, |st| st.clone())?))
     }
 
     fn __copy__(&self, py: Python<'_>) -> PyResult<Self> {
@@ -219,41 +278,78 @@ impl PyModel {
     /// ``open``), the meso-strains ``eps_n``, ``eps_t``, ``collapsed``, and
     /// the failure modes ``failed1``, ``failed2`` (``None`` while intact).
     fn cells<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let model = &self.inner;
-        let cells = detached(py, || model.cells())?;
+        let cells = self.with(py, |st| st.inner.cells())?;
         conv::cell_views(py, &cells)
     }
 
     /// The material, as a dict of the scene format.
     #[getter]
     fn material<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        conv::to_python(py, self.inner.material())
+        let v = self.with(py, |st| st.inner.material().clone())?;
+        conv::to_python(py, &v)
     }
 
     /// The fabric, as a dict of the scene format.
     #[getter]
     fn fabric<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        conv::to_python(py, self.inner.fabric())
+        let v = self.with(py, |st| st.inner.fabric().clone())?;
+        conv::to_python(py, &v)
     }
 
     /// The numerics, as a dict of the scene format.
     #[getter]
     fn numerics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        conv::to_python(py, self.inner.numerics())
+        let v = self.with(py, |st| st.inner.numerics().clone())?;
+        conv::to_python(py, &v)
     }
 
-    fn __repr__(&self) -> String {
-        let s = self.inner.stress();
-        let e = self.inner.strain();
-        format!(
+    /// The committed state as bytes (a snapshot with a magic, a format
+    /// version and a checksum); :meth:`from_bytes` restores it.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let b = self.with(py, |st| st.inner.to_bytes())?;
+        Ok(PyBytes::new(py, &b))
+    }
+
+    /// A model from :meth:`to_bytes`. Raises :class:`HbondError` for
+    /// truncated, garbled or wrong-version bytes.
+    #[staticmethod]
+    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
+        Self::_from_pickle(py, data, 0)
+    }
+
+    /// Pickle support: the bytes and the number of stages run.
+    #[staticmethod]
+    fn _from_pickle(py: Python<'_>, data: &[u8], stages_run: usize) -> PyResult<Self> {
+        let data = data.to_vec();
+        let inner = detached(py, move || hbond_core::Model::from_bytes(&data))?
+            .map_err(|e| hbond_error(e.to_string()))?;
+        Ok(PyModel::from_state(State { inner, stages_run }))
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let f = py.get_type::<PyModel>().getattr("_from_pickle")?;
+        let (b, n) = self.with(py, |st| (st.inner.to_bytes(), st.stages_run))?;
+        let args = (PyBytes::new(py, &b), n).into_pyobject(py)?;
+        PyTuple::new(py, [f, args.into_any()])
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let (s, e, n) = self.with(py, |st| {
+            (
+                st.inner.stress(),
+                st.inner.strain(),
+                st.inner.fabric().directions,
+            )
+        })?;
+        Ok(format!(
             "hbond.Model(directions={}, strain=[{:e}, {:e}, {:e}], stress=[{:e}, {:e}, {:e}])",
-            self.inner.fabric().directions,
+            n,
             e[0],
             e[1],
             e[2],
             s[0],
             s[1],
             s[2]
-        )
+        ))
     }
 }

@@ -15,6 +15,8 @@ use std::path::PathBuf;
 /// - a ``dict`` in the scene format of the CLI (the keys of a YAML scene);
 /// - YAML text (a ``str`` with a newline or a ``key: value``);
 /// - a path to a YAML file (a ``pathlib.Path``, or a ``str`` naming a file);
+/// - the name of a built-in scene (``"proportional"``; a file of that name
+///   takes precedence);
 /// - ``None``, for the built-in default scene (the paper's bonded biaxial test).
 ///
 /// Invalid input raises ``hbond.HbondError`` naming the field, with the
@@ -41,6 +43,10 @@ pub(crate) fn scene_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scene> {
     }
     if let Ok(text) = obj.cast::<PyString>() {
         let text = text.to_str()?;
+        if !std::path::Path::new(text).exists() && scene::builtin(text).is_some() {
+            let (yaml, _) = scene::read_source(text).map_err(|e| scene_error(&e))?;
+            return scene::from_str(&yaml).map_err(|e| scene_error(&e));
+        }
         let looks_like_path = !text.contains('\n')
             && (std::path::Path::new(text).is_file()
                 || text.ends_with(".yaml")

@@ -9,10 +9,16 @@ homogenized sum of the cells' stresses.
 - :func:`run` runs a scene (a dict, YAML text or a file, as for the ``hbond``
   command) and returns a :class:`Result` of numpy arrays;
 - :class:`Model` is the material point, for driving the model by hand;
+- :class:`MaterialPoints` are batched material points for a finite-element
+  code (integrate, update, revert, the consistent tangent);
 - :class:`Scene` is a validated scene;
+- :func:`sweep`, :func:`calibrate` and :func:`ensemble` run many scenes, on
+  local threads or as Dask tasks (``pip install hbond[distributed]``);
 - :class:`HbondError` (a ``ValueError``) is raised for any error.
 """
 
-from hbond._hbond import HbondError, Model, Result, Scene, __version__, default_scene, run
+from hbond._hbond import HbondError, MaterialPoints, Model, Result, Scene, __version__, default_scene, run
+from hbond._distributed import Calibration, Ensemble, calibrate, ensemble, sweep
 
-__all__ = ["HbondError", "Model", "Result", "Scene", "__version__", "default_scene", "run"]
+__all__ = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "__version__", "default_scene", "run",
+           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]

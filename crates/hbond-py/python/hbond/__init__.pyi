@@ -1,13 +1,15 @@
 """Type stubs of hbond: the H-bond model of cemented granular materials."""
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union, final
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
-__all__ = ["HbondError", "Model", "Result", "Scene", "__version__", "default_scene", "run"]
+__all__ = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "__version__", "default_scene", "run",
+           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
 
 #: What ``run`` and ``Scene`` accept: a dict of the scene format, YAML text,
 #: a path to a YAML file, a Scene, or None for the default scene.
@@ -24,6 +26,12 @@ class HbondError(ValueError):
     """
 
     result: Optional["Result"]
+    #: The index of the material point that failed in
+    #: :meth:`MaterialPoints.integrate` (``None`` otherwise).
+    point: Optional[int]
+    #: The proposed factor (< 1) on the step of a failed
+    #: :meth:`MaterialPoints.integrate` (``None`` otherwise).
+    step_factor: Optional[float]
 
 @final
 class Scene:
@@ -122,6 +130,17 @@ class Model:
     def tangent(self) -> npt.NDArray[np.float64]:
         """The 3×3 macro tangent ``dσ/dε`` of the current state."""
         ...
+    def probe(self, directions: int = 36, size: float = 1e-5, control: str = "strain") -> _Table:
+        """Probe the response in ``directions`` directions of the (11, 22) plane.
+
+        Strain probes ``dε = size (cos ψ, sin ψ, 0)`` or stress probes
+        ``dσ = size (cos ψ, sin ψ)`` [Pa], each from a copy of the state (the
+        model is unchanged). Columns ``angle_deg``, ``de11``, ``de22``,
+        ``de12``, ``ds11``, ``ds22``, ``ds12``, ``w2`` (the normalised
+        second-order work) and ``ok`` (false for a stress probe that cannot
+        be held; its values are then 0).
+        """
+        ...
     def run_stage(self, stage: Mapping[str, Any]) -> _Table:
         """Run one stage dict of the scene format; return its history rows."""
         ...
@@ -145,6 +164,99 @@ class Model:
     def numerics(self) -> Dict[str, Any]:
         """The numerics, as a dict of the scene format."""
         ...
+    def to_bytes(self) -> bytes:
+        """The committed state as bytes (magic, format version, checksum)."""
+        ...
+    @staticmethod
+    def from_bytes(data: bytes) -> "Model":
+        """A model from :meth:`to_bytes`; ``HbondError`` for bad bytes."""
+        ...
+
+@final
+class MaterialPoints:
+    """``n`` independent material points for a finite-element code.
+
+    The MGIS contract: :meth:`integrate` computes the trial state of every
+    point from its committed state, :meth:`update` commits it,
+    :meth:`revert` discards it. A point's failure raises
+    :class:`HbondError` with ``point`` and ``step_factor``.
+    """
+
+    def __new__(
+        cls,
+        n: int,
+        material: Optional[Mapping[str, Any]] = None,
+        fabric: Optional[Mapping[str, Any]] = None,
+        numerics: Optional[Mapping[str, Any]] = None,
+        pressure: float = 0.0,
+        steps: int = 100,
+    ) -> "MaterialPoints": ...
+    def integrate(
+        self, de: npt.ArrayLike, tangent: bool = True
+    ) -> Tuple[npt.NDArray[np.float64], Optional[npt.NDArray[np.float64]]]:
+        """Trial stresses ``(n, 3)`` and consistent tangents ``(n, 3, 3)`` (or None)."""
+        ...
+    def update(self) -> None:
+        """Commit the trial state of the last successful :meth:`integrate`."""
+        ...
+    def revert(self) -> None:
+        """Discard the trial state."""
+        ...
+    def __len__(self) -> int: ...
+    @property
+    def stress(self) -> npt.NDArray[np.float64]:
+        """The committed stresses ``(n, 3)`` [Pa]."""
+        ...
+    @property
+    def strain(self) -> npt.NDArray[np.float64]:
+        """The committed strains ``(n, 3)``."""
+        ...
+    @property
+    def volume(self) -> npt.NDArray[np.float64]:
+        """The committed volumes ``(n,)``."""
+        ...
+    @property
+    def failure_ratio(self) -> npt.NDArray[np.float64]:
+        """The bond failure ratio of each point ``(n,)``."""
+        ...
+    @property
+    def active_fraction(self) -> npt.NDArray[np.float64]:
+        """The weight fraction of cells that carry stress ``(n,)``."""
+        ...
+    @property
+    def trial_events(self) -> npt.NDArray[np.int64]:
+        """Cells of each point that failed or collapsed in the last :meth:`integrate` ``(n,)``."""
+        ...
+    @property
+    def strength_factor(self) -> npt.NDArray[np.float64]:
+        """The factor on the bond strengths of each point ``(n,)``."""
+        ...
+    @strength_factor.setter
+    def strength_factor(self, value: npt.ArrayLike) -> None: ...
+    def to_bytes(self) -> bytes:
+        """The committed state as bytes (magic, format version, checksum)."""
+        ...
+    @staticmethod
+    def from_bytes(data: bytes) -> "MaterialPoints":
+        """Points from :meth:`to_bytes`; ``HbondError`` for bad bytes."""
+        ...
+    def copy(self) -> "MaterialPoints":
+        """An independent deep copy."""
+        ...
+    def __copy__(self) -> "MaterialPoints": ...
+    def __deepcopy__(self, memo: Any) -> "MaterialPoints": ...
+    @property
+    def material(self) -> Dict[str, Any]:
+        """The material, as a dict of the scene format."""
+        ...
+    @property
+    def fabric(self) -> Dict[str, Any]:
+        """The fabric, as a dict of the scene format."""
+        ...
+    @property
+    def numerics(self) -> Dict[str, Any]:
+        """The numerics, as a dict of the scene format."""
+        ...
 
 def run(scene: _SceneLike = None) -> Result:
     """Run a scene and return its :class:`Result` (GIL released)."""
@@ -152,4 +264,70 @@ def run(scene: _SceneLike = None) -> Result:
 
 def default_scene() -> Scene:
     """The default scene, the paper's bonded biaxial test."""
+    ...
+
+#: ``progress=`` of the batch functions: ``True`` for a line on standard
+#: error, or a callable ``progress(done, total)``.
+_Progress = Union[bool, Callable[[int, int], None]]
+
+def sweep(
+    scene: _SceneLike,
+    grid: Mapping[Union[str, Tuple[str, ...]], Sequence[Any]],
+    client: Any = None,
+    keep: Literal["summary", "result"] = "summary",
+    progress: _Progress = False,
+) -> Any:
+    """Run ``scene`` for every combination of ``grid`` (dotted paths to lists
+    of values; a tuple of paths is linked) on local threads or as tasks of a
+    ``dask.distributed.Client``; a pandas DataFrame, one row per run."""
+    ...
+
+@dataclass
+class Calibration:
+    """The outcome of :func:`calibrate`: best parameters, objective, fitted
+    curve (a pandas DataFrame), runs, wall time and the best Result."""
+
+    params: Dict[str, float]
+    objective: float
+    curve: Any
+    runs: int
+    wall_time_s: float
+    result: Optional[Result]
+    success: bool
+    message: str
+    method: str
+
+def calibrate(
+    scene: _SceneLike,
+    target: Any,
+    params: Mapping[str, Tuple[float, float]],
+    client: Any = None,
+    method: Literal["least_squares", "differential_evolution"] = "least_squares",
+    x0: Optional[Mapping[str, float]] = None,
+    seed: int = 0,
+    options: Optional[Mapping[str, Any]] = None,
+) -> Calibration:
+    """Fit the ``params`` (dotted paths to ``(low, high)``) of ``scene`` to a
+    target curve (``eps11`` from the start of the shear stage, ``q``,
+    optionally ``eps_v``) with scipy, the runs in parallel."""
+    ...
+
+@dataclass
+class Ensemble:
+    """The outcome of :func:`ensemble`: mean and 5/50/95 % quantiles of ``q``
+    and ``eps_v`` on a common strain grid, and the runs' rows."""
+
+    curves: Any
+    runs: Any
+    completed: int
+    wall_time_s: float
+
+def ensemble(
+    scene: _SceneLike,
+    seeds: Sequence[Any],
+    client: Any = None,
+    key: str = "material.bond.seed",
+    progress: _Progress = False,
+) -> Ensemble:
+    """One run per value of ``seeds`` at ``key``; the statistics of the curves."""
     ...

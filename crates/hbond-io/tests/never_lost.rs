@@ -1,20 +1,18 @@
-//! Never NaN, never lost (issue 7): the writers refuse a non-finite value
-//! with an error naming the file, column, step and cell, and never write
-//! it; results stream to disk, so a run killed with SIGKILL leaves a
-//! `history.csv` that parses and ends on a complete row.
+//! Never NaN, never lost: the writers refuse a non-finite value with an
+//! error naming the file, column, step and cell, and never write it. (That
+//! the results stream to disk, so that a run killed with SIGKILL leaves a
+//! `history.csv` that parses and ends on a complete row, is tested through
+//! the binary, in the tests of hbond-cli.)
 
+use crate::util::{fabric, iso, scene, Sandbox};
 use hbond_core::params::*;
 use hbond_core::record::{CellView, FailureEvent, StepRecord};
 use hbond_core::{ContactState, FailureMode, Model};
 use hbond_io::output::{Files, OutputError};
 use hbond_io::rows::{CellRow, FailureRow, HistoryRow, Row};
-use hbond_io::scene;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 fn history_row(stage: &str, r: &StepRecord) -> Result<Vec<String>, OutputError> {
-    HistoryRow::new(stage, r).record()
+    HistoryRow::new(stage, r, 0.0).record()
 }
 
 fn cell_row(stage: &str, step: usize, c: &CellView) -> Result<Vec<String>, OutputError> {
@@ -25,26 +23,16 @@ fn failure_row(stage: &str, f: &FailureEvent) -> Result<Vec<String>, OutputError
     FailureRow::new(stage, f).record()
 }
 
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hbond-never-lost-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 /// A real record and cell of a small model.
 fn real_state() -> (StepRecord, CellView) {
-    let stages = [Stage::Isotropic {
-        name: None,
-        steps: 2,
-        pressure: 1e5,
-    }];
-    let fabric = Fabric {
-        directions: 36,
-        ..Fabric::default()
-    };
-    let mut model =
-        Model::for_stages(Material::default(), fabric, Numerics::default(), &stages).unwrap();
+    let stages = [iso(1e5, 2)];
+    let mut model = Model::for_stages(
+        Material::default(),
+        fabric(36),
+        Numerics::default(),
+        &stages,
+    )
+    .unwrap();
     model.strain_increment([1e-4, 1e-4, 0.0]).unwrap();
     (model.record(0, 7, 1), model.cell(9))
 }
@@ -161,17 +149,18 @@ fn cell_and_failure_writers_name_the_cell() {
 /// refused, `history.csv` holds exactly the rows written before it.
 #[test]
 fn a_refused_row_never_reaches_the_file() {
-    let dir = temp_dir("refused");
-    let sc = scene::from_str("stages: [{type: isotropic, pressure: 1.0e5, steps: 2}]\n").unwrap();
+    let sandbox = Sandbox::new();
+    let dir = sandbox.path();
+    let sc = scene("stages: [{type: isotropic, pressure: 1.0e5, steps: 2}]\n");
     let (good, _) = real_state();
-    let mut files = Files::create(&dir, &sc).unwrap();
+    let mut files = Files::create(dir, &sc).unwrap();
     files
-        .write(Some(&HistoryRow::new("stage1", &good)), &[], &[])
+        .write(Some(&HistoryRow::new("stage1", &good, 0.0)), &[], &[])
         .unwrap();
     let mut bad = good.clone();
     bad.step = 8;
     bad.q = f64::NAN;
-    let refused = files.write(Some(&HistoryRow::new("stage1", &bad)), &[], &[]);
+    let refused = files.write(Some(&HistoryRow::new("stage1", &bad, 0.0)), &[], &[]);
     assert!(matches!(
         refused,
         Err(OutputError::NonFinite {
@@ -191,90 +180,4 @@ fn a_refused_row_never_reaches_the_file() {
         !text.to_lowercase().contains("nan") && !text.contains("inf"),
         "{text}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// A scene that runs for minutes, writing a row per step.
-const LONG: &str = "name: long\n\
-    fabric: {directions: 360}\n\
-    output: {track_orientations_deg: [45, 90]}\n\
-    stages:\n  - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 50}\n\
-    \x20 - {name: shear, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.2, steps: 2000000}\n";
-
-/// Check that a CSV file parses, every row has the header's width and every
-/// numeric column parses, and that it ends on a complete row (a newline).
-fn check_complete(path: &Path, numeric_from: usize) -> usize {
-    let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.ends_with('\n'), "{}: ends mid-row", path.display());
-    let mut r = csv::ReaderBuilder::new().from_path(path).unwrap();
-    let width = r.headers().unwrap().len();
-    let mut n = 0;
-    for rec in r.records() {
-        let rec = rec.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert_eq!(
-            rec.len(),
-            width,
-            "{}: row {n} is incomplete",
-            path.display()
-        );
-        for (k, v) in rec.iter().enumerate().skip(numeric_from) {
-            if v != "true" && v != "false" && !v.chars().all(char::is_alphabetic) {
-                let x: f64 = v
-                    .parse()
-                    .unwrap_or_else(|_| panic!("{}: row {n}, column {k}: `{v}`", path.display()));
-                assert!(x.is_finite());
-            }
-        }
-        n += 1;
-    }
-    n
-}
-
-/// SIGKILL in the middle of a run: `history.csv` (and the other streams)
-/// parse, and end on a complete row, whatever the instant of the kill.
-#[test]
-fn sigkill_mid_run_leaves_complete_rows() {
-    let tmp = temp_dir("sigkill");
-    std::fs::write(tmp.join("long.yaml"), LONG).unwrap();
-    for (attempt, rows_before_kill) in [5usize, 60, 200].into_iter().enumerate() {
-        let out = tmp.join(format!("out{attempt}"));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_hbond"))
-            .arg("run")
-            .arg(tmp.join("long.yaml"))
-            .arg("-o")
-            .arg(&out)
-            .arg("--quiet")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let history = out.join("history.csv");
-        let t = Instant::now();
-        loop {
-            let lines = std::fs::read_to_string(&history)
-                .map(|t| t.lines().count())
-                .unwrap_or(0);
-            if lines > rows_before_kill {
-                break;
-            }
-            assert!(
-                child.try_wait().unwrap().is_none(),
-                "the run ended before the kill"
-            );
-            assert!(t.elapsed() < Duration::from_secs(60), "no progress");
-            std::thread::sleep(Duration::from_millis(2));
-        }
-        child.kill().unwrap(); // SIGKILL on Unix
-        let status = child.wait().unwrap();
-        assert!(!status.success());
-        let rows = check_complete(&history, 1);
-        assert!(rows >= rows_before_kill, "{rows} rows");
-        check_complete(&out.join("failures.csv"), 1);
-        check_complete(&out.join("cells.csv"), 1);
-        assert!(
-            !out.join("summary.json").exists(),
-            "a killed run writes no summary"
-        );
-    }
-    let _ = std::fs::remove_dir_all(&tmp);
 }

@@ -5,10 +5,10 @@
 //!
 //! `summary.json` is hashed with its `wall_time_s` removed.
 
+use crate::util::Sandbox;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
-use std::path::Path;
-use std::process::Command;
+use std::path::{Path, PathBuf};
 
 const SCENES: [&str; 4] = [
     "paper-biaxial-bonded",
@@ -24,22 +24,9 @@ const FILES: [&str; 5] = [
     "scene.yaml",
 ];
 
-fn golden_file() -> std::path::PathBuf {
+/// `tests/golden/sha256.txt` at the top of the workspace.
+fn golden_file() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/sha256.txt")
-}
-
-fn hbond(dir: &Path, args: &[&str]) -> Vec<u8> {
-    let out = Command::new(env!("CARGO_BIN_EXE_hbond"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("hbond runs");
-    assert!(
-        out.status.success(),
-        "hbond {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out.stdout
 }
 
 fn digest(bytes: &[u8]) -> String {
@@ -68,25 +55,22 @@ fn stable_bytes(path: &Path) -> Vec<u8> {
 
 #[test]
 fn built_in_scenes_write_the_golden_bytes() {
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = Sandbox::new();
     let mut got = BTreeMap::new();
     for scene in SCENES {
-        let yaml = hbond(tmp.path(), &["example", scene]);
+        let yaml = tmp.ok(&["example", scene]).stdout;
         let file = tmp.path().join(format!("{scene}.yaml"));
         std::fs::write(&file, yaml).unwrap();
         let out = format!("out-{scene}");
-        hbond(
-            tmp.path(),
-            &[
-                "run",
-                file.to_str().unwrap(),
-                "--quiet",
-                "-o",
-                &out,
-                "--set",
-                "fabric.directions=90",
-            ],
-        );
+        tmp.ok(&[
+            "run",
+            file.to_str().unwrap(),
+            "--quiet",
+            "-o",
+            &out,
+            "--set",
+            "fabric.directions=90",
+        ]);
         for f in FILES {
             let bytes = stable_bytes(&tmp.path().join(&out).join(f));
             got.insert(format!("{scene}/{f}"), digest(&bytes));

@@ -1,13 +1,15 @@
-//! Integration tests of the `hbond` binary: each runs the real executable in
-//! a fresh temporary directory.
+//! The commands of the `hbond` binary: each test runs the real executable
+//! in a fresh temporary directory ([`Sandbox`]).
 
+use crate::util::{header, rows, text, Sandbox};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-const HISTORY: &str = "stage,step,eps11,eps22,eps12,sig11,sig22,sig12,p,q,eps_v,bond_failure_ratio,failed_compression,failed_traction,failed_shear,active_fraction,sliding_fraction,iterations";
-const FAILURES: &str = "stage,step,orientation_deg,contact,mode,eps11,eps22,eps12";
-const CELLS: &str = "stage,step,orientation_deg,d1,d2,alpha_deg,fn1,ft1,fn2,contact1,contact2,eps_n,eps_t,collapsed";
+/// The header of an output file: its typed row's columns.
+fn columns<R: hbond_io::rows::Row>() -> String {
+    R::COLUMNS.join(",")
+}
 
 /// A small bonded biaxial test: fast, with failures in every mode.
 const SMALL: &str = "\
@@ -20,83 +22,6 @@ stages:
 output:
   track_orientations_deg: [49, 71]
 ";
-
-/// A fresh directory, and the binary run in it.
-struct Sandbox {
-    dir: tempfile::TempDir,
-}
-
-impl Sandbox {
-    fn new() -> Self {
-        Sandbox {
-            dir: tempfile::tempdir().expect("a temporary directory"),
-        }
-    }
-
-    fn path(&self) -> &Path {
-        self.dir.path()
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let p = self.path().join(name);
-        std::fs::write(&p, text).unwrap();
-        p
-    }
-
-    fn cmd(&self, args: &[&str]) -> Command {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_hbond"));
-        c.args(args).current_dir(self.path()).stdin(Stdio::null());
-        c
-    }
-
-    fn run(&self, args: &[&str]) -> Output {
-        self.cmd(args).output().expect("hbond runs")
-    }
-
-    /// Run and require exit code 0.
-    fn ok(&self, args: &[&str]) -> Output {
-        let out = self.run(args);
-        assert!(
-            out.status.success(),
-            "hbond {args:?} failed ({:?})\nstdout:\n{}\nstderr:\n{}",
-            out.status.code(),
-            text(&out.stdout),
-            text(&out.stderr)
-        );
-        out
-    }
-
-    fn read(&self, rel: &str) -> String {
-        std::fs::read_to_string(self.path().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"))
-    }
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn header(csv: &str) -> &str {
-    csv.lines().next().unwrap_or("")
-}
-
-/// Rows of a CSV text, checked to be complete: every row has the header's
-/// number of fields.
-fn rows(csv_text: &str) -> Vec<csv::StringRecord> {
-    let mut r = csv::Reader::from_reader(csv_text.as_bytes());
-    let n = r.headers().unwrap().len();
-    r.records()
-        .map(|x| {
-            let x = x.expect("a well-formed CSV row");
-            assert_eq!(
-                x.len(),
-                n,
-                "a row with {} fields instead of {n}: {x:?}",
-                x.len()
-            );
-            x
-        })
-        .collect()
-}
 
 #[test]
 fn default_scene_runs_and_writes_the_four_files_with_their_columns() {
@@ -118,9 +43,9 @@ fn default_scene_runs_and_writes_the_four_files_with_their_columns() {
             "the summary lacks `{what}`:\n{stdout}"
         );
     }
-    assert_eq!(header(&s.read("out/history.csv")), HISTORY);
-    assert_eq!(header(&s.read("out/failures.csv")), FAILURES);
-    assert_eq!(header(&s.read("out/cells.csv")), CELLS);
+    assert_eq!(header(&s.read("out/history.csv")), columns::<hbond_io::rows::HistoryRow>());
+    assert_eq!(header(&s.read("out/failures.csv")), columns::<hbond_io::rows::FailureRow>());
+    assert_eq!(header(&s.read("out/cells.csv")), columns::<hbond_io::rows::CellRow>());
     let summary: serde_json::Value = serde_json::from_str(&s.read("out/summary.json")).unwrap();
     assert_eq!(summary["status"], "completed");
     assert!(summary["peak"]["q"].as_f64().unwrap() > 0.0);
@@ -349,7 +274,7 @@ fn a_failing_run_is_reported_in_its_row_and_the_others_go_on() {
         "-o",
         "sw",
         "--set",
-        "fabric.opening_angle_deg=40,95",
+        "stages[1].lateral_stress=1e5,-5e4",
         "--set",
         "stages[1].steps=20",
     ]);
@@ -366,8 +291,9 @@ fn a_failing_run_is_reported_in_its_row_and_the_others_go_on() {
     let status = h.iter().position(|c| *c == "status").unwrap();
     let message = h.iter().position(|c| *c == "message").unwrap();
     assert_eq!(&r[0][status], "completed");
-    assert_eq!(&r[1][status], "invalid");
-    assert!(r[1][message].contains("opening_angle_deg"), "{:?}", &r[1]);
+    // A lateral stress in tension cannot be held once the bonds break.
+    assert_eq!(&r[1][status], "failed");
+    assert!(r[1][message].contains("cannot be held"), "{:?}", &r[1]);
 }
 
 fn svg_text(p: &Path) -> String {
@@ -397,7 +323,7 @@ fn plot_writes_svg_figures_with_their_titles() {
             "q_eps1.svg",
             vec![
                 "Deviatoric stress q against axial strain",
-                "axial strain ε1 [%]",
+                "axial strain ε1 from the end of consolidation [%]",
                 "q = σ11 − σ22 [kPa]",
             ],
         ),
@@ -543,7 +469,7 @@ fn ctrl_c_stops_after_the_step_and_leaves_a_valid_history() {
         "it says so: {err}"
     );
     let h = std::fs::read_to_string(&hist).unwrap();
-    assert_eq!(header(&h), HISTORY);
+    assert_eq!(header(&h), columns::<hbond_io::rows::HistoryRow>());
     let r = rows(&h);
     assert!(r.len() >= 19);
     assert!(h.ends_with('\n'), "the last row is complete");
@@ -567,8 +493,8 @@ fn ctrl_c_stops_after_the_step_and_leaves_a_valid_history() {
 }
 
 /// The README's scene reference is the text of `hbond schema`. After a
-/// change of the scene format, `HBOND_UPDATE_README=1 cargo test --test cli
-/// readme` rewrites the section.
+/// change of the scene format, `HBOND_UPDATE_README=1 cargo test
+/// -p hbond-cli --test tests readme` rewrites the section.
 #[test]
 fn readme_scene_reference_is_hbond_schema() {
     let s = Sandbox::new();
@@ -597,7 +523,7 @@ fn readme_scene_reference_is_hbond_schema() {
         readme[start..end].trim(),
         schema.trim(),
         "README's scene reference differs from `hbond schema`; \
-         `HBOND_UPDATE_README=1 cargo test --test cli readme` rewrites it"
+         `HBOND_UPDATE_README=1 cargo test -p hbond-cli --test tests readme` rewrites it"
     );
     for key in [
         "material.bond.strength.shear",

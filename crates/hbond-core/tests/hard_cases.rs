@@ -1,167 +1,20 @@
-//! Hard cases of issue 7: every input answered with a result or a clean
-//! error, never a panic, a NaN or a hang, and no lost data.
+//! Hard cases of the model: every input answered with a result or a clean
+//! error, never a panic, a NaN or a hang.
 //!
-//! One named test per case of the issue. Each runs a small cell set (36–90
-//! orientations) so the file takes well under a second in release mode, and
-//! every step of every run goes through [`Checked`], which asserts that the
-//! state is finite, that each cell is in equilibrium (`|R| / max|F|`) and a
-//! hexagon (`d > 0`, `0 < α < π`), and that no Broken contact exceeds the
-//! Coulomb limit.
+//! One named test per case. Each runs a small cell set (36–90 orientations)
+//! so the module takes well under a second in release mode, and every step
+//! of every run goes through [`Checked`], which holds the state to
+//! [`check_state`]: finite, each cell in equilibrium (`|R| / max|F|`) and a
+//! hexagon (`d > 0`, `0 < α < π`), no Broken contact beyond the Coulomb
+//! limit. The hard cases that read scenes or write files are in the tests
+//! of hbond-io.
 
+use crate::util::*;
 use hbond_core::driver::{Driver, Observer};
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
-use hbond_core::{ContactState, FailureMode, HbondError, Model};
-use hbond_io::output::Summary;
-use hbond_io::run::{run_scene, RunError, RunOptions};
-use hbond_io::scene;
-use std::path::PathBuf;
-use std::time::{Duration, Instant};
-
-/// Largest `|R| / max|F|` accepted in a committed cell.
-const RESIDUAL_TOL: f64 = 1e-9;
-
-fn fabric(n: usize) -> Fabric {
-    Fabric {
-        directions: n,
-        ..Fabric::default()
-    }
-}
-
-fn iso(pressure: f64, steps: usize) -> Stage {
-    Stage::Isotropic {
-        name: None,
-        steps,
-        pressure,
-    }
-}
-
-fn biaxial(steps: usize, axial_strain: f64) -> Stage {
-    Stage::Biaxial {
-        name: None,
-        steps,
-        lateral_stress: 1e5,
-        axial_strain,
-    }
-}
-
-fn strain(steps: usize, e11: f64, e22: f64) -> Stage {
-    Stage::General {
-        name: None,
-        steps,
-        e11: Some(Component::Strain(e11)),
-        e22: Some(Component::Strain(e22)),
-        e12: None,
-    }
-}
-
-fn unbonded() -> Material {
-    Material {
-        bond: None,
-        ..Material::default()
-    }
-}
-
-/// An observer that checks every committed state and keeps the records.
-#[derive(Default)]
-struct Checked {
-    history: Vec<StepRecord>,
-    failures: Vec<FailureEvent>,
-    worst_residual: f64,
-}
-
-/// Assert the invariants of a committed state: finite, in equilibrium,
-/// Coulomb respected by Broken contacts.
-fn check_state(model: &Model, r: &StepRecord) -> f64 {
-    for x in r.stress.iter().chain(&r.strain).chain([&r.p, &r.q]) {
-        assert!(x.is_finite(), "step {}: non-finite record {r:?}", r.step);
-    }
-    let res = model.residual();
-    // The one-shot scheme of MODEL.md §4 (no end-of-increment correction)
-    // leaves a residual of second order in the step, corrected by the next.
-    let tol = if model.numerics().equilibrium_corrections == 0 {
-        1e-3
-    } else {
-        RESIDUAL_TOL
-    };
-    assert!(res <= tol, "step {}: equilibrium residual {res:e}", r.step);
-    let a = model.cell_arrays();
-    let mu = model.law().mu;
-    for i in 0..a.len() {
-        for v in [a.d1[i], a.d2[i], a.alpha[i], a.fn1[i], a.ft1[i], a.fn2[i]] {
-            assert!(v.is_finite(), "step {}: cell {i} is not finite", r.step);
-        }
-        if !a.collapsed[i] {
-            let hexagon = a.d1[i] > 0.0
-                && a.d2[i] > 0.0
-                && a.alpha[i] > 0.0
-                && a.alpha[i] < std::f64::consts::PI;
-            assert!(
-                hexagon,
-                "step {}: cell {i} is inside out: {:?}",
-                r.step,
-                a.get(i)
-            );
-        }
-        if let ContactState::Broken(_) = a.c1[i] {
-            assert!(
-                a.ft1[i].abs() <= mu * a.fn1[i] * (1.0 + 1e-12),
-                "step {}: cell {i} beyond Coulomb: Ft1 = {:e}, Fn1 = {:e}",
-                r.step,
-                a.ft1[i],
-                a.fn1[i]
-            );
-        }
-    }
-    res
-}
-
-impl Observer for Checked {
-    fn on_step(
-        &mut self,
-        model: &Model,
-        r: &StepRecord,
-        f: &[FailureEvent],
-    ) -> hbond_core::Result<()> {
-        self.worst_residual = self.worst_residual.max(check_state(model, r));
-        self.history.push(r.clone());
-        self.failures.extend_from_slice(f);
-        Ok(())
-    }
-}
-
-struct Run {
-    model: Model,
-    obs: Checked,
-    result: Result<(), HbondError>,
-    elapsed: Duration,
-}
-
-fn run_with(m: Material, f: Fabric, n: Numerics, stages: &[Stage]) -> Run {
-    let mut model = Model::for_stages(m, f, n, stages).expect("valid parameters");
-    let mut obs = Checked::default();
-    let t = Instant::now();
-    let result = Driver::new(&mut model).run(stages, &mut obs).map(|_| ());
-    let elapsed = t.elapsed();
-    Run {
-        model,
-        obs,
-        result,
-        elapsed,
-    }
-}
-
-fn run(m: Material, f: Fabric, stages: &[Stage]) -> Run {
-    run_with(m, f, Numerics::default(), stages)
-}
-
-fn run_ok(m: Material, f: Fabric, stages: &[Stage]) -> Run {
-    let r = run(m, f, stages);
-    if let Err(e) = &r.result {
-        panic!("the run failed: {e}");
-    }
-    r
-}
+use hbond_core::{FailureMode, HbondError, Model};
+use std::time::Duration;
 
 /// True when the component `j` of `r` holds `target` within the driver's
 /// tolerance, relative to the largest stress (`numerics.stress_tolerance`
@@ -175,30 +28,7 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
 }
 
-/// A fresh, empty directory under the system temp dir.
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hbond-hard-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-/// The rows of a CSV file, header first.
-fn read_csv(path: &std::path::Path) -> Vec<Vec<String>> {
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .from_path(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    r.records()
-        .map(|rec| {
-            rec.expect("a complete CSV row")
-                .iter()
-                .map(str::to_string)
-                .collect()
-        })
-        .collect()
-}
-
-/// Case 1. With identical bonds an isotropic strain is the same in every
+/// With identical bonds an isotropic strain is the same in every
 /// cell, so every bond reaches `Rnc` at the same instant. One step past it:
 /// all 2N bonds fail in that step, at one located strain strictly inside it,
 /// all in compression; the stress stays finite and isotropic. Under stress
@@ -207,7 +37,7 @@ fn read_csv(path: &std::path::Path) -> Vec<Vec<String>> {
 #[test]
 fn every_bond_fails_in_one_step_under_isotropic_compression() {
     let n = 36;
-    let r = run_ok(Material::default(), fabric(n), &[strain(1, 0.02, 0.02)]);
+    let r = run_ok(material(), fabric(n), &[strain(1, 0.02, 0.02)]);
     let f = &r.obs.failures;
     assert_eq!(f.len(), 2 * n, "every bond of every cell fails");
     assert!(f
@@ -239,7 +69,7 @@ fn every_bond_fails_in_one_step_under_isotropic_compression() {
     );
 
     // Stress control: the failure pressure lies inside one of the five steps.
-    let r = run_ok(Material::default(), fabric(n), &[iso(2e6, 5)]);
+    let r = run_ok(material(), fabric(n), &[iso(2e6, 5)]);
     let h = &r.obs.history;
     let jump: Vec<usize> = (1..h.len())
         .filter(|&k| h[k].bond_failure_ratio > h[k - 1].bond_failure_ratio)
@@ -254,7 +84,7 @@ fn every_bond_fails_in_one_step_under_isotropic_compression() {
     }
 }
 
-/// Case 2. A dilatant proportional path (λ = −1.2) after consolidation, on
+/// A dilatant proportional path (λ = −1.2) after consolidation, on
 /// a fabric of opening angle 60° whose every cell is stretched across its
 /// mechanism: traction failures and lost contacts collapse the cells one
 /// after the other until none is left. The behaviour chosen (documented in
@@ -274,7 +104,7 @@ fn dilatant_traction_cascade_continues_at_zero_stress() {
             axial_strain: 0.1,
         },
     ];
-    let r = run_ok(Material::default(), f, &stages);
+    let r = run_ok(material(), f, &stages);
     let h = &r.obs.history;
     assert_eq!(h.len(), 221, "the stage runs to its end");
     let first = h
@@ -301,86 +131,13 @@ fn dilatant_traction_cascade_continues_at_zero_stress() {
     );
 }
 
-/// Case 3. A biaxial stage whose lateral stress is ramped into tension: the
-/// traction failures collapse the cells and `σ22` cannot be held. The stage
-/// stops with an error naming the stage and the strain reached; the files
-/// hold every step up to it, the last row at that very strain, and the
-/// summary says `failed`.
-#[test]
-fn lost_lateral_stress_stops_cleanly_and_keeps_the_history() {
-    let text = "name: lost-lateral\n\
-        fabric: {directions: 36}\n\
-        stages:\n\
-        \x20 - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 20}\n\
-        \x20 - {name: shear, type: biaxial, lateral_stress: -5.0e4, axial_strain: 0.05, steps: 200}\n";
-    let sc = scene::from_str(text).expect("a valid scene");
-    let dir = temp_dir("lost");
-    let t = Instant::now();
-    let (result, outcome) = run_scene(
-        &sc,
-        RunOptions {
-            keep_rows: true,
-            dir: Some(dir.clone()),
-            ..RunOptions::default()
-        },
-    );
-    assert!(t.elapsed() < Duration::from_secs(20), "no hang");
-    let err = outcome.expect_err("σ22 cannot be held");
-    let msg = err.to_string();
-    let RunError::Model(HbondError::StageFailed {
-        stage,
-        step,
-        strain,
-        reason,
-    }) = err
-    else {
-        panic!("not a stage failure: {msg}");
-    };
-    assert_eq!(stage, "shear");
-    assert!(
-        reason.contains("sigma22") && reason.contains("cannot be held"),
-        "{reason}"
-    );
-    assert!(
-        msg.contains("stage `shear` stopped at step") && msg.contains("eps11 ="),
-        "{msg}"
-    );
-    assert!(step > 20 && step < 220, "stopped inside the stage: {step}");
-
-    let rows = read_csv(&dir.join("history.csv"));
-    assert_eq!(rows[0][0], "stage");
-    let ncol = rows[0].len();
-    assert!(rows.iter().all(|r| r.len() == ncol), "complete rows");
-    assert_eq!(rows.len(), step + 2, "a header and the steps 0..={step}");
-    for (k, r) in rows[1..].iter().enumerate() {
-        assert_eq!(r[1], k.to_string(), "steps in order");
-    }
-    let last = rows.last().unwrap();
-    let col = |name: &str| rows[0].iter().position(|c| c == name).unwrap();
-    assert_eq!(last[col("step")], step.to_string());
-    for (k, name) in ["eps11", "eps22", "eps12"].iter().enumerate() {
-        let v: f64 = last[col(name)].parse().unwrap();
-        assert_eq!(
-            v, strain[k],
-            "{name}: the last row is at the strain of the message"
-        );
-    }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["status"], "failed");
-    assert!(summary["message"].as_str().unwrap().contains("shear"));
-    let result = result.expect("the results so far are kept");
-    assert_eq!(result.history.last().unwrap().step, step);
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
 /// Work and stored energy along a run, per unit initial volume.
 ///
 /// - Work in: `W = Σ ½ (σV|k−1 + σV|k) : Δε` (trapezoid), with
 ///   `σ:Δε = σ11 Δε11 + σ22 Δε22 + 2 σ12 Δε12` and `V = V0 det(I − ε)`.
 ///   `σV = Σ w (σV)_cell` is exactly the sum of the cells' meso-stresses,
 ///   and `(σV)_cell : δε` is the work of the cell's contact forces on the
-///   length increments of MODEL.md §2.
+///   length increments of docs/theory.md §2.2.
 /// - Stored: `E = Σ w [4 (Fn1²/2kn1 + Ft1²/2kt1) + 2 Fn2²/2kn2]`, each
 ///   contact with the stiffness of its state (collapsed cells store nothing).
 /// - Dissipated: `D = W − E`: sliding, and the energy released by failures.
@@ -468,7 +225,7 @@ fn run_energy(m: Material, n: Numerics, stages: &[Stage]) -> Energy {
     obs
 }
 
-/// Case 4. Three cycles of axial strain reversals at constant lateral
+/// Three cycles of axial strain reversals at constant lateral
 /// stress, on an unbonded specimen: contacts slide on loading, stick again
 /// at each reversal and slide the other way.
 ///
@@ -549,7 +306,7 @@ fn cyclic_reversals_dissipate_energy_and_do_not_drift() {
     // The elastic reference: a bond that never breaks, g = 0.
     let mut elastic = Material {
         rotation_constraint: false,
-        ..Material::default()
+        ..material()
     };
     elastic.bond.as_mut().unwrap().strength = Strength {
         compression: f64::INFINITY,
@@ -601,14 +358,14 @@ fn cyclic_reversals_dissipate_energy_and_do_not_drift() {
     }
 }
 
-/// Case 5. Ten steps to 10 % axial strain (and two to consolidate). The
+/// Ten steps to 10 % axial strain (and two to consolidate). The
 /// results are finite and in equilibrium, `σ22` is held, every failure is
 /// located strictly inside its step rather than at its end, and the run
 /// takes milliseconds.
 #[test]
 fn ten_huge_steps_to_ten_percent_axial_strain() {
     let stages = [iso(1e5, 2), biaxial(10, 0.1)];
-    let r = run_ok(Material::default(), fabric(90), &stages);
+    let r = run_ok(material(), fabric(90), &stages);
     assert!(r.elapsed < Duration::from_secs(10), "{:?}", r.elapsed);
     let h = &r.obs.history;
     assert_eq!(h.len(), 13);
@@ -655,7 +412,7 @@ fn scaled(m: &Material, s: f64) -> Material {
     m
 }
 
-/// Case 6. Stiffness scales of 1e3 and 1e12 N/m (with strengths and
+/// Stiffness scales of 1e3 and 1e12 N/m (with strengths and
 /// stresses scaled alike) give the same dimensionless response as the
 /// default 2e8 N/m; bond-to-particle stiffness ratios of 1e-3 and 1e3 run
 /// cleanly, and their elastic limits are right: a very stiff bond behaves
@@ -673,7 +430,7 @@ fn extreme_stiffness_ratios_and_scales() {
             },
         ]
     };
-    let base = Material::default();
+    let base = material();
     let reference = run_ok(base.clone(), fabric(36), &stages(1.0));
     for k in [1e3, 1e12] {
         let s = k / base.particle_stiffness.normal;
@@ -720,13 +477,13 @@ fn extreme_stiffness_ratios_and_scales() {
     assert!(soft > 100.0 * loose, "soft bond {soft} ≫ unbonded {loose}");
 }
 
-/// Case 7a. Strengths of 0 break every bond in the first increment, and
+/// Strengths of 0 break every bond in the first increment, and
 /// from then on the specimen is the unbonded one: same stresses and
 /// strains at every step.
 #[test]
 fn zero_strengths_break_at_once_and_equal_the_unbonded_specimen() {
     let n = 36;
-    let mut zero = Material::default();
+    let mut zero = material();
     zero.bond.as_mut().unwrap().strength = Strength {
         compression: 0.0,
         traction: 0.0,
@@ -753,103 +510,6 @@ fn zero_strengths_break_at_once_and_equal_the_unbonded_specimen() {
     }
 }
 
-/// Case 7b. Infinite strengths, written `.inf` in YAML or omitted, never
-/// break, even at 10 % axial strain; both spellings give the same run.
-#[test]
-fn infinite_strengths_never_break() {
-    let scene_with = |strength: &str| {
-        let text = format!(
-            "fabric: {{directions: 36}}\n\
-             material:\n\
-             \x20 bond: {{stiffness: {{normal: 2.0e8, tangential: 1.0e8}}, strength: {strength}}}\n\
-             stages:\n\
-             \x20 - {{type: isotropic, pressure: 1.0e5, steps: 20}}\n\
-             \x20 - {{type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.1, steps: 100}}\n"
-        );
-        scene::from_str(&text).unwrap_or_else(|e| panic!("{strength}: {e}"))
-    };
-    let spelled = scene_with("{compression: .inf, traction: .inf, shear: .inf}");
-    let omitted = scene_with("{}");
-    let b = spelled.material.bond.unwrap();
-    assert!(b.strength.compression == f64::INFINITY && b.strength.shear == f64::INFINITY);
-    assert_eq!(spelled.material, omitted.material);
-    let a = run_ok(
-        spelled.material.clone(),
-        spelled.fabric.clone(),
-        &spelled.stages,
-    );
-    let b = run_ok(
-        omitted.material.clone(),
-        omitted.fabric.clone(),
-        &omitted.stages,
-    );
-    assert!(a.obs.failures.is_empty());
-    let last = a.obs.history.last().unwrap();
-    assert_eq!(last.bond_failure_ratio, 0.0);
-    assert_eq!(last.active_fraction, 1.0);
-    assert!(last.q > 1e5);
-    assert_eq!(a.obs.history, b.obs.history);
-}
-
-/// Case 8. A direct tension test: `ε11` decreases (extension) at `σ22 = 0`
-/// from the unloaded bonded specimen, through the peak tensile stress and
-/// the traction failures, until every cell has collapsed. The summary
-/// reports the tensile strength, the peak of `−σ11`.
-#[test]
-fn direct_tension_reports_the_tensile_strength() {
-    let text = "name: tension\n\
-        fabric: {directions: 90}\n\
-        stages:\n\
-        \x20 - {name: pull, type: general, steps: 300, e11: {strain: -0.03}, s22: {stress: 0.0}}\n";
-    let sc = scene::from_str(text).expect("a valid scene");
-    let dir = temp_dir("tension");
-    let (result, outcome) = run_scene(
-        &sc,
-        RunOptions {
-            keep_rows: true,
-            dir: Some(dir.clone()),
-            ..RunOptions::default()
-        },
-    );
-    outcome.expect("the tension test completes");
-    let result = result.unwrap();
-    let peak = result
-        .history
-        .iter()
-        .map(|h| -h.stress()[0])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let s = &result.summary;
-    assert_eq!(s.tensile_strength, Some(peak));
-    assert!(peak > 1e5, "tensile strength {peak}");
-    assert!(s.failures.by_mode(FailureMode::Traction) > 0);
-    let last = result.history.last().unwrap();
-    assert!(
-        -last.stress()[0] < 0.5 * peak,
-        "past the peak: {:?}",
-        last.stress()
-    );
-    // Once every cell has collapsed nothing resists σ22, and ε22 is held
-    // (it used to run away at the last increment, to ε22 = −13).
-    let h = &result.history;
-    let gone = h
-        .iter()
-        .position(|r| r.active_fraction == 0.0)
-        .expect("the specimen comes apart");
-    assert!(h[gone..]
-        .iter()
-        .all(|r| r.strain()[1] == h[gone].strain()[1]));
-    assert!(h[gone].strain()[1].abs() < 0.1, "{:?}", h[gone].strain());
-    assert!(result
-        .history
-        .iter()
-        .all(|h| h.stress()[1].abs() < 1e-7 * peak));
-    let on_disk: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(on_disk["tensile_strength"].as_f64(), Some(peak));
-    let _: &Summary = s;
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
 /// `(min l1, min l2)` over the cells, in units of `2r`.
 fn shortest(m: &Model) -> (f64, f64) {
     let a = m.cell_arrays();
@@ -864,7 +524,7 @@ fn shortest(m: &Model) -> (f64, f64) {
     out
 }
 
-/// Case 9. Extreme isotropic compression, far past the bond failures, until
+/// Extreme isotropic compression, far past the bond failures, until
 /// the secondary contacts engage (`l2 < 2r`). The stress
 /// keeps rising with the strain (the secondary contacts keep the response
 /// stable), and every state is finite and in equilibrium. Pushed further,
@@ -874,7 +534,7 @@ fn shortest(m: &Model) -> (f64, f64) {
 #[test]
 fn extreme_compression_engages_secondary_contacts() {
     let stages = [strain(60, 0.3, 0.3), strain(60, 0.3, 0.3)];
-    let r = run_ok(Material::default(), fabric(36), &stages);
+    let r = run_ok(material(), fabric(36), &stages);
     let h = &r.obs.history;
     for k in 2..h.len() {
         assert!(h[k].stress[0] > h[k - 1].stress[0], "step {k}: stable");
@@ -890,7 +550,7 @@ fn extreme_compression_engages_secondary_contacts() {
         e22: Some(Component::Strain(0.45)),
         e12: None,
     });
-    let r = run(Material::default(), fabric(36), &stages);
+    let r = run(material(), fabric(36), &stages);
     let Err(HbondError::StageFailed {
         stage,
         step,
@@ -908,7 +568,7 @@ fn extreme_compression_engages_secondary_contacts() {
     assert_eq!(last.strain, *strain);
 }
 
-/// Case 10. A strongly anisotropic fabric (amplitude 0.9). Along the axes
+/// A strongly anisotropic fabric (amplitude 0.9). Along the axes
 /// the mirror reduction gives the same run as the full set; oblique
 /// (θa = 30°), the biaxial test shears the specimen (`σ12 ≠ 0` at
 /// `ε12 = 0`) and still runs cleanly.
@@ -917,7 +577,7 @@ fn strongly_anisotropic_fabric() {
     let mut f = fabric(90);
     f.anisotropy.amplitude = 0.9;
     let stages = [iso(1e5, 20), biaxial(100, 0.05)];
-    let half = run_ok(Material::default(), f.clone(), &stages);
+    let half = run_ok(material(), f.clone(), &stages);
     assert!(half.model.orientations().mirrored);
     let w = &half.model.orientations().full_weight;
     assert!(w.iter().all(|&w| w > 0.0));
@@ -925,7 +585,7 @@ fn strongly_anisotropic_fabric() {
         symmetry: Symmetry::Off,
         ..Numerics::default()
     };
-    let full = run_with(Material::default(), f.clone(), off, &stages);
+    let full = run_with(material(), f.clone(), off, &stages);
     full.result.as_ref().expect("full set runs");
     assert_eq!(half.obs.failures.len(), full.obs.failures.len());
     for (a, b) in half.obs.history.iter().zip(&full.obs.history) {
@@ -934,7 +594,7 @@ fn strongly_anisotropic_fabric() {
         }
     }
     f.anisotropy.direction_deg = 30.0;
-    let oblique = run_ok(Material::default(), f, &stages);
+    let oblique = run_ok(material(), f, &stages);
     let last = oblique.obs.history.last().unwrap();
     assert!(
         last.stress[2].abs() > 1e3,
@@ -944,7 +604,7 @@ fn strongly_anisotropic_fabric() {
     assert!(held(last, 1, 1e5));
 }
 
-/// Case 11. Opening angles 1° inside each end of the admissible range
+/// Opening angles 1° inside each end of the admissible range
 /// (30°, 90°): at 31° the cells start with `l2` just above `2r`, at 89° with
 /// `l1` just above it, and a biaxial test brings the secondary contacts in.
 #[test]
@@ -955,7 +615,7 @@ fn opening_angles_one_degree_inside_the_admissible_range() {
             ..fabric(90)
         };
         let stages = [iso(1e5, 20), biaxial(200, 0.1)];
-        let r = run_ok(Material::default(), f, &stages);
+        let r = run_ok(material(), f, &stages);
         let h = &r.obs.history;
         assert_eq!(h.len(), 221, "α0 = {a0}");
         for rec in &h[20..] {

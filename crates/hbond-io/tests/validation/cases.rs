@@ -1,37 +1,29 @@
-//! Input validation of issue 7, table-driven: every bad input gets an error
-//! naming the field by its scene path (with the line and column where the
-//! parser gives them), the value, and the valid range or the reason.
-//!
-//! Each case is a scene and the fragments its message must contain. The
-//! library error ([`scene::from_str`]) is tested for every case, and a few
-//! go through the real binary, which must exit with status 2.
-
-use hbond_io::output::OutputError;
-use hbond_io::run::{run_scene, RunError, RunOptions};
-use hbond_io::scene::{self, SceneError};
-use std::path::PathBuf;
-use std::process::Command;
+//! The table of bad scenes: each case is a scene and the fragments its
+//! message must contain. The tests of hbond-io check the library's error
+//! for every case; the tests of hbond-cli include this file (by `#[path]`)
+//! and run a few cases through the binary. It depends on nothing but std.
 
 /// A valid stage list, appended to scenes that test something else.
-const STAGES: &str = "stages:\n  - {type: isotropic, pressure: 1.0e5, steps: 2}\n";
+pub const STAGES: &str = "stages:\n  - {type: isotropic, pressure: 1.0e5, steps: 2}\n";
 
 /// A bonded material whose bond block a case can edit.
-const BOND: &str = "  bond:\n    stiffness: {normal: 2.0e8, tangential: 1.0e8}\n";
+pub const BOND: &str = "  bond:\n    stiffness: {normal: 2.0e8, tangential: 1.0e8}\n";
 
-struct Case {
-    /// What the case tests, from the issue's list.
-    what: &'static str,
+/// A bad scene and what its error must say.
+pub struct Case {
+    /// What the case tests.
+    pub what: &'static str,
     /// The scene.
-    yaml: String,
+    pub yaml: String,
     /// The error's path.
-    path: &'static str,
+    pub path: &'static str,
     /// The line of the offending key, when the parser gives it.
-    line: Option<usize>,
+    pub line: Option<usize>,
     /// Fragments of the rendered message (the value, the range, the reason).
-    fragments: &'static [&'static str],
+    pub fragments: &'static [&'static str],
 }
 
-fn case(
+pub fn case(
     what: &'static str,
     yaml: impl Into<String>,
     path: &'static str,
@@ -47,11 +39,13 @@ fn case(
     }
 }
 
-fn with_stages(head: &str) -> String {
+/// `head`, followed by the valid [`STAGES`].
+pub fn with_stages(head: &str) -> String {
     format!("{head}{STAGES}")
 }
 
-fn cases() -> Vec<Case> {
+/// The table.
+pub fn cases() -> Vec<Case> {
     vec![
         // An unknown key, with a suggestion.
         case(
@@ -81,7 +75,7 @@ fn cases() -> Vec<Case> {
             with_stages("fabric:\n  directions: many\n"),
             "fabric.directions",
             Some(2),
-            &["invalid type: string \"many\"", "expected a whole number ≥ 0"],
+            &["invalid type: string \"many\"", "expected a whole number ≥ 2"],
         ),
         case(
             "wrong type, number",
@@ -95,7 +89,7 @@ fn cases() -> Vec<Case> {
             "stages:\n  - {type: isotropic, pressure: 1.0e5, steps: -3}\n",
             "stages[0].steps",
             Some(2),
-            &["`-3`", "expected a whole number ≥ 0"],
+            &["`-3`", "expected a whole number in [1, 100000000]"],
         ),
         // A missing required key.
         case(
@@ -342,253 +336,4 @@ fn cases() -> Vec<Case> {
             &["at least one stage is needed"],
         ),
     ]
-}
-
-/// Every case of the table is refused by the library with its path, line
-/// and message fragments.
-#[test]
-fn every_bad_input_is_refused_with_path_value_and_range() {
-    let mut failures = Vec::new();
-    for c in cases() {
-        let e: SceneError = match scene::from_str(&c.yaml) {
-            Ok(_) => {
-                failures.push(format!("{}: accepted\n{}", c.what, c.yaml));
-                continue;
-            }
-            Err(e) => e,
-        };
-        let text = e.to_string();
-        let mut bad = Vec::new();
-        if e.path != c.path {
-            bad.push(format!("path `{}`, expected `{}`", e.path, c.path));
-        }
-        if c.line.is_some() && e.line != c.line {
-            bad.push(format!("line {:?}, expected {:?}", e.line, c.line));
-        }
-        if c.line.is_some() && e.column.is_none() {
-            bad.push("no column".into());
-        }
-        if !c.path.is_empty() && !text.contains(&format!("`{}`", c.path)) {
-            bad.push("the message does not name the path".into());
-        }
-        for f in c.fragments {
-            if !text.contains(f) {
-                bad.push(format!("missing `{f}`"));
-            }
-        }
-        if !bad.is_empty() {
-            failures.push(format!("{}: {}\n  message: {text}", c.what, bad.join("; ")));
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
-}
-
-/// The same stages given to the core directly (as the Python wheel does)
-/// are refused by the driver before any step, with the same field paths.
-#[test]
-fn the_core_refuses_the_same_stages() {
-    use hbond_core::driver::{self, Recorder};
-    use hbond_core::params::*;
-    use hbond_core::{HbondError, Model};
-    let material = Material {
-        bond: None,
-        ..Material::default()
-    };
-    let fabric = Fabric {
-        directions: 36,
-        ..Fabric::default()
-    };
-    let bad = [
-        (vec![], "stages", "at least one stage"),
-        (
-            vec![Stage::Isotropic {
-                name: None,
-                steps: 0,
-                pressure: 1e5,
-            }],
-            "stages[0].steps",
-            "at least 1 step",
-        ),
-        (
-            vec![Stage::Isotropic {
-                name: None,
-                steps: 3,
-                pressure: -1e5,
-            }],
-            "stages[0].pressure",
-            "cannot be reached",
-        ),
-        (
-            vec![Stage::General {
-                name: None,
-                steps: 3,
-                e11: Some(Component::Strain(f64::NAN)),
-                e22: None,
-                e12: None,
-            }],
-            "stages[0].e11.strain",
-            "finite",
-        ),
-    ];
-    for (stages, field, reason) in bad {
-        let mut model = Model::for_stages(
-            material.clone(),
-            fabric.clone(),
-            Numerics::default(),
-            &stages,
-        )
-        .unwrap();
-        let mut rec = Recorder::default();
-        match driver::run(&mut model, &stages, &mut rec) {
-            Err(HbondError::InvalidParameter {
-                field: f,
-                reason: r,
-                ..
-            }) => {
-                assert_eq!(f, field);
-                assert!(r.contains(reason), "{field}: {r}");
-            }
-            other => panic!("{field}: {other:?}"),
-        }
-        assert!(rec.history.is_empty(), "{field}: refused before any step");
-    }
-    let bad_fabric = Fabric {
-        directions: 1,
-        ..Fabric::default()
-    };
-    let e = Model::new(material, bad_fabric, Numerics::default()).unwrap_err();
-    assert!(e.to_string().contains("`fabric.directions`: 1"), "{e}");
-}
-
-/// A fresh, empty directory under the system temp dir.
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hbond-validation-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// A long scene: if the output directory were checked after the run, the
-/// refusal would come only after all of its steps.
-const LONG: &str = "name: long\n\
-    fabric: {directions: 720}\n\
-    stages:\n  - {type: isotropic, pressure: 1.0e5, steps: 100}\n\
-    \x20 - {type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.1, steps: 100000}\n";
-
-/// An output directory that cannot be written (here: below a regular file,
-/// which fails also for root) is refused before the run starts: nothing is
-/// computed and the error names the directory.
-#[test]
-fn unwritable_output_directory_is_refused_before_the_run() {
-    let tmp = temp_dir("unwritable");
-    let file = tmp.join("a-file");
-    std::fs::write(&file, "not a directory").unwrap();
-    let dir = file.join("out");
-    let sc = scene::from_str(LONG).unwrap();
-    let t = std::time::Instant::now();
-    let (result, outcome) = run_scene(
-        &sc,
-        RunOptions {
-            dir: Some(dir.clone()),
-            ..RunOptions::default()
-        },
-    );
-    assert!(result.is_none(), "nothing was computed");
-    match outcome {
-        Err(RunError::Output(e @ OutputError::Io { .. })) => {
-            let msg = e.to_string();
-            assert!(msg.contains(&dir.display().to_string()), "{msg}");
-        }
-        other => panic!("{other:?}"),
-    }
-    assert!(t.elapsed().as_secs_f64() < 5.0, "refused before the run");
-
-    // Through the binary: exit status 2 and the message on stderr.
-    let scene_file = tmp.join("long.yaml");
-    std::fs::write(&scene_file, LONG).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_hbond"))
-        .arg("run")
-        .arg(&scene_file)
-        .arg("-o")
-        .arg(&dir)
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("cannot write") && err.contains(&dir.display().to_string()),
-        "{err}"
-    );
-    let _ = std::fs::remove_dir_all(&tmp);
-}
-
-fn hbond(args: &[&str], cwd: &std::path::Path) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_hbond"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-/// Bad scenes through the real binary: `validate` and `run` exit with
-/// status 2 and print the located message; `run` writes nothing.
-#[test]
-fn the_binary_exits_2_with_the_message() {
-    let tmp = temp_dir("binary");
-    let table = cases();
-    for what in [
-        "unknown key",
-        "NaN radius",
-        "opening angle at the lower end",
-    ] {
-        let c = table.iter().find(|c| c.what == what).unwrap();
-        let f = tmp.join("bad.yaml");
-        std::fs::write(&f, &c.yaml).unwrap();
-        for cmd in ["validate", "run"] {
-            let args: &[&str] = if cmd == "run" {
-                &["run", "bad.yaml", "--quiet"]
-            } else {
-                &["validate", "bad.yaml"]
-            };
-            let (code, err) = hbond(args, &tmp);
-            assert_eq!(code, Some(2), "{what}, {cmd}: {err}");
-            assert!(
-                err.starts_with("hbond: error: bad.yaml: "),
-                "{what}, {cmd}: {err}"
-            );
-            assert!(
-                err.contains(&format!("`{}` (line {}", c.path, c.line.unwrap())),
-                "{err}"
-            );
-            for frag in c.fragments {
-                assert!(
-                    err.contains(frag),
-                    "{what}, {cmd}: missing `{frag}` in {err}"
-                );
-            }
-        }
-        assert!(!tmp.join("hbond-out").exists(), "{what}: nothing written");
-    }
-    // A `--set` override is named as the source of the bad value.
-    std::fs::write(
-        tmp.join("good.yaml"),
-        with_stages("fabric: {directions: 36}\n"),
-    )
-    .unwrap();
-    let (code, err) = hbond(
-        &["validate", "good.yaml", "--set", "fabric.directions=1"],
-        &tmp,
-    );
-    assert_eq!(code, Some(2), "{err}");
-    assert!(
-        err.contains("`fabric.directions`") && err.contains("1 is invalid"),
-        "{err}"
-    );
-    assert!(err.contains("--set fabric.directions=1"), "{err}");
-    let _ = std::fs::remove_dir_all(&tmp);
 }

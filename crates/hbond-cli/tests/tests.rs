@@ -1,0 +1,22 @@
+//! The integration tests of hbond-cli, in one test binary; every module
+//! runs the real `hbond` executable:
+//!
+//! - [`cli`]: the commands, their files, messages and exit codes;
+//! - [`first_hour`]: what a new user meets first: built-in names,
+//!   overwrites, the strain origin, honest summaries and figures;
+//! - [`golden`]: the sha256 of every output of the built-in scenes;
+//! - [`validation`]: bad scenes and output directories refused with
+//!   status 2;
+//! - [`never_lost`]: a run killed with SIGKILL leaves complete rows.
+//!
+//! [`util`] holds the [`util::Sandbox`] they run the binary in. The paper's
+//! regression tests are a test binary of their own, `--test paper`.
+
+mod util;
+
+mod cli;
+mod first_hour;
+mod golden;
+mod never_lost;
+mod sweeps;
+mod validation;

@@ -1,0 +1,975 @@
+//! Batched material points for a finite-element code: the MGIS contract.
+//!
+//! [`Points`] holds `n` independent material points that share one material,
+//! fabric and numerics; each has its own cells (every orientation, no mirror
+//! reduction, so any strain, shear included, may be applied) and its own
+//! state. A finite-element code integrates every point from its committed
+//! begin-of-step state `s0` to a trial end-of-step state `s1`
+//! ([`Points::integrate`]), asks for the stress and, optionally, the
+//! consistent tangent, then calls [`Points::update`] (`s0 ← s1`) after a
+//! converged global iteration or [`Points::revert`] (discard `s1`) to retry.
+//! A Newton iteration calls `integrate` again and again from the same `s0`:
+//! each call advances the trial cells from the committed ones, exactly as
+//! [`crate::Model::evaluate`] does, and never accumulates.
+//!
+//! # The stress
+//!
+//! Each point's stress is the homogenized stress of docs/theory.md §7.4,
+//! eqs. (41)–(42), after the cells advanced by the point's strain increment
+//! with the kinematics of eqs. (6)–(8) and the event scheme of §9.1. The
+//! arithmetic is that of [`crate::Model`] in the same order: a point fed the
+//! increments of a `Model` (through [`crate::Model::strain_increment`]) has
+//! its stress and its cells bit for bit.
+//!
+//! # The consistent tangent
+//!
+//! The tangent is `D = ∂σ1/∂Δε` at fixed `s0`: the exact derivative of the
+//! stress that [`Points::integrate`] returns, the operator that gives a
+//! global Newton its quadratic convergence. It is eq. (58) of docs/theory.md
+//! §9.7,
+//!
+//! ```text
+//! D_ij = (1/V) Σ w ∂(σV)_i/∂Δε_j − (σ_i/V) ∂V/∂ε_j ,   V = V0 det(I − ε0 − Δε),
+//! ```
+//!
+//! with each cell's part `∂(σV)/∂Δε = M ∂(δl1, δl2)/∂Δε` rotated by eq. (40),
+//! as in eq. (59), but with two differences from the tangent of the trial
+//! state that [`crate::Model::evaluate`] gives:
+//!
+//! - `∂(δl1, δl2)/∂Δε` is the derivative of the length update itself: eq. (7)
+//!   gives `−l1 (cos²θ, sin²θ, 2 sinθ cosθ)` with `l1` at the **start** of the
+//!   step (eq. (59) evaluated at `s0`), eq. (8) the same times `e^(−δε_n)`;
+//! - `M = ∂((σV)nn, (σV)tt)/∂(δl1, δl2)` is the derivative of the whole
+//!   increment of the cell, by forward-mode differentiation through it: the
+//!   passes of eq. (24), the events located inside the step by eq. (49)
+//!   (their fraction moves with the increment; a force snapped to a strength
+//!   is constant), the state changes of §4.2, and the equilibrium corrections
+//!   of §5.6 (eqs. (30)–(31)), then eqs. (39) and (35) at the end state.
+//!
+//! The tangent of the trial state (eqs. (59)–(61) at `s1`) differs from this
+//! one by terms of the order of the step (about 1e-4 relative at a strain
+//! step of 1e-4); this one equals centred finite differences of `integrate`
+//! to rounding wherever no event enters or leaves the step (tested in
+//! `tests/points.rs`).
+//!
+//! # Failures
+//!
+//! An increment that is not finite, too large (a component of magnitude 0.5
+//! or more, as [`crate::Model::strain_increment`] refuses), that would invert
+//! a point (eq. (57)), or a stress that is not finite makes [`Points::integrate`] return a [`PointFailure`]: the first
+//! failed point's index, a message and a proposed step factor below 1 (like
+//! MGIS's `rdt`). `s0` of every point is untouched and the trial is
+//! discarded.
+//!
+//! # Threads
+//!
+//! With the `parallel` feature, the points are spread over rayon's threads
+//! (`numerics.threads`: 0 for all cores, 1 for the calling thread only, `n`
+//! for a pool of `n`); with fewer points than threads, the cells of each
+//! point are spread instead, in the fixed chunks of [`crate::cells`]. Each
+//! point's arithmetic is the same on any thread, so the results are bitwise
+//! identical for any thread count and with the feature off
+//! (docs/theory.md §10.13).
+//!
+//! ```
+//! use hbond_core::params::{Fabric, Material, Numerics};
+//! use hbond_core::Points;
+//!
+//! let fabric = Fabric { directions: 30, ..Fabric::default() };
+//! let mut pts = Points::new(Material::default(), fabric, Numerics::default(), 4)?;
+//! let de = vec![[1e-4, -2e-5, 0.0]; 4];
+//! let r = pts.integrate(&de, true).expect("a small increment");
+//! assert!(r.stress[0][0] > 0.0);
+//! let d = r.tangent.unwrap()[0];
+//! assert!(d[0][0] > 0.0);
+//! pts.update();
+//! assert_eq!(pts.strain(2), [1e-4, -2e-5, 0.0]);
+//! # Ok::<(), hbond_core::HbondError>(())
+//! ```
+
+mod kernel;
+
+use crate::cell::{Cell, Failures};
+use crate::cells::{self, CellArrays, CellChunk, Sums, CHUNK};
+use crate::contact::ContactLaw;
+use crate::error::{sci, HbondError, Result};
+use crate::fabric::{cell_volume, Orientations};
+use crate::model::{strain_admissible, Matrix3};
+use crate::params::{Fabric, Kinematics, Material, Numerics};
+use crate::Model;
+use kernel::{Dual, GCell};
+#[cfg(feature = "parallel")]
+use std::sync::Arc;
+use thiserror::Error;
+
+/// Why a point could not be integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FailureKind {
+    /// A component of the increment is NaN or infinite. Cutting the step
+    /// does not help: the caller's increment is wrong.
+    NonFiniteIncrement,
+    /// A component of the increment has a magnitude of 0.5 or more, beyond
+    /// the small-strain kinematics (docs/theory.md §9.3). Use a smaller step.
+    IncrementTooLarge,
+    /// The total strain would invert the point: `I − ε` would no longer be
+    /// positive definite (docs/theory.md eq. (57)). The step factor brings
+    /// the strain back inside.
+    Inverted,
+    /// The stress is not finite. Use a smaller step.
+    NonFiniteStress,
+    /// The caller gave a number of increments other than the number of
+    /// points; `point` is the first index without a match.
+    WrongLength,
+}
+
+/// The failure of one point in [`Points::integrate`]: the MGIS error report.
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("material point {point}: {message} (proposed step factor {step})", step = sci(*step_factor))]
+pub struct PointFailure {
+    /// Index of the first point that failed.
+    pub point: usize,
+    /// Why.
+    pub kind: FailureKind,
+    /// The message, in the terms of docs/theory.md.
+    pub message: String,
+    /// The proposed factor on the step, in `(0, 1)`, like MGIS's `rdt`.
+    pub step_factor: f64,
+}
+
+/// What [`Points::integrate`] returns: each point's trial stress and, when
+/// asked, its consistent tangent, borrowed from the points' buffers.
+#[derive(Clone, Copy, Debug)]
+pub struct Integration<'a> {
+    /// The trial stress `[σ11, σ22, σ12]` of each point \[Pa\].
+    pub stress: &'a [[f64; 3]],
+    /// The consistent tangent `∂σ1/∂Δε` of each point (rows σ11, σ22, σ12;
+    /// columns Δε11, Δε22, Δε12) \[Pa\], when asked for.
+    pub tangent: Option<&'a [Matrix3]>,
+}
+
+/// A point's failure, before it is reported.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Failed {
+    kind: FailureKind,
+    message: String,
+    step_factor: f64,
+}
+
+/// One material point: its own contact law (the strengths scaled by its
+/// factor), its committed and trial cells and its strain and stress.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Point {
+    pub(crate) law: ContactLaw,
+    pub(crate) factor: f64,
+    pub(crate) state: CellArrays,
+    pub(crate) trial: CellArrays,
+    pub(crate) strain: [f64; 3],
+    pub(crate) stress: [f64; 3],
+    trial_de: [f64; 3],
+    trial_stress: [f64; 3],
+    trial_events: usize,
+    failed: Option<Failed>,
+}
+
+/// `n` independent H-bond material points sharing one material, fabric and
+/// numerics, each with a committed state `s0` and a trial state `s1`.
+#[derive(Clone)]
+pub struct Points {
+    pub(crate) material: Material,
+    pub(crate) fabric: Fabric,
+    pub(crate) numerics: Numerics,
+    pub(crate) law: ContactLaw,
+    pub(crate) orient: Orientations,
+    pub(crate) v0: f64,
+    pub(crate) points: Vec<Point>,
+    stress_out: Vec<[f64; 3]>,
+    tangent_out: Vec<Matrix3>,
+    trial_valid: bool,
+    #[cfg(feature = "parallel")]
+    pool: Option<Arc<rayon::ThreadPool>>,
+    cell_updates: u64,
+}
+
+impl std::fmt::Debug for Points {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Points")
+            .field("points", &self.points.len())
+            .field("cells", &self.orient.len())
+            .field("trial_valid", &self.trial_valid)
+            .finish()
+    }
+}
+
+/// The law of `base` with its three bond strengths times `f`.
+fn scaled(base: &ContactLaw, f: f64) -> ContactLaw {
+    let mut law = *base;
+    if f != 1.0 {
+        law.rnc *= f;
+        law.rnt *= f;
+        law.rs *= f;
+    }
+    law
+}
+
+/// The contact law of a validated material and numerics, as [`Model`] builds it.
+fn law_of(material: &Material, numerics: &Numerics) -> ContactLaw {
+    ContactLaw::with_corrections(
+        material,
+        numerics.scheme,
+        numerics.max_events_per_step,
+        numerics.recontact,
+        numerics.equilibrium_corrections,
+    )
+}
+
+fn add_sums(total: &mut Sums, o: &Sums) {
+    for k in 0..3 {
+        total.sigma_v[k] += o.sigma_v[k];
+        for j in 0..3 {
+            total.tangent[k][j] += o.tangent[k][j];
+        }
+    }
+    total.failures += o.failures;
+    total.collapses += o.collapses;
+}
+
+/// Store cell `c` at `i` of `out`.
+#[inline(always)]
+fn store(out: &mut CellChunk<'_>, i: usize, c: &Cell, f: Failures) {
+    out.d1[i] = c.d1;
+    out.d2[i] = c.d2;
+    out.alpha[i] = c.alpha;
+    out.sa[i] = c.sa;
+    out.ca[i] = c.ca;
+    out.fn1[i] = c.fn1;
+    out.ft1[i] = c.ft1;
+    out.fn2[i] = c.fn2;
+    out.d0_1[i] = c.d0_1;
+    out.d0_2[i] = c.d0_2;
+    out.c1[i] = c.c1;
+    out.c2[i] = c.c2;
+    out.collapsed[i] = c.collapsed;
+    out.failed1[i] = c.failed1;
+    out.failed2[i] = c.failed2;
+    out.fails[i] = f;
+}
+
+/// Every array of `a` as one chunk.
+fn whole(a: &mut CellArrays) -> CellChunk<'_> {
+    CellChunk {
+        d1: &mut a.d1,
+        d2: &mut a.d2,
+        alpha: &mut a.alpha,
+        sa: &mut a.sa,
+        ca: &mut a.ca,
+        fn1: &mut a.fn1,
+        ft1: &mut a.ft1,
+        fn2: &mut a.fn2,
+        d0_1: &mut a.d0_1,
+        d0_2: &mut a.d0_2,
+        c1: &mut a.c1,
+        c2: &mut a.c2,
+        collapsed: &mut a.collapsed,
+        failed1: &mut a.failed1,
+        failed2: &mut a.failed2,
+        fails: &mut a.fails,
+    }
+}
+
+/// What one point's integration shares with the others.
+#[derive(Clone, Copy)]
+struct Shared<'a> {
+    kin: Kinematics,
+    orient: &'a Orientations,
+    v0: f64,
+}
+
+/// Advance the cells `start..start + len` of `begin` by `de` into `out` at
+/// `off..off + len`, and sum them as [`cells::update`] sums one chunk
+/// (docs/theory.md eqs. (40), (58)–(59)).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn advance_chunk(
+    law: &ContactLaw,
+    sh: Shared<'_>,
+    begin: &CellArrays,
+    out: &mut CellChunk<'_>,
+    off: usize,
+    start: usize,
+    len: usize,
+    de: &[f64; 3],
+    tangent: bool,
+) -> Sums {
+    let mut sums = Sums::default();
+    let o = sh.orient;
+    let (cos, sin, weight) = (
+        &o.cos[start..start + len],
+        &o.sin[start..start + len],
+        &o.weight[start..start + len],
+    );
+    for j in 0..len {
+        let cell0 = begin.get(start + j);
+        let (c, s, w) = (cos[j], sin[j], weight[j]);
+        let (l1, l2) = (cell0.l1(), cell0.l2());
+        let (dl1, dl2) = cells::length_increments(sh.kin, l1, l2, c, s, de);
+        let (cell, f, m) = if tangent {
+            let mut g = GCell::<Dual>::from_cell(&cell0);
+            let f = g.advance(law, Dual::var(dl1, 0), Dual::var(dl2, 1));
+            let (nn, tt) = g.sigma_v(law);
+            (g.value(), f, [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]])
+        } else {
+            let mut g = GCell::<f64>::from_cell(&cell0);
+            let f = g.advance(law, dl1, dl2);
+            (g.value(), f, [[0.0; 2]; 2])
+        };
+        if f[0] >= 0.0 || f[1] >= 0.0 {
+            sums.failures += 1;
+        }
+        if cell.collapsed && !cell0.collapsed {
+            sums.collapses += 1;
+        }
+        // cells::accumulate, with the derivative of the whole increment.
+        let (nn, tt) = cell.sigma_v(law);
+        let (cc, ss, cs) = (c * c, s * s, c * s);
+        sums.sigma_v[0] += w * (nn * cc + tt * ss);
+        sums.sigma_v[1] += w * (nn * ss + tt * cc);
+        sums.sigma_v[2] += w * ((nn - tt) * cs);
+        if tangent {
+            // ∂(δl1, δl2)/∂Δε of eq. (7) (lengths at the start) or eq. (8).
+            let (g1, g2) = match sh.kin {
+                Kinematics::Euler => (-l1, -l2),
+                Kinematics::Exponential => {
+                    let en = de[0] * c * c + de[1] * s * s + 2.0 * de[2] * c * s;
+                    let et = de[0] * s * s + de[1] * c * c - 2.0 * de[2] * c * s;
+                    (-l1 * (-en).exp(), -l2 * (-et).exp())
+                }
+            };
+            let kn = [g1 * cc, g1 * ss, 2.0 * g1 * cs];
+            let kt = [g2 * ss, g2 * cc, -2.0 * g2 * cs];
+            for jj in 0..3 {
+                let dnn = m[0][0] * kn[jj] + m[0][1] * kt[jj];
+                let dtt = m[1][0] * kn[jj] + m[1][1] * kt[jj];
+                sums.tangent[0][jj] += w * (dnn * cc + dtt * ss);
+                sums.tangent[1][jj] += w * (dnn * ss + dtt * cc);
+                sums.tangent[2][jj] += w * ((dnn - dtt) * cs);
+            }
+        }
+        store(out, off + j, &cell, f);
+    }
+    sums
+}
+
+/// The largest `t ∈ [0, 1]` with `e + t de` admissible (eq. (57)), by bisection.
+fn admissible_fraction(e: &[f64; 3], de: &[f64; 3]) -> f64 {
+    let at = |t: f64| [e[0] + t * de[0], e[1] + t * de[1], e[2] + t * de[2]];
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if strain_admissible(&at(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+impl Point {
+    fn new(law: ContactLaw, cells: CellArrays, strain: [f64; 3], stress: [f64; 3]) -> Point {
+        Point {
+            law,
+            factor: 1.0,
+            trial: cells.clone(),
+            state: cells,
+            strain,
+            stress,
+            trial_de: [0.0; 3],
+            trial_stress: [0.0; 3],
+            trial_events: 0,
+            failed: None,
+        }
+    }
+
+    fn fail(&mut self, kind: FailureKind, message: String, step_factor: f64) {
+        self.failed = Some(Failed {
+            kind,
+            message,
+            step_factor,
+        });
+    }
+
+    /// Check the increment; `false` (with the failure set) when it is refused.
+    fn check(&mut self, de: &[f64; 3]) -> bool {
+        if let Some(k) = (0..3).find(|&k| !de[k].is_finite()) {
+            self.fail(
+                FailureKind::NonFiniteIncrement,
+                format!(
+                    "strain increment component {k} is {}: it must be finite",
+                    de[k]
+                ),
+                0.5,
+            );
+            return false;
+        }
+        let big = de.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if big >= 0.5 {
+            self.fail(
+                FailureKind::IncrementTooLarge,
+                format!(
+                    "a strain increment component of magnitude {} is beyond the \
+                     small-strain kinematics: each must lie in (−0.5, 0.5)",
+                    sci(big)
+                ),
+                (0.45 / big).min(0.9),
+            );
+            return false;
+        }
+        let e = [
+            self.strain[0] + de[0],
+            self.strain[1] + de[1],
+            self.strain[2] + de[2],
+        ];
+        if !strain_admissible(&e) {
+            let t = admissible_fraction(&self.strain, de);
+            self.fail(
+                FailureKind::Inverted,
+                crate::model::non_finite_reason(&e),
+                (0.5 * t).clamp(1e-6, 0.5),
+            );
+            return false;
+        }
+        true
+    }
+
+    /// Integrate this point from `s0` by `de` into its trial state.
+    #[allow(clippy::too_many_arguments)]
+    fn integrate(
+        &mut self,
+        sh: Shared<'_>,
+        de: &[f64; 3],
+        tangent: bool,
+        s_out: &mut [f64; 3],
+        t_out: &mut Matrix3,
+        cell_parallel: bool,
+    ) {
+        self.failed = None;
+        if !self.check(de) {
+            return;
+        }
+        let n = self.state.len();
+        let nchunks = n.div_ceil(CHUNK);
+        let mut total = Sums::default();
+        let law = self.law;
+        if cell_parallel {
+            total = self.integrate_parallel(sh, de, tangent);
+        } else {
+            let mut out = whole(&mut self.trial);
+            for k in 0..nchunks {
+                let start = k * CHUNK;
+                let len = CHUNK.min(n - start);
+                let p = advance_chunk(
+                    &law,
+                    sh,
+                    &self.state,
+                    &mut out,
+                    start,
+                    start,
+                    len,
+                    de,
+                    tangent,
+                );
+                add_sums(&mut total, &p);
+            }
+        }
+        let e = [
+            self.strain[0] + de[0],
+            self.strain[1] + de[1],
+            self.strain[2] + de[2],
+        ];
+        let v = sh.v0 * ((1.0 - e[0]) * (1.0 - e[1]) - e[2] * e[2]);
+        let s = [
+            total.sigma_v[0] / v,
+            total.sigma_v[1] / v,
+            total.sigma_v[2] / v,
+        ];
+        if s.iter().any(|x| !x.is_finite()) {
+            self.fail(
+                FailureKind::NonFiniteStress,
+                "the strain increment gives a non-finite stress".into(),
+                0.5,
+            );
+            return;
+        }
+        self.trial_de = *de;
+        self.trial_stress = s;
+        self.trial_events = total.failures + total.collapses;
+        *s_out = s;
+        if tangent {
+            // docs/theory.md eq. (58): ∂V/∂ε = −V0 (1 − ε22, 1 − ε11, 2ε12).
+            let dv = [
+                -(1.0 - e[1]) * sh.v0,
+                -(1.0 - e[0]) * sh.v0,
+                -2.0 * e[2] * sh.v0,
+            ];
+            for i in 0..3 {
+                for j in 0..3 {
+                    t_out[i][j] = total.tangent[i][j] / v - s[i] * dv[j] / v;
+                }
+            }
+        }
+    }
+
+    /// The cells of this point spread over the threads, chunk by chunk.
+    #[cfg(feature = "parallel")]
+    fn integrate_parallel(
+        &mut self,
+        sh: Shared<'_>,
+        de: &[f64; 3],
+        tangent: bool,
+    ) -> Sums {
+        use rayon::prelude::*;
+        let law = self.law;
+        let begin = &self.state;
+        let chunks = self.trial.chunks_mut(CHUNK);
+        let min = chunks
+            .len()
+            .div_ceil(4 * rayon::current_num_threads())
+            .max(1);
+        let partial: Vec<Sums> = chunks
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(min)
+            .map(|(k, mut ch)| {
+                let len = ch.d1.len();
+                advance_chunk(&law, sh, begin, &mut ch, 0, k * CHUNK, len, de, tangent)
+            })
+            .collect();
+        let mut total = Sums::default();
+        for p in &partial {
+            add_sums(&mut total, p);
+        }
+        total
+    }
+
+    #[cfg(not(feature = "parallel"))]
+    fn integrate_parallel(
+        &mut self,
+        _sh: Shared<'_>,
+        _de: &[f64; 3],
+        _tangent: bool,
+    ) -> Sums {
+        unreachable!("cell parallelism needs the `parallel` feature")
+    }
+
+    fn commit(&mut self) {
+        std::mem::swap(&mut self.state, &mut self.trial);
+        for (e, d) in self.strain.iter_mut().zip(self.trial_de) {
+            *e += d;
+        }
+        self.stress = self.trial_stress;
+    }
+}
+
+impl Points {
+    /// `n` points of a validated material, fabric and numerics, every one at
+    /// zero stress with the initial cells of docs/theory.md eq. (5).
+    pub fn new(material: Material, fabric: Fabric, numerics: Numerics, n: usize) -> Result<Points> {
+        let model = Model::new(material, fabric, numerics)?;
+        Points::from_model(&model, n)
+    }
+
+    /// `n` copies of the committed state of `model`, for example after an
+    /// isotropic consolidation. A model that simulates one mirror half
+    /// (docs/theory.md §7.2) is expanded to every orientation, each cell
+    /// taking its mirror partner's state, so that shear may be applied.
+    pub fn from_model(model: &Model, n: usize) -> Result<Points> {
+        let material = model.material().clone();
+        let fabric = model.fabric().clone();
+        let numerics = model.numerics().clone();
+        let orient = Orientations::new(&fabric, false);
+        let src = model.orientations();
+        let cells = if src.mirrored {
+            let mut a = CellArrays::filled(orient.len(), model.cell_arrays().get(0));
+            let mut out = whole(&mut a);
+            for i in 0..orient.len() {
+                let c = model.cell_arrays().get(src.slot_of(orient.index[i]));
+                store(&mut out, i, &c, crate::cell::NO_FAILURES);
+            }
+            a
+        } else {
+            model.cell_arrays().clone()
+        };
+        let law = law_of(&material, &numerics);
+        let alpha0 = fabric.opening_angle_deg.to_radians();
+        let v0 = if src.mirrored {
+            let c0 = Cell::initial(&law, alpha0);
+            let total_w: f64 = orient.full_weight.iter().sum();
+            total_w
+                * cell_volume(
+                    fabric.cell_volume,
+                    c0.l1(),
+                    c0.l2(),
+                    alpha0,
+                    material.radius,
+                )
+        } else {
+            model.initial_volume()
+        };
+        let strain = model.strain();
+        let mut pts = Points::assemble(material, fabric, numerics, law, orient, v0)?;
+        let stress = pts.stress_of_cells(&cells, &strain);
+        pts.points = (0..n)
+            .map(|_| Point::new(law, cells.clone(), strain, stress))
+            .collect();
+        pts.stress_out = vec![[0.0; 3]; n];
+        pts.tangent_out = vec![[[0.0; 3]; 3]; n];
+        Ok(pts)
+    }
+
+    /// The shared parts, without points.
+    pub(crate) fn assemble(
+        material: Material,
+        fabric: Fabric,
+        numerics: Numerics,
+        law: ContactLaw,
+        orient: Orientations,
+        v0: f64,
+    ) -> Result<Points> {
+        #[cfg(feature = "parallel")]
+        let pool = match numerics.threads {
+            0 | 1 => None,
+            n => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build()
+                    .map_err(|e| HbondError::invalid("numerics.threads", n, e.to_string()))?,
+            )),
+        };
+        Ok(Points {
+            material,
+            fabric,
+            numerics,
+            law,
+            orient,
+            v0,
+            points: Vec::new(),
+            stress_out: Vec::new(),
+            tangent_out: Vec::new(),
+            trial_valid: false,
+            #[cfg(feature = "parallel")]
+            pool,
+            cell_updates: 0,
+        })
+    }
+
+    /// Add a point (used by the snapshots).
+    pub(crate) fn push_point(
+        &mut self,
+        factor: f64,
+        cells: CellArrays,
+        strain: [f64; 3],
+        stress: [f64; 3],
+    ) {
+        let mut p = Point::new(scaled(&self.law, factor), cells, strain, stress);
+        p.factor = factor;
+        self.points.push(p);
+        self.stress_out.push([0.0; 3]);
+        self.tangent_out.push([[0.0; 3]; 3]);
+    }
+
+    /// The homogenized stress of `cells` at the total strain `e`
+    /// (docs/theory.md eqs. (41)–(42)), summed as [`cells::evaluate`] does.
+    pub(crate) fn stress_of_cells(&self, cells: &CellArrays, e: &[f64; 3]) -> [f64; 3] {
+        let sums = cells::evaluate(&self.law, &self.orient, cells, false, false);
+        if !strain_admissible(e) {
+            return [f64::NAN; 3];
+        }
+        let v = self.v0 * ((1.0 - e[0]) * (1.0 - e[1]) - e[2] * e[2]);
+        [
+            sums.sigma_v[0] / v,
+            sums.sigma_v[1] / v,
+            sums.sigma_v[2] / v,
+        ]
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// True when there is no point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The material (its strengths before the points' factors).
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    /// The fabric.
+    pub fn fabric(&self) -> &Fabric {
+        &self.fabric
+    }
+
+    /// The numerics.
+    pub fn numerics(&self) -> &Numerics {
+        &self.numerics
+    }
+
+    /// The orientations of every point (the full set).
+    pub fn orientations(&self) -> &Orientations {
+        &self.orient
+    }
+
+    /// Cells per point.
+    pub fn cells_per_point(&self) -> usize {
+        self.orient.len()
+    }
+
+    /// Cell updates performed so far (for benchmarks).
+    pub fn cell_updates(&self) -> u64 {
+        self.cell_updates
+    }
+
+    /// Initial volume `V0` of every point (docs/theory.md eq. (41)).
+    pub fn initial_volume(&self) -> f64 {
+        self.v0
+    }
+
+    /// Integrate every point from its committed state `s0` by its own total
+    /// strain increment `de[i] = [Δε11, Δε22, Δε12]` into the trial state
+    /// `s1`, and return each trial stress and, with `tangent`, each
+    /// consistent tangent `∂σ1/∂Δε` at fixed `s0` (module docs).
+    ///
+    /// Calling it again discards the previous trial: every call starts from
+    /// `s0`. On failure the first failed point is reported; no point's `s0`
+    /// changes and the trial is discarded.
+    pub fn integrate(
+        &mut self,
+        de: &[[f64; 3]],
+        tangent: bool,
+    ) -> Result<Integration<'_>, PointFailure> {
+        self.trial_valid = false;
+        let n = self.points.len();
+        if de.len() != n {
+            return Err(PointFailure {
+                point: de.len().min(n),
+                kind: FailureKind::WrongLength,
+                message: format!("{} strain increments for {} points", de.len(), n),
+                step_factor: 0.5,
+            });
+        }
+        let sh = Shared {
+            kin: self.numerics.kinematics,
+            orient: &self.orient,
+            v0: self.v0,
+        };
+        let cells = self.orient.len();
+        let threads = self.numerics.threads;
+        let (points, s_out, t_out) = (
+            &mut self.points,
+            &mut self.stress_out,
+            &mut self.tangent_out,
+        );
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            let mut run = move || {
+                let nt = rayon::current_num_threads();
+                if threads == 1 || nt == 1 {
+                    sequential(points, de, s_out, t_out, sh, tangent, false);
+                } else if n >= 2 * nt {
+                    let min = n.div_ceil(8 * nt).max(1);
+                    points
+                        .par_iter_mut()
+                        .zip(de.par_iter())
+                        .zip(s_out.par_iter_mut().zip(t_out.par_iter_mut()))
+                        .with_min_len(min)
+                        .for_each(|((p, d), (s, t))| p.integrate(sh, d, tangent, s, t, false));
+                } else {
+                    let spread = cells >= cells::PARALLEL_THRESHOLD;
+                    sequential(points, de, s_out, t_out, sh, tangent, spread);
+                }
+            };
+            match &self.pool {
+                Some(pool) => pool.install(run),
+                None => run(),
+            }
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            let _ = (threads, cells);
+            sequential(points, de, s_out, t_out, sh, tangent, false);
+        }
+        self.cell_updates += (n * cells) as u64;
+        if let Some((i, f)) = self
+            .points
+            .iter()
+            .enumerate()
+            .find_map(|(i, p)| p.failed.as_ref().map(|f| (i, f)))
+        {
+            return Err(PointFailure {
+                point: i,
+                kind: f.kind,
+                message: f.message.clone(),
+                step_factor: f.step_factor,
+            });
+        }
+        self.trial_valid = true;
+        Ok(Integration {
+            stress: &self.stress_out,
+            tangent: tangent.then_some(&self.tangent_out[..]),
+        })
+    }
+
+    /// Make the trial state of the last successful [`Points::integrate`] the
+    /// committed state of every point (`s0 ← s1`). Returns `false`, and does
+    /// nothing, when there is no such trial (none yet, or it was reverted,
+    /// failed or already committed).
+    pub fn update(&mut self) -> bool {
+        if !self.trial_valid {
+            return false;
+        }
+        for p in &mut self.points {
+            p.commit();
+        }
+        self.trial_valid = false;
+        true
+    }
+
+    /// Discard the trial state (`s1`); the committed state is unchanged.
+    pub fn revert(&mut self) {
+        self.trial_valid = false;
+    }
+
+    /// True when a successful [`Points::integrate`] has not been committed
+    /// or reverted yet.
+    pub fn has_trial(&self) -> bool {
+        self.trial_valid
+    }
+
+    /// Scale the three bond strengths (`Rnc`, `Rnt`, `Rs`, docs/theory.md
+    /// eq. (17)) of each point by its factor: how a finite-element model
+    /// places an imperfection. The factors replace the previous ones (each
+    /// starts at 1) and take effect at the next integration; the trial is
+    /// discarded. Each must be finite and positive.
+    pub fn set_strength_factors(&mut self, factors: &[f64]) -> Result<()> {
+        if factors.len() != self.points.len() {
+            return Err(HbondError::invalid(
+                "strength_factor",
+                format!("{} values", factors.len()),
+                format!("needs one factor per point ({})", self.points.len()),
+            ));
+        }
+        if let Some((i, f)) = factors
+            .iter()
+            .enumerate()
+            .find(|(_, f)| !(f.is_finite() && **f > 0.0))
+        {
+            return Err(HbondError::invalid(
+                format!("strength_factor[{i}]"),
+                f,
+                "must be finite and positive",
+            ));
+        }
+        for (p, &f) in self.points.iter_mut().zip(factors) {
+            p.factor = f;
+            p.law = scaled(&self.law, f);
+        }
+        self.trial_valid = false;
+        Ok(())
+    }
+
+    /// Cells of point `i` whose bonds failed or that collapsed in the last
+    /// successful [`Points::integrate`]: the events that make the response
+    /// jump (docs/theory.md §9.5). A driver compares them on the two sides
+    /// of a jump, as the mixed-control driver does.
+    pub fn trial_events(&self, i: usize) -> usize {
+        self.points[i].trial_events
+    }
+
+    /// The strength factor of point `i`.
+    pub fn strength_factor(&self, i: usize) -> f64 {
+        self.points[i].factor
+    }
+
+    /// Committed stress `[σ11, σ22, σ12]` of point `i` \[Pa\].
+    pub fn stress(&self, i: usize) -> [f64; 3] {
+        self.points[i].stress
+    }
+
+    /// Committed strain `[ε11, ε22, ε12]` of point `i`.
+    pub fn strain(&self, i: usize) -> [f64; 3] {
+        self.points[i].strain
+    }
+
+    /// Committed volume `V0 det(I − ε)` of point `i` (docs/theory.md eq. (41)).
+    pub fn volume(&self, i: usize) -> f64 {
+        let e = self.points[i].strain;
+        self.v0 * ((1.0 - e[0]) * (1.0 - e[1]) - e[2] * e[2])
+    }
+
+    /// Committed cells of point `i`.
+    pub fn cell_arrays(&self, i: usize) -> &CellArrays {
+        &self.points[i].state
+    }
+
+    /// Bond failure ratio of point `i` (docs/theory.md §7.5, eq. (43)): the
+    /// weighted fraction of failed bonds, as [`Model::record`] reports it.
+    pub fn bond_failure_ratio(&self, i: usize) -> f64 {
+        let a = &self.points[i].state;
+        let mut total_w = 0.0;
+        let mut failed = [0.0; 3];
+        for k in 0..a.len() {
+            let w = self.orient.weight[k];
+            total_w += w;
+            if let Some(m) = a.failed1[k] {
+                failed[m.index()] += 4.0 * w;
+            }
+            if let Some(m) = a.failed2[k] {
+                failed[m.index()] += 2.0 * w;
+            }
+        }
+        for f in &mut failed {
+            *f /= 6.0 * total_w;
+        }
+        failed.iter().sum()
+    }
+
+    /// Weight fraction of the cells of point `i` that carry stress (not
+    /// collapsed, docs/theory.md §6.1), as [`Model::active_fraction`].
+    pub fn active_fraction(&self, i: usize) -> f64 {
+        let a = &self.points[i].state;
+        let (mut t, mut w) = (0.0, 0.0);
+        for k in 0..a.len() {
+            t += self.orient.weight[k];
+            if !a.collapsed[k] {
+                w += self.orient.weight[k];
+            }
+        }
+        w / t
+    }
+}
+
+/// Integrate the points one after the other (each point's cells spread over
+/// the threads with `spread`).
+#[allow(clippy::too_many_arguments)]
+fn sequential(
+    points: &mut [Point],
+    de: &[[f64; 3]],
+    s_out: &mut [[f64; 3]],
+    t_out: &mut [Matrix3],
+    sh: Shared<'_>,
+    tangent: bool,
+    spread: bool,
+) {
+    for (((p, d), s), t) in points
+        .iter_mut()
+        .zip(de)
+        .zip(s_out.iter_mut())
+        .zip(t_out.iter_mut())
+    {
+        p.integrate(sh, d, tangent, s, t, spread);
+    }
+}

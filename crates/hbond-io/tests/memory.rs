@@ -1,0 +1,71 @@
+//! Memory stays flat in the number of steps: what a run keeps is bounded by
+//! what it writes. A counting allocator measures the peak of live heap
+//! bytes of a run that writes one history row every 10⁶ steps, at 2·10⁵ and
+//! at 2·10⁶ steps.
+//!
+//! A binary of its own: the counting allocator is global.
+
+use hbond_io::run::{run_scene, RunOptions};
+use hbond_io::scene;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(live, Ordering::Relaxed);
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// The peak live heap, above what was live before, of a run of `steps`
+/// strain-controlled steps written every 10⁶ steps, as the CLI runs it.
+fn peak_of_run(steps: usize) -> usize {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "name: memory\n\
+         fabric: {{directions: 4}}\n\
+         numerics: {{threads: 1}}\n\
+         output: {{every: 1000000}}\n\
+         stages:\n  - {{type: general, steps: {steps}, e11: {{strain: 0.001}}, e22: {{strain: 0.0005}}}}\n"
+    );
+    let sc = scene::from_str(&text).unwrap();
+    let base = LIVE.load(Ordering::Relaxed);
+    PEAK.store(base, Ordering::Relaxed);
+    let (result, outcome) = run_scene(
+        &sc,
+        RunOptions {
+            dir: Some(dir.path().to_path_buf()),
+            ..RunOptions::default()
+        },
+    );
+    outcome.unwrap();
+    assert_eq!(result.unwrap().summary.steps, steps);
+    PEAK.load(Ordering::Relaxed) - base
+}
+
+#[test]
+fn memory_is_flat_in_the_number_of_steps() {
+    let short = peak_of_run(200_000);
+    let long = peak_of_run(2_000_000);
+    assert!(
+        (long as f64) <= 1.1 * short as f64,
+        "peak heap {long} bytes at 2e6 steps against {short} at 2e5: it grows with the steps"
+    );
+}

@@ -1,0 +1,17 @@
+//! The integration tests of hbond-io, in one test binary:
+//!
+//! - [`validation`]: every bad scene refused with its path, value and range;
+//! - [`never_lost`]: the writers refuse non-finite values and never write
+//!   them;
+//! - [`hard_cases`]: the hard cases that read a scene or write the files.
+//!
+//! [`util`] holds the temporary directory, the scene builders and the
+//! invariant checker they share. The tests that run the `hbond` binary are
+//! in the tests of hbond-cli.
+
+mod util;
+
+mod hard_cases;
+mod loading;
+mod never_lost;
+mod validation;

@@ -1,0 +1,85 @@
+"""The finite-element biaxial test of examples/fem/biaxial.py (scikit-fem
+with hbond.MaterialPoints), on small meshes: the patch test against one
+material point, the Newton convergence with the consistent tangent, and
+localization from an imperfection."""
+
+import importlib.util
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+import hbond
+
+pytest.importorskip("skfem", reason="scikit-fem is not installed (pip install 'hbond[fem]', i.e. scikit-fem matplotlib)")
+pytest.importorskip("scipy", reason="scipy (a dependency of scikit-fem) is not installed")
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location("fem_biaxial", ROOT / "examples" / "fem" / "biaxial.py")
+fem = importlib.util.module_from_spec(_spec)
+sys.modules["fem_biaxial"] = fem
+_spec.loader.exec_module(fem)
+
+DIRECTIONS = 30
+CONSOLIDATION = 20
+
+
+def single_point(steps, axial_strain):
+    """The biaxial stage on one material point, with the same directions and strain steps."""
+    m = hbond.Model(fabric={"directions": DIRECTIONS})
+    m.run_stage({"type": "isotropic", "pressure": 1e5, "steps": CONSOLIDATION})
+    h = m.run_stage({"type": "biaxial", "lateral_stress": 1e5, "axial_strain": axial_strain, "steps": steps})
+    return h
+
+
+def test_patch_test_equals_one_material_point():
+    steps, strain = 60, 0.012
+    spec = fem.Biaxial(nx=2, ny=4, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, tol=1e-10)
+    rows = spec.run(strain, steps, progress=False)
+    h = single_point(steps, strain)
+    assert np.allclose(h["eps11_stage"], [r.axial_strain for r in rows], rtol=1e-12, atol=1e-15)
+    fe = np.array([r.axial_stress for r in rows])
+    sp = h["sig11"]
+    rel = np.abs(fe - sp) / np.abs(sp)
+    first_jump = next(i for i, r in enumerate(rows) if r.relaxations > 0)
+    peak = int(np.argmax(sp))
+    assert first_jump > 10 and peak >= first_jump
+    # Up to the first brittle jump, step by step.
+    assert rel[:first_jump].max() < 1e-6, rel[:first_jump].max()
+    # The first peak, past the jump, and the steps after it that stay on
+    # the same branch.
+    assert abs(fe.max() - sp.max()) / sp.max() < 1e-6, (fe.max(), sp.max())
+    assert rel[peak : peak + 3].max() < 1e-6, rel[peak : peak + 3]
+    # Homogeneous: every Gauss point has the same state.
+    s = spec.points.stress
+    assert np.abs(s - s[0]).max() < 1e-6 * np.abs(s).max()
+
+
+def test_newton_converges_quadratically_with_the_consistent_tangent():
+    spec = fem.Biaxial(nx=4, ny=8, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, tol=1e-8)
+    rows = spec.run(0.004, 10, progress=False)
+    elastic = [r for r in rows if r.bond_failure_ratio == 0.0]
+    assert len(elastic) >= 5
+    for r in elastic:
+        assert r.iterations <= 3, (r.step, r.residuals)
+        assert r.residuals[-1] <= 1e-8
+        if len(r.residuals) >= 2 and r.residuals[0] > 1e-6:
+            assert r.residuals[1] <= r.residuals[0] ** 1.5, r.residuals
+
+
+def test_an_imperfection_localizes_the_strain_after_the_peak(tmp_path):
+    spec = fem.Biaxial(
+        nx=6, ny=12, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, imperfection=(0.05, 0.3, 0.9)
+    )
+    rows = spec.run(0.016, 80, out=tmp_path, figure_steps=[80], progress=False)
+    stress = np.array([r.axial_stress for r in rows])
+    peak = int(np.argmax(stress))
+    assert peak < len(rows) - 10 and stress[-1] < 0.9 * stress[peak]
+    band = spec.band()
+    assert band["max_over_median"] > 2.0, band
+    assert band["aspect"] > 2.0, band  # the concentrated strain lies along a line
+    print("band:", band)
+    assert (tmp_path / "response.csv").read_text().startswith("step,axial_strain,axial_stress")
+    for name in ["axial_stress.png", "shear_strain_step0080.png", "bond_failure_step0080.png"]:
+        assert (tmp_path / name).stat().st_size > 1000
