@@ -13,20 +13,27 @@
 //! are shared by the tests (computed once each).
 
 use hbond_cli::analysis::{argmax, first_peak, jump, peak_rate, rate, CellPoint, Loading, Point};
+use hbond_cli::paper::search::{self, Grid, Options, ParamSet, Volume};
+use hbond_cli::paper::statements::{self, Verdict, STATEMENTS};
+use hbond_cli::paper::Runs;
 use hbond_core::FailureMode;
 use hbond_io::output::RunResult;
 use hbond_io::rows::ContactLabel;
 use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;
 
 // ------------------------------------------------------------------ runs
 
+/// `examples/paper/`.
+fn scenes() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/paper")
+}
+
 fn scene_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/paper")
-        .join(format!("{name}.yaml"))
+    scenes().join(format!("{name}.yaml"))
 }
 
 /// Run the paper scene `name` with `--set`-style overrides.
@@ -613,4 +620,138 @@ fn cell_49_degrees_goes_from_contraction_to_extension_until_bond_2_fails() {
         "Fn2 reaches −Rnt: {:.0} kN",
         last.fn2
     );
+}
+
+// ------------------------------------------------------ every statement
+
+/// The verdict column of every statement row of docs/paper.md (the tables
+/// of the figures: `| id | paper | hbond | verdict | why |`), in order.
+fn published_verdicts() -> Vec<(String, String)> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/paper.md");
+    let text = std::fs::read_to_string(path).expect("docs/paper.md");
+    text.lines()
+        .filter_map(|l| {
+            // An escaped `\|` (in |dεv/dε1|) is no cell border.
+            let l = l.replace("\\|", "¦");
+            let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+            // "", id, paper, hbond, verdict, why, ""
+            if cells.len() != 7 {
+                return None;
+            }
+            let id = cells[1];
+            let numbered =
+                id.split('.').count() == 2 && id.split('.').all(|p| p.parse::<u32>().is_ok());
+            numbered.then(|| (id.to_string(), cells[4].to_string()))
+        })
+        .collect()
+}
+
+/// The checker on the paper scenes as they are (360 directions, the whole
+/// loadings) gives the verdicts published in docs/paper.md, statement by
+/// statement: no statement changes its reading silently. A statement the
+/// checker cannot test keeps its written verdict, marked "not testable".
+#[test]
+fn the_checker_on_the_paper_scenes_gives_the_verdicts_of_docs_paper_md() {
+    let runs = Runs::simulate(&scenes(), &[], None).expect("the paper scenes run");
+    let verdicts = statements::check(&runs);
+    let published = published_verdicts();
+    let ids: Vec<&str> = published.iter().map(|(id, _)| id.as_str()).collect();
+    let expected: Vec<&str> = STATEMENTS.iter().map(|s| s.id).collect();
+    assert_eq!(ids, expected, "the statements of docs/paper.md");
+    let mut differ = Vec::new();
+    for ((id, doc), v) in published.iter().zip(&verdicts) {
+        let same = match v {
+            Verdict::Untestable => doc.contains("not testable"),
+            v => doc == v.as_str(),
+        };
+        if !same {
+            differ.push(format!(
+                "{id}: docs/paper.md {doc:?}, checker {}",
+                v.as_str()
+            ));
+        }
+    }
+    assert!(differ.is_empty(), "{}", differ.join("\n"));
+}
+
+// ------------------------------------------------------------ the search
+
+/// The small search: α0 = 44°, 47°, 50° and kt/kn = 0.5, 0.8, 1, at 90
+/// directions.
+fn small_grid() -> Vec<ParamSet> {
+    Grid {
+        alpha0: vec![44.0, 47.0, 50.0],
+        kt_kn: vec![0.5, 0.8, 1.0],
+        knb_knp: vec![1.0],
+        g: vec![true],
+        volume: vec![Volume::Hexagon],
+    }
+    .sets()
+}
+
+/// A search stopped after its first set, whose file then loses the end of
+/// a line (a write cut short), resumes where it stopped and writes the
+/// same file as a search that was not interrupted; the paper's set scores
+/// as the checker does.
+#[test]
+fn a_small_search_resumes_after_an_interruption_and_gives_the_same_table() {
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let sets = small_grid();
+    assert_eq!(sets.len(), 9);
+    let quiet = Options {
+        directions: 90,
+        interrupt: None,
+        progress: None,
+        every: std::time::Duration::ZERO,
+    };
+    let whole = dir.path().join("whole.csv");
+    let s = search::run(&scenes(), &sets, &whole, &quiet).expect("the search");
+    assert!(s.complete && s.ran == 9 && s.skipped == 0, "{s:?}");
+
+    // Stopped from the first progress line, after the first set (on one
+    // thread, so that no other set is under way then).
+    let cut = dir.path().join("cut.csv");
+    let stop = AtomicBool::new(false);
+    let on_progress = |_: &str| stop.store(true, Ordering::SeqCst);
+    let first = Options {
+        directions: 90,
+        interrupt: Some(&stop),
+        progress: Some(&on_progress),
+        every: std::time::Duration::ZERO,
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a pool");
+    let s = one
+        .install(|| search::run(&scenes(), &sets, &cut, &first))
+        .expect("the interrupted search");
+    assert!(!s.complete && s.ran == 1, "{} sets ran", s.ran);
+    let mut text = std::fs::read_to_string(&cut).expect("the cut file");
+    text.push_str("47,0.8,1,1,hexa");
+    std::fs::write(&cut, text).expect("a cut line");
+
+    let s = search::run(&scenes(), &sets, &cut, &quiet).expect("the resumed search");
+    assert!(
+        s.complete && s.skipped >= 1 && s.ran + s.skipped == 9,
+        "{s:?}"
+    );
+    let a = std::fs::read_to_string(&whole).expect("whole");
+    let b = std::fs::read_to_string(&cut).expect("resumed");
+    assert_eq!(a, b, "the resumed search writes the same table");
+    assert_eq!(a.lines().count(), 10);
+
+    // A complete file is not run again.
+    let s = search::run(&scenes(), &sets, &cut, &quiet).expect("again");
+    assert_eq!((s.ran, s.skipped), (0, 9));
+
+    // The row of the paper's set is the checker's on the same runs.
+    let row = s
+        .rows
+        .iter()
+        .find(|r| r.set == ParamSet::PAPER)
+        .expect("the paper's set");
+    let over = ParamSet::PAPER.overrides(2e8, 90);
+    let runs = Runs::simulate(&scenes(), &over, None).expect("runs");
+    assert_eq!(row.verdicts, statements::check(&runs));
 }

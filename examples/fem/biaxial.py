@@ -98,11 +98,13 @@ class Biaxial:
         tol: float = 1e-8,
         max_iterations: int = 30,
         max_cuts: int = 10,
+        bisections: int = 12,
     ) -> None:
         self.nx, self.ny, self.width, self.height = nx, ny, width, height
         self.pressure = pressure
         self.tol, self.max_iterations, self.max_cuts = tol, max_iterations, max_cuts
         self.accepted = 0  # unbalanced iterates committed in cascades
+        self.bisections = bisections  # to locate a jump between two iterates
         mesh = skfem.MeshQuad.init_tensor(np.linspace(0.0, width, nx + 1), np.linspace(0.0, height, ny + 1))
         # intorder 3: 2×2 Gauss points on a quad.
         basis = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementQuad1()), intorder=3)
@@ -166,6 +168,8 @@ class Biaxial:
         self.u = np.zeros(self.ndofs)
         self.delta = 0.0  # top platen displacement, downward positive
         self.gamma = np.zeros(self.n)  # accumulated shear strain per Gauss point
+        self.gamma_at_peak = np.zeros(self.n)
+        self.bands: Dict[int, Dict[str, Dict[str, float]]] = {}
         self.last_du: Optional[np.ndarray] = None
         self.last_dd = 0.0
         # The sparsity pattern, once.
@@ -306,7 +310,7 @@ class Biaxial:
         if ea > eb:
             a, b, ea, eb = b, a, eb, ea
         lo, hi = 0.0, 1.0
-        for _ in range(48):
+        for _ in range(self.bisections):
             mid = 0.5 * (lo + hi)
             if self.events(a + mid * (b - a)) >= eb:
                 hi = mid
@@ -325,7 +329,7 @@ class Biaxial:
         if e1 <= e0:
             return du
         lo, hi = 0.0, 1.0
-        for _ in range(40):
+        for _ in range(self.bisections):
             mid = 0.5 * (lo + hi)
             if self.events(base + mid * (du - base)) > e0:
                 hi = mid
@@ -440,6 +444,8 @@ class Biaxial:
                 residuals=history,
             )
             rows.append(row)
+            if row.axial_stress >= max(r.axial_stress for r in rows):
+                self.gamma_at_peak = self.gamma.copy()
             if progress:
                 print(
                     f"step {k:4d}/{steps}  axial strain {100 * row.axial_strain:6.3f} %  "
@@ -457,13 +463,13 @@ class Biaxial:
             plot_response(out / "axial_stress.png", rows)
         return rows
 
-    def band(self, fraction: float = 0.5) -> Dict[str, float]:
+    def band(self, fraction: float = 0.5, since_peak: bool = False) -> Dict[str, float]:
         """The shear band: the Gauss points whose accumulated shear strain is
         at least ``fraction`` of the largest, fitted by a line (principal axis,
         weighted by the strain). Returns its inclination to the horizontal
         [deg], the ratio largest/median, the spread across the line and the
         band width (both in element sizes)."""
-        g = self.gamma
+        g = self.gamma - self.gamma_at_peak if since_peak else self.gamma
         sel = g >= fraction * g.max()
         x = self.xq[0].ravel()[sel]
         y = self.xq[1].ravel()[sel]
@@ -487,7 +493,24 @@ class Biaxial:
         }
 
     def figures(self, out: pathlib.Path, step: int) -> None:
+        out.mkdir(parents=True, exist_ok=True)
+        self.bands[step] = {"accumulated": self.band(), "since_peak": self.band(since_peak=True)}
+        np.savez_compressed(
+            out / f"fields_step{step:04d}.npz",
+            x=self.xq[0].ravel(),
+            y=self.xq[1].ravel(),
+            gamma=self.gamma,
+            gamma_at_peak=self.gamma_at_peak,
+            failure_ratio=self.points.failure_ratio,
+            u=self.u,
+        )
         plot_field(out / f"shear_strain_step{step:04d}.png", self, self.element_values(self.gamma), f"accumulated shear strain, step {step}")
+        plot_field(
+            out / f"shear_strain_since_peak_step{step:04d}.png",
+            self,
+            self.element_values(self.gamma - self.gamma_at_peak),
+            f"shear strain accumulated since the peak, step {step}",
+        )
         plot_field(
             out / f"bond_failure_step{step:04d}.png",
             self,
@@ -572,14 +595,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     a = ap.parse_args(argv)
     imperfection = None if a.imperfection == 1.0 else (a.weak_at[0], a.weak_at[1], a.imperfection)
     spec = Biaxial(nx=a.nx, ny=a.ny, directions=a.directions, pressure=a.pressure, imperfection=imperfection, tol=a.tol)
-    figs = a.figures if a.figures is not None else sorted({a.steps // 4, a.steps // 2, 3 * a.steps // 4, a.steps})
+    figs = a.figures if a.figures is not None else sorted({a.steps // 2, 3 * a.steps // 4, a.steps})
     print(f"{spec.ne} elements × 4 Gauss points = {spec.n} material points × {a.directions} directions", flush=True)
     spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
-    b = spec.band()
-    print(
-        f"done in {spec.wall_time:.1f} s; band: inclination {b['inclination_deg']:.1f}° to the horizontal, "
-        f"max/median shear strain {b['max_over_median']:.1f}, width {b['width_elements']:.1f} elements"
-    )
+    for step, bands in sorted(spec.bands.items()):
+        for kind, b in bands.items():
+            print(
+                f"step {step}, shear strain {kind.replace('_', ' ')}: band inclination {b['inclination_deg']:.1f}° to the "
+                f"horizontal, max/median {b['max_over_median']:.1f}, aspect {b['aspect']:.1f}, "
+                f"width {b['width_elements']:.1f} elements ({b['width']:.3f} m)"
+            )
+    print(f"done in {spec.wall_time:.1f} s, {spec.accepted} unbalanced commits in cascades")
     return 0
 
 

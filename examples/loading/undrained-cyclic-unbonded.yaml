@@ -1,6 +1,8 @@
 # Undrained cyclic loading of the unbonded specimen: as
-# undrained-cyclic-bonded.yaml without bonds (material.bond: null); the
-# contacts slide, and p drifts from cycle to cycle.
+# undrained-cyclic-bonded.yaml without bonds (material.bond: null). The
+# contacts slide (up to a third of the cells), and p falls from 100 kPa to
+# about 28 kPa in the first cycle, then stays there: the dry analogue of
+# the loss of mean stress of an undrained test.
 name: loading-undrained-cyclic-unbonded
 material:
   bond: null                         # unbonded: frictional contacts only

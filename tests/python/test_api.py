@@ -9,7 +9,8 @@ import pytest
 
 import hbond
 
-PUBLIC = ["HbondError", "Model", "Result", "Scene", "default_scene", "run"]
+PUBLIC = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "default_scene", "run",
+          "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
 
 
 def test_every_public_item_has_a_docstring():

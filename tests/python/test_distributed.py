@@ -70,13 +70,14 @@ def test_a_worker_killed_mid_sweep_changes_nothing():
             if killed or done < 3:
                 return
             busy = [w for w, keys in client.processing().items() if keys]
-            assert busy, "no worker is running a task"
+            if not busy:
+                return  # between two tasks: kill at the next run
             killed.append((done, total, pids[busy[0]]))
             os.kill(pids[busy[0]], signal.SIGKILL)
 
         on_cluster = hbond.sweep(scene, grid, client=client, progress=kill_one)
         assert killed and killed[0][0] < killed[0][1], "the worker was killed before the end"
-        assert set(client.run(os.getpid).values()) != set(pids.values()), "the nanny restarted the worker"
+        assert killed[0][2] not in client.run(os.getpid).values(), "the killed worker is gone"
     local = hbond.sweep(scene, grid)
     assert len(on_cluster) == 32 and (on_cluster["status"] == "completed").all()
     assert_frames_equal(on_cluster, local)
@@ -90,7 +91,7 @@ def test_calibration_with_one_percent_noise_on_q_through_the_client_is_within_th
     rng = np.random.default_rng(1)
     noisy = {"eps11": target["eps11"], "q": target["q"] * (1 + 0.01 * rng.standard_normal(target["q"].size))}
     cal = hbond.calibrate(s, noisy, BOUNDS, client=client, method="differential_evolution",
-                          options={"maxiter": 30})
+                          options={"maxiter": 20})
     err = relative_errors(cal, TRUTH)
     assert max(err.values()) < 0.03, err
     assert list(cal.curve.columns) == ["eps11", "q", "q_fit"]

@@ -35,7 +35,7 @@ def single_point(steps, axial_strain):
 
 def test_patch_test_equals_one_material_point():
     steps, strain = 60, 0.012
-    spec = fem.Biaxial(nx=2, ny=4, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, tol=1e-10)
+    spec = fem.Biaxial(nx=2, ny=4, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, tol=1e-10, bisections=40)
     rows = spec.run(strain, steps, progress=False)
     h = single_point(steps, strain)
     assert np.allclose(h["eps11_stage"], [r.axial_strain for r in rows], rtol=1e-12, atol=1e-15)
@@ -69,17 +69,22 @@ def test_newton_converges_quadratically_with_the_consistent_tangent():
 
 
 def test_an_imperfection_localizes_the_strain_after_the_peak(tmp_path):
+    # One weak element near the left side (strengths × 0.9); 1 % axial
+    # strain, about 0.35 % past the peak.
     spec = fem.Biaxial(
         nx=6, ny=12, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, imperfection=(0.05, 0.3, 0.9)
     )
-    rows = spec.run(0.016, 80, out=tmp_path, figure_steps=[80], progress=False)
+    rows = spec.run(0.01, 50, out=tmp_path, figure_steps=[50], progress=False)
     stress = np.array([r.axial_stress for r in rows])
     peak = int(np.argmax(stress))
     assert peak < len(rows) - 10 and stress[-1] < 0.9 * stress[peak]
-    band = spec.band()
-    assert band["max_over_median"] > 2.0, band
-    assert band["aspect"] > 2.0, band  # the concentrated strain lies along a line
+    band = spec.bands[50]["accumulated"]
     print("band:", band)
+    # The largest accumulated shear strain is several times the median,
+    # and the strain concentrates along an inclined line.
+    assert band["max_over_median"] > 2.5, band
+    assert band["aspect"] > 2.0, band
+    assert 35.0 < band["inclination_deg"] < 70.0, band
     assert (tmp_path / "response.csv").read_text().startswith("step,axial_strain,axial_stress")
-    for name in ["axial_stress.png", "shear_strain_step0080.png", "bond_failure_step0080.png"]:
+    for name in ["axial_stress.png", "shear_strain_step0050.png", "bond_failure_step0050.png"]:
         assert (tmp_path / name).stat().st_size > 1000

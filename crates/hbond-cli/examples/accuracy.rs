@@ -503,5 +503,12 @@ fn write_markdown(
     if let Ok(text) = std::fs::read_to_string(conclusions) {
         s.push_str(&text);
     }
+    // The validation of the run's own error estimate, written by the
+    // `direction_error` example.
+    let estimate = Path::new("docs/accuracy-direction-error.md");
+    if let Ok(text) = std::fs::read_to_string(estimate) {
+        s.push('\n');
+        s.push_str(&text);
+    }
     std::fs::write(p, s).expect("docs/accuracy.md");
 }

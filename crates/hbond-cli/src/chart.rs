@@ -398,6 +398,19 @@ pub struct Chart<'a> {
     pub marks: Vec<Mark>,
     /// Where the legend goes (drawn when anything is labelled).
     pub legend: SeriesLabelPosition,
+    /// Shaded bands, drawn under the curves.
+    pub bands: Vec<Band>,
+}
+
+/// A shaded band between two curves: `(x, low, high)` points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Band {
+    /// The legend entry; empty for none.
+    pub label: String,
+    /// Its colour (drawn pale).
+    pub colour: RGBColor,
+    /// Its points, in order of `x`.
+    pub points: Vec<(f64, f64, f64)>,
 }
 
 impl<'a> Chart<'a> {
@@ -414,6 +427,7 @@ impl<'a> Chart<'a> {
             hlines: Vec::new(),
             marks: Vec::new(),
             legend: SeriesLabelPosition::UpperRight,
+            bands: Vec::new(),
         }
     }
 
@@ -474,6 +488,26 @@ impl<'a> Chart<'a> {
                     .legend(move |(x, y)| dashed_legend!(x, y, c));
             }
         }
+        for b in &self.bands {
+            let inside: Vec<&(f64, f64, f64)> = b
+                .points
+                .iter()
+                .filter(|p| p.0 >= x.0 && p.0 <= x.1 && p.1.is_finite() && p.2.is_finite())
+                .collect();
+            let outline: Vec<(f64, f64)> = inside
+                .iter()
+                .map(|p| (p.0, p.2.min(y.1)))
+                .chain(inside.iter().rev().map(|p| (p.0, p.1.max(y.0))))
+                .collect();
+            let c = b.colour;
+            let s =
+                t!(chart.draw_series(std::iter::once(Polygon::new(outline, c.mix(0.25).filled()))));
+            if !b.label.is_empty() {
+                s.label(b.label.clone()).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 22, y + 5)], c.mix(0.25).filled())
+                });
+            }
+        }
         for c in &curves {
             let colour = c.colour;
             let style = colour.stroke_width(c.width);
@@ -507,6 +541,7 @@ impl<'a> Chart<'a> {
             ))));
         }
         let labelled = curves.iter().any(|c| !c.label.is_empty())
+            || self.bands.iter().any(|b| !b.label.is_empty())
             || self
                 .vlines
                 .iter()

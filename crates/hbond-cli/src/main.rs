@@ -7,7 +7,9 @@
 use clap::{CommandFactory, Parser, Subcommand};
 use hbond_cli::plot;
 use hbond_cli::sweep::{self, Axis, SweepOptions, SweepRow, SweepStatus};
+use hbond_core::driver::probe::ProbeControl;
 use hbond_core::FailureMode;
+use hbond_io::probe::{probe_scene, write_probe, ProbeRequest};
 use hbond_io::run::{run_scene, Progress, RunOptions};
 use hbond_io::scene::{self, Scene};
 use hbond_io::schema;
@@ -99,6 +101,42 @@ enum Command {
         /// Overlay the q–ε1 curves of the runs at the end.
         #[arg(long)]
         plot: bool,
+    },
+    /// Probe a scene's state: run it up to a stage (and a step of it), impose small strain or
+    /// stress increments in every direction of the (11, 22) plane, each from a copy of that
+    /// state, and write probe.csv (one row per direction, with its second-order work w2).
+    Probe {
+        /// The scene file (YAML) or a built-in scene's name.
+        scene: PathBuf,
+        /// The stage to probe at the end of: its name, or its number from 1.
+        #[arg(long, value_name = "STAGE")]
+        after: String,
+        /// Probe at this step of the stage (from 1) instead of its last.
+        #[arg(long, value_name = "N")]
+        step: Option<usize>,
+        /// Number of directions ψ = 360° i / N.
+        #[arg(long, value_name = "N", default_value_t = 36)]
+        directions: usize,
+        /// Magnitude of a probe: a strain, or a stress in Pa with --control stress.
+        #[arg(
+            long,
+            value_name = "SIZE",
+            default_value_t = 1e-5,
+            allow_hyphen_values = true
+        )]
+        size: f64,
+        /// strain: dε = size (cos ψ, sin ψ, 0); stress: dσ = size (cos ψ, sin ψ) [Pa], σ12 held.
+        #[arg(long, value_name = "strain|stress", default_value = "strain", value_parser = parse_probe_control)]
+        control: ProbeControl,
+        /// Output directory (default: the scene's `output.dir`, or hbond-out/NAME).
+        #[arg(short, long, value_name = "DIR")]
+        output: Option<PathBuf>,
+        /// Override a scalar of the scene by its dotted path.
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scene::parse_assignment)]
+        set: Vec<(String, String)>,
+        /// Print nothing but errors.
+        #[arg(short, long)]
+        quiet: bool,
     },
     /// List the built-in scenes, or print one as YAML.
     Example {
@@ -329,6 +367,11 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
             num(100.0 * last.active_fraction, 2)
         ));
     }
+    let de = &s.direction_error;
+    t.push_str(&format!(
+        "  direction error ≈ {} % of peak q (the run's estimate of its error in the orientations, column q_error)\n",
+        num(100.0 * de.relative_to_peak_q, 2)
+    ));
     t.push_str(&format!(
         "  wall time   {:.3} s ({} steps)\n",
         s.wall_time_s, s.steps
@@ -425,6 +468,16 @@ fn cmd_run(
     if !quiet {
         if let Some(r) = &result {
             out(&summary_text(&r.summary, &dir))?;
+            let de = &r.summary.direction_error;
+            if de.relative_to_peak_q > 0.02 {
+                eprintln!(
+                    "hbond: warning: the estimated direction error is {:.1} % of peak q; \
+                     about {} directions would bring it under 0.5 % (--set fabric.directions={})",
+                    100.0 * de.relative_to_peak_q,
+                    de.directions_for_half_percent,
+                    de.directions_for_half_percent
+                );
+            }
         }
     }
     if with_plot && result.is_some() {
@@ -599,6 +652,50 @@ fn cmd_sweep(
     Ok(())
 }
 
+fn parse_probe_control(s: &str) -> Result<ProbeControl, String> {
+    s.parse().map_err(|e: hbond_core::HbondError| e.to_string())
+}
+
+fn cmd_probe(
+    scene: &PathBuf,
+    req: ProbeRequest,
+    output: Option<PathBuf>,
+    set: &[(String, String)],
+    quiet: bool,
+) -> Result<(), Fail> {
+    let s = load(Some(scene), set)?;
+    let p = probe_scene(&s, &req).map_err(|e| Fail::new(e.to_string()))?;
+    let dir = output.unwrap_or_else(|| s.output_dir());
+    let path = write_probe(&dir, &p.rows).map_err(|e| Fail::new(e.to_string()))?;
+    if !quiet {
+        let neg: Vec<String> = p
+            .rows
+            .iter()
+            .filter(|r| r.ok && r.w2 <= 0.0)
+            .map(|r| format!("{}°", r.angle_deg))
+            .collect();
+        let lost = p.rows.iter().filter(|r| !r.ok).count();
+        out(&format!(
+            "probed stage `{}` at its step {} (global step {}, q = {:.4e} Pa): {} {} probes of {}\n\
+             w2 <= 0 in: {}\n{lost} cannot be held\nwrote {}\n",
+            p.stage,
+            p.stage_step,
+            p.record.step,
+            p.record.q,
+            p.rows.len(),
+            req.control.as_str(),
+            req.size,
+            if neg.is_empty() {
+                "none".into()
+            } else {
+                neg.join(", ")
+            },
+            path.display()
+        ))?;
+    }
+    Ok(())
+}
+
 fn cmd_example(name: Option<String>) -> Result<(), Fail> {
     match name {
         None => {
@@ -657,6 +754,29 @@ fn main() -> ExitCode {
             quiet,
             plot,
         } => cmd_sweep(scene, set, link, output, jobs, quiet, plot),
+        Command::Probe {
+            scene,
+            after,
+            step,
+            directions,
+            size,
+            control,
+            output,
+            set,
+            quiet,
+        } => cmd_probe(
+            &scene,
+            ProbeRequest {
+                after,
+                step,
+                directions,
+                size,
+                control,
+            },
+            output,
+            &set,
+            quiet,
+        ),
         Command::Example { name } => cmd_example(name),
         Command::Schema => out(&schema::render()),
         Command::Completions { shell } => {

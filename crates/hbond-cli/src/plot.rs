@@ -90,7 +90,9 @@ const EPS1_LOADING: &str = "axial strain ε1 from the end of consolidation [%]";
 fn y_range(values: impl Iterator<Item = f64>, floor: f64) -> Option<(f64, f64)> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
     if !lo.is_finite() || hi - lo >= floor || floor <= 0.0 {
         return None;
     }
@@ -144,6 +146,38 @@ fn single(
     let mut c = Chart::new(title, x_desc, y_desc, strain_range(h));
     c.y = y_range(h.iter().map(&f), floor);
     c.curves.push(curve("", INK, series(h, f)));
+    svg(path, (W, H), |a| c.draw(a))
+}
+
+/// `q` against ε1, with the shaded band `q ± q_error` of the run's own
+/// estimate of its discretization error in the orientations
+/// (docs/theory.md §11). `rows` are the history rows of the points `h`.
+fn q_figure(
+    path: &Path,
+    title: String,
+    x_desc: &str,
+    h: &[Point],
+    rows: &[HistoryRow],
+    floor: f64,
+) -> Result<()> {
+    let mut c = Chart::new(title, x_desc, "q = σ11 − σ22 [kPa]", strain_range(h));
+    c.y = y_range(h.iter().map(|p| p.q), floor);
+    let band: Vec<(f64, f64, f64)> = h
+        .iter()
+        .zip(rows)
+        .map(|(p, r)| (p.e1, p.q - r.q_error / 1e3, p.q + r.q_error / 1e3))
+        .collect();
+    if band.iter().any(|b| b.2 > b.1) {
+        c.bands.push(chart::Band {
+            label: "q ± q_error (estimated direction error)".into(),
+            colour: chart::BLUE,
+            points: band,
+        });
+        c.curves.push(curve("q", INK, series(h, |p| p.q)));
+        c.legend = SeriesLabelPosition::UpperRight;
+    } else {
+        c.curves.push(curve("", INK, series(h, |p| p.q)));
+    }
     svg(path, (W, H), |a| c.draw(a))
 }
 
@@ -345,9 +379,9 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let base = consolidated
         .then(|| analysis::consolidation_end(&run.history))
         .flatten();
-    let (l, x_desc, origin) = match base
-        .and_then(|b| Loading::after_consolidation(&run.history, &run.failures, &run.cells).map(|l| (l, b)))
-    {
+    let (l, x_desc, origin) = match base.and_then(|b| {
+        Loading::after_consolidation(&run.history, &run.failures, &run.cells).map(|l| (l, b))
+    }) {
         Some((l, b)) => (l, EPS1_LOADING, run.history[b].eps11),
         None => (
             Loading::from_start(&run.history, &run.failures, &run.cells),
@@ -356,6 +390,10 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
         ),
     };
     let first = first_failures(&run.failures, &run.history, origin);
+    // The history rows of the loading's points.
+    let h_base = base
+        .filter(|_| l.points.len() < run.history.len())
+        .unwrap_or(0);
     // The stress scale: a curve flatter than 1e-9 of it is rounding noise.
     let scale = run
         .history
@@ -390,7 +428,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     };
     emit("q_eps1.svg", &|p| {
         let title = format!("Deviatoric stress q against axial strain ({name})");
-        single(p, title, (x_desc, "q = σ11 − σ22 [kPa]"), h, |p| p.q, floor_kpa)
+        q_figure(p, title, x_desc, h, &run.history[h_base..], floor_kpa)
     })?;
     emit("epsv_eps1.svg", &|p| {
         let title = format!("Volumetric strain against axial strain ({name})");
@@ -455,7 +493,11 @@ fn first_failures(
     let mut out = Vec::new();
     for contact in [1u8, 2] {
         for m in FailureMode::ALL {
-            let of = || failures.iter().filter(|f| f.contact == contact && f.mode == m);
+            let of = || {
+                failures
+                    .iter()
+                    .filter(|f| f.contact == contact && f.mode == m)
+            };
             let Some(step) = of().map(|f| f.step).min() else {
                 continue;
             };

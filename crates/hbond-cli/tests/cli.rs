@@ -43,9 +43,18 @@ fn default_scene_runs_and_writes_the_four_files_with_their_columns() {
             "the summary lacks `{what}`:\n{stdout}"
         );
     }
-    assert_eq!(header(&s.read("out/history.csv")), columns::<hbond_io::rows::HistoryRow>());
-    assert_eq!(header(&s.read("out/failures.csv")), columns::<hbond_io::rows::FailureRow>());
-    assert_eq!(header(&s.read("out/cells.csv")), columns::<hbond_io::rows::CellRow>());
+    assert_eq!(
+        header(&s.read("out/history.csv")),
+        columns::<hbond_io::rows::HistoryRow>()
+    );
+    assert_eq!(
+        header(&s.read("out/failures.csv")),
+        columns::<hbond_io::rows::FailureRow>()
+    );
+    assert_eq!(
+        header(&s.read("out/cells.csv")),
+        columns::<hbond_io::rows::CellRow>()
+    );
     let summary: serde_json::Value = serde_json::from_str(&s.read("out/summary.json")).unwrap();
     assert_eq!(summary["status"], "completed");
     assert!(summary["peak"]["q"].as_f64().unwrap() > 0.0);

@@ -22,7 +22,15 @@ fn summary(s: &Sandbox, dir: &str) -> serde_json::Value {
 #[test]
 fn a_built_in_name_is_a_scene_and_a_file_of_that_name_wins() {
     let s = Sandbox::new();
-    s.ok(&["run", "proportional", "-o", "p", "--quiet", "--set", "fabric.directions=18"]);
+    s.ok(&[
+        "run",
+        "proportional",
+        "-o",
+        "p",
+        "--quiet",
+        "--set",
+        "fabric.directions=18",
+    ]);
     assert_eq!(summary(&s, "p")["name"], "proportional");
     // `validate` without a scene checks the default.
     let out = s.ok(&["validate"]);
@@ -122,7 +130,10 @@ fn the_history_and_the_summary_give_the_strain_of_the_stage() {
     // The figures plot the strain from the end of the consolidation.
     s.ok(&["plot", "out", "--quiet"]);
     let svg = s.read("out/q_eps1.svg");
-    assert!(svg.contains("from the end of consolidation"), "x axis label");
+    assert!(
+        svg.contains("from the end of consolidation"),
+        "x axis label"
+    );
 }
 
 #[test]
@@ -136,7 +147,10 @@ fn an_extension_test_reports_its_extreme_q_with_its_sign() {
     let q = summary(&s, "out")["peak"]["q"].as_f64().unwrap();
     assert!(q < -1e4, "the extreme of q is negative: {q}");
     let stdout = text(&out.stdout);
-    assert!(stdout.contains("extreme q") && stdout.contains(" -"), "{stdout}");
+    assert!(
+        stdout.contains("extreme q") && stdout.contains(" -"),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -167,7 +181,11 @@ fn the_first_failure_line_is_the_first_in_the_loading() {
     );
     s.ok(&["run", "cycle.yaml", "-o", "out", "--quiet", "--plot"]);
     let f = rows(&s.read("out/failures.csv"));
-    let first_step = f.iter().map(|r| r[1].parse::<usize>().unwrap()).min().unwrap();
+    let first_step = f
+        .iter()
+        .map(|r| r[1].parse::<usize>().unwrap())
+        .min()
+        .unwrap();
     let min_e: f64 = f
         .iter()
         .map(|r| r[5].parse::<f64>().unwrap())
@@ -177,7 +195,10 @@ fn the_first_failure_line_is_the_first_in_the_loading() {
         .filter(|r| r[1].parse::<usize>().unwrap() == first_step)
         .map(|r| r[5].parse::<f64>().unwrap())
         .fold(f64::INFINITY, f64::min);
-    assert!(min_e < first_e, "the test needs a later failure at a smaller ε11");
+    assert!(
+        min_e < first_e,
+        "the test needs a later failure at a smaller ε11"
+    );
     let svg = s.read("out/failure_map.svg");
     let history = s.read("out/history.csv");
     let e11 = crate::util::header(&history)
@@ -201,16 +222,25 @@ fn the_failure_figure_has_one_unit_in_both_panels() {
     s.write("quick.yaml", QUICK);
     s.ok(&["run", "quick.yaml", "-o", "out", "--quiet", "--plot"]);
     let svg = s.read("out/bond_failure.svg");
-    assert!(svg.contains("% of all bonds per % of ε1"), "the rate is in % per %");
+    assert!(
+        svg.contains("% of all bonds per % of ε1"),
+        "the rate is in % per %"
+    );
 }
 
 #[test]
 fn whole_numbers_written_as_floats_are_accepted_and_ranges_are_named() {
     let s = Sandbox::new();
-    s.write("quick.yaml", &QUICK.replace("directions: 36", "directions: 36.0"));
+    s.write(
+        "quick.yaml",
+        &QUICK.replace("directions: 36", "directions: 36.0"),
+    );
     let out = s.ok(&["validate", "quick.yaml", "--set", "stages[1].steps=1e3"]);
     let t = text(&out.stdout);
-    assert!(t.contains("directions: 36") && t.contains("steps: 1000"), "{t}");
+    assert!(
+        t.contains("directions: 36") && t.contains("steps: 1000"),
+        "{t}"
+    );
     let out = s.run(&["validate", "quick.yaml", "--set", "fabric.directions=1"]);
     let err = text(&out.stderr);
     assert!(err.contains("(from `--set fabric.directions=1`)"), "{err}");
@@ -218,11 +248,20 @@ fn whole_numbers_written_as_floats_are_accepted_and_ranges_are_named() {
     assert!(text(&out.stderr).contains("at least 1 step"));
     let out = s.run(&["validate", "quick.yaml", "--set", "stages[1].steps=2.5"]);
     let err = text(&out.stderr);
-    assert!(err.contains("expected a whole number in [1, 100000000]"), "{err}");
+    assert!(
+        err.contains("expected a whole number in [1, 100000000]"),
+        "{err}"
+    );
     s.write("bad.yaml", "name:\nmaterial: 3\nstages: []\n");
     let err = text(&s.run(&["validate", "bad.yaml"]).stderr);
-    assert!(err.contains("`name`") && err.contains("needs a value"), "{err}");
-    assert!(!err.contains("unit value") && !err.contains("struct"), "{err}");
+    assert!(
+        err.contains("`name`") && err.contains("needs a value"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("unit value") && !err.contains("struct"),
+        "{err}"
+    );
     s.write(
         "kpa.yaml",
         "stages: [{type: isotropic, pressure: 100 kPa, steps: 10}]\n",
@@ -280,7 +319,8 @@ fn without_a_terminal_progress_goes_to_the_log_in_lines() {
     assert!(out.status.success());
     let err = text(&out.stderr);
     assert!(
-        err.lines().any(|l| l.starts_with("hbond: step ") && l.contains('%')),
+        err.lines()
+            .any(|l| l.starts_with("hbond: step ") && l.contains('%')),
         "{err}"
     );
     let quiet = s.ok(&["run", "quick.yaml", "-o", "quiet", "--quiet"]);

@@ -18,5 +18,6 @@ mod cli;
 mod first_hour;
 mod golden;
 mod never_lost;
+mod probe;
 mod sweeps;
 mod validation;

@@ -874,3 +874,93 @@ fn solve_block(d: &Matrix3, n: usize, b: &[f64]) -> Option<Vec<f64>> {
 pub fn run(model: &mut Model, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
     Driver::new(model).run(stages, obs)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Fabric, Material, Numerics};
+
+    fn consolidated() -> Model {
+        let stages = [Stage::Isotropic {
+            name: None,
+            steps: 10,
+            pressure: 1e5,
+        }];
+        let fabric = Fabric {
+            directions: 36,
+            ..Fabric::default()
+        };
+        let mut m = Model::for_stages(Material::default(), fabric, Numerics::default(), &stages)
+            .expect("valid");
+        run(&mut m, &stages, &mut Recorder::default()).expect("runs");
+        m
+    }
+
+    /// Unit rows leave the increment as given; the isochoric row fixes
+    /// `δε22 = −δε11` exactly.
+    #[test]
+    fn kinematic_rows_are_eliminated() {
+        let (s0, e0) = ([1e5; 3], [1e-3; 3]);
+        let rows = [
+            Constraint::strain(0, 3e-4),
+            Constraint::stress(1, 1e5, 2e5),
+            Constraint::strain(2, 0.0),
+        ];
+        let sys = System::new(&rows, &s0, &e0).unwrap();
+        assert_eq!((sys.free.clone(), sys.base), (vec![1], [3e-4, 0.0, 0.0]));
+        assert_eq!(sys.compose(&[7e-5]), [3e-4, 7e-5, 0.0]);
+        assert_eq!(sys.targets, vec![2e5]);
+        let iso = Constraint {
+            stress: [0.0; 3],
+            strain: [1.0, 1.0, 0.0],
+            rhs: Rhs::Increment(0.0),
+        };
+        let rows = [
+            Constraint::stress(0, 1e5, 2e5),
+            iso,
+            Constraint::strain(2, 0.0),
+        ];
+        let sys = System::new(&rows, &s0, &e0).unwrap();
+        let d = sys.compose(&[1.25e-4]);
+        assert_eq!(d[0], -d[1]);
+        let rows = [Constraint::strain(0, 1e-3), iso, Constraint::strain(2, 0.0)];
+        let sys = System::new(&rows, &s0, &e0).unwrap();
+        assert_eq!(sys.base, [1e-3, -1e-3, 0.0]);
+        // Two rows on the same strain leave the increment undetermined.
+        let rows = [Constraint::strain(0, 1e-3), Constraint::strain(0, 0.0), iso];
+        assert!(System::new(&rows, &s0, &e0).is_err());
+    }
+
+    /// A row mixing stress and strain, `σ11 + K ε11 = c` (a spring on axis
+    /// 1), is held by the same Newton; so is a constant `σ11 − σ22`.
+    #[test]
+    fn mixed_rows_are_held() {
+        let mut m = consolidated();
+        let (s0, e0) = (m.stress(), m.strain());
+        let k = 1e8;
+        let c = s0[0] + k * e0[0] + 5e4;
+        let spring = Constraint {
+            stress: [1.0, 0.0, 0.0],
+            strain: [k, 0.0, 0.0],
+            rhs: Rhs::Target { begin: c, end: c },
+        };
+        let q0 = s0[0] - s0[1];
+        let deviator = Constraint {
+            stress: [1.0, -1.0, 0.0],
+            strain: [0.0; 3],
+            rhs: Rhs::Increment(0.0),
+        };
+        let rows = [spring, deviator, Constraint::strain(2, 0.0)];
+        Driver::new(&mut m)
+            .increment(&rows, 0)
+            .ok()
+            .expect("solved");
+        let (s, e) = (m.stress(), m.strain());
+        let tol = 1e-8 * s.iter().fold(c.abs(), |a, v| a.max(v.abs()));
+        assert!((s[0] + k * e[0] - c).abs() <= tol);
+        assert!((s[0] - s[1] - q0).abs() <= tol);
+        assert!(s[0] > s0[0] + 1e3, "loaded: {s:?}");
+        assert_eq!(spring.label(), "sigma11 + 100000000 eps11");
+        assert_eq!(deviator.label(), "sigma11 - sigma22");
+    }
+}

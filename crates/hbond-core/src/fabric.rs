@@ -28,6 +28,9 @@ pub struct Orientations {
     pub full_weight: Vec<f64>,
     /// Whether only one mirror half is simulated.
     pub mirrored: bool,
+    /// The even and odd halves of the weights, for the error estimate
+    /// (docs/theory.md §11).
+    pub halves: crate::estimate::Halves,
 }
 
 impl Orientations {
@@ -78,7 +81,7 @@ impl Orientations {
                 }
             })
             .collect();
-        Orientations {
+        let mut o = Orientations {
             n,
             cos: index.iter().map(|&i| trig(i).1).collect(),
             sin: index.iter().map(|&i| trig(i).0).collect(),
@@ -86,7 +89,10 @@ impl Orientations {
             weight,
             full_weight,
             mirrored,
-        }
+            halves: crate::estimate::Halves::default(),
+        };
+        o.halves = crate::estimate::Halves::new(&o);
+        o
     }
 
     /// True when the weights are symmetric about the axes (θa a multiple of 90°).

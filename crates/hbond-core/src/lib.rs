@@ -57,6 +57,7 @@ pub mod cells;
 pub mod contact;
 pub mod driver;
 pub mod error;
+pub mod estimate;
 pub mod fabric;
 pub mod model;
 pub mod params;

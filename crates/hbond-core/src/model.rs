@@ -556,6 +556,7 @@ impl Model {
             *f /= 6.0 * total_w;
         }
         let (s, e) = (self.stress, self.strain);
+        let (q_error, p_error) = self.stress_error();
         StepRecord {
             stage,
             step,
@@ -571,7 +572,23 @@ impl Model {
             iterations,
             cycle: 0,
             second_order_work: 0.0,
+            q_error,
+            p_error,
         }
+    }
+
+    /// The estimated discretization error `(e_q, e_p)` \[Pa\] of the
+    /// committed stress in the orientations: half the difference of the
+    /// even and odd halves of the orientation rule (docs/theory.md §11,
+    /// eqs. (62)–(63)).
+    pub fn stress_error(&self) -> (f64, f64) {
+        crate::estimate::stress_error(
+            &self.law,
+            &self.orient,
+            &self.orient.halves,
+            &self.state,
+            self.volume_at(&self.strain),
+        )
     }
 
     /// Weight fraction of cells that carry stress.

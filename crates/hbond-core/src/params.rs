@@ -427,11 +427,13 @@ pub enum Lateral {
 /// The right-hand side of one [`Constraint`] row over one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Rhs {
-    /// A kinematic row (no stress term): `Σ b δε = increment` over the step.
+    /// A kinematic row (no stress term): `Σ b δε = increment` over the
+    /// step. On a row with a stress term: `Σ a σ + Σ b ε` changes by
+    /// `increment` over the step.
     Increment(f64),
     /// A row with a stress term: `Σ a σ + Σ b ε = c` at the end of the
     /// step. `c` goes from `begin` to `end` over the step (eq. (50)); a cut
-    /// step splits it at the midpoint.
+    /// step splits it at the midpoint. On a kinematic row: `Σ b ε = end`.
     Target {
         /// `c` at the start of the step.
         begin: f64,
@@ -519,7 +521,7 @@ impl Constraint {
     }
 
     /// The controlled quantity, for messages: `sigma22`, `p`, or the
-    /// combination (`0.5 sigma11 + 0.5 sigma22 + 2 eps11`).
+    /// combination (`sigma11 - sigma22`, `sigma11 + 100000000 eps11`).
     pub fn label(&self) -> String {
         let unit = |v: &[f64; 3]| {
             let nz: Vec<usize> = (0..3).filter(|&i| v[i] != 0.0).collect();
@@ -538,15 +540,28 @@ impl Constraint {
                 return format!("eps{}", COMPONENTS[j]);
             }
         }
-        let mut terms = Vec::new();
+        let mut out = String::new();
         for (name, v) in [("sigma", &self.stress), ("eps", &self.strain)] {
             for (j, c) in v.iter().enumerate() {
-                if *c != 0.0 {
-                    terms.push(format!("{} {name}{}", crate::error::sci(*c), COMPONENTS[j]));
+                if *c == 0.0 {
+                    continue;
                 }
+                let sign = match (out.is_empty(), *c < 0.0) {
+                    (true, false) => "",
+                    (true, true) => "-",
+                    (false, false) => " + ",
+                    (false, true) => " - ",
+                };
+                let size = c.abs();
+                let factor = if size == 1.0 {
+                    String::new()
+                } else {
+                    format!("{size} ")
+                };
+                out.push_str(&format!("{sign}{factor}{name}{}", COMPONENTS[j]));
             }
         }
-        terms.join(" + ")
+        out
     }
 }
 

@@ -521,12 +521,7 @@ impl Point {
 
     /// The cells of this point spread over the threads, chunk by chunk.
     #[cfg(feature = "parallel")]
-    fn integrate_parallel(
-        &mut self,
-        sh: Shared<'_>,
-        de: &[f64; 3],
-        tangent: bool,
-    ) -> Sums {
+    fn integrate_parallel(&mut self, sh: Shared<'_>, de: &[f64; 3], tangent: bool) -> Sums {
         use rayon::prelude::*;
         let law = self.law;
         let begin = &self.state;
@@ -552,12 +547,7 @@ impl Point {
     }
 
     #[cfg(not(feature = "parallel"))]
-    fn integrate_parallel(
-        &mut self,
-        _sh: Shared<'_>,
-        _de: &[f64; 3],
-        _tangent: bool,
-    ) -> Sums {
+    fn integrate_parallel(&mut self, _sh: Shared<'_>, _de: &[f64; 3], _tangent: bool) -> Sums {
         unreachable!("cell parallelism needs the `parallel` feature")
     }
 

@@ -42,6 +42,13 @@ pub struct StepRecord {
     /// for a step without a change of strain or of stress.
     #[serde(default)]
     pub second_order_work: f64,
+    /// The estimated discretization error of `q` in the orientations \[Pa\]
+    /// (docs/theory.md §11, eq. (63)).
+    #[serde(default)]
+    pub q_error: f64,
+    /// The estimated discretization error of `p` \[Pa\] (eq. (63)).
+    #[serde(default)]
+    pub p_error: f64,
 }
 
 /// One bond failure (docs/theory.md §4.4).

@@ -31,18 +31,8 @@ fn failure_strains_converge_with_event_location() {
             axial_strain: 0.02,
         }]
     };
-    let (_, coarse) = run(
-        material(),
-        fabric(90),
-        Numerics::default(),
-        &stages(100),
-    );
-    let (_, fine) = run(
-        material(),
-        fabric(90),
-        Numerics::default(),
-        &stages(10000),
-    );
+    let (_, coarse) = run(material(), fabric(90), Numerics::default(), &stages(100));
+    let (_, fine) = run(material(), fabric(90), Numerics::default(), &stages(10000));
     assert!(
         coarse.failures.len() > 50,
         "{} failures",
@@ -228,12 +218,7 @@ fn mirror_reduction_matches_the_full_set() {
         symmetry: Symmetry::Off,
         ..Numerics::default()
     };
-    let (mm, a) = run(
-        material(),
-        fabric(90),
-        Numerics::default(),
-        &stages,
-    );
+    let (mm, a) = run(material(), fabric(90), Numerics::default(), &stages);
     let (mf, b) = run(material(), fabric(90), full, &stages);
     assert!(mm.orientations().mirrored && !mf.orientations().mirrored);
     let scale = b
@@ -305,13 +290,8 @@ fn lost_stress_control_is_a_clean_error() {
         lateral_stress: -1.0e5,
         axial_strain: -0.05,
     }];
-    let mut model = Model::for_stages(
-        material(),
-        fabric(36),
-        Numerics::default(),
-        &stages,
-    )
-    .unwrap();
+    let mut model =
+        Model::for_stages(material(), fabric(36), Numerics::default(), &stages).unwrap();
     let mut rec = Recorder::default();
     let err = driver::run(&mut model, &stages, &mut rec).unwrap_err();
     match &err {

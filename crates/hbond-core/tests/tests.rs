@@ -13,6 +13,7 @@
 
 mod util;
 
+mod estimate;
 mod hard_cases;
 mod loading;
 mod model;

@@ -15,7 +15,9 @@
 //! - [`run`]: running a scene with streaming output, progress and
 //!   interruption;
 //! - [`probe`]: running a scene up to a stage and a step, probing the
-//!   response there and writing `probe.csv` (`hbond probe`).
+//!   response there and writing `probe.csv` (`hbond probe`);
+//! - [`sweep`]: parameter sweeps (crossed and linked values, validated up
+//!   front, `sweep.csv` streamed), shared by `hbond sweep` and `hbond.sweep`.
 
 #![warn(missing_docs)]
 

@@ -162,6 +162,10 @@ pub struct Summary {
     /// stages where it stays positive are not listed.
     #[serde(default)]
     pub second_order_work_first_nonpositive: Vec<StageStep>,
+    /// The run's own estimate of its discretization error in the
+    /// orientations (docs/theory.md §11).
+    #[serde(default)]
+    pub direction_error: DirectionError,
     /// Steps computed.
     pub steps: usize,
     /// Newton statistics.
@@ -185,6 +189,22 @@ pub struct StageStep {
     pub step: usize,
     /// The normalised second-order work of that step.
     pub second_order_work: f64,
+}
+
+/// The largest estimated discretization error of `q` over the run
+/// (docs/theory.md §11, eqs. (63)–(64)).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DirectionError {
+    /// The largest `q_error` of the history \[Pa\].
+    pub max_q_error: f64,
+    /// That over the peak `|q|` (0 when `q` stays 0).
+    pub relative_to_peak_q: f64,
+    /// The step of the largest `q_error`.
+    pub step: usize,
+    /// The number of directions that would bring the estimate under 0.5 %
+    /// of the peak `|q|`, from the `1/N` rate (eq. (64)); at least the
+    /// run's own.
+    pub directions_for_half_percent: usize,
 }
 
 /// How a run ended: the `status` of `summary.json` and of `sweep.csv`.
@@ -446,6 +466,8 @@ pub struct Tally {
     nonpositive: Vec<StageStep>,
     /// The stage index of the last entry of `nonpositive`.
     nonpositive_stage: Option<usize>,
+    /// The largest `q_error` and its step.
+    max_q_error: (f64, usize),
 }
 
 impl Tally {
@@ -461,6 +483,9 @@ impl Tally {
             });
         }
         self.tension = self.tension.max(-r.stress[0]);
+        if r.q_error > self.max_q_error.0 {
+            self.max_q_error = (r.q_error, r.step);
+        }
         if let Some(prev) = &self.last {
             let moved = |a: &[f64; 3], b: &[f64; 3]| a != b;
             let first_in_stage = self.nonpositive_stage != Some(r.stage);
@@ -480,6 +505,19 @@ impl Tally {
         self.last = Some(r.clone());
         for f in failures {
             self.counts.add(f);
+        }
+    }
+
+    /// The direction error of the run counted, with `n` directions.
+    fn direction_error(&self, n: usize) -> DirectionError {
+        let (max, step) = self.max_q_error;
+        let peak = self.peak.as_ref().map_or(0.0, |p| p.q.abs());
+        let relative = if peak > 0.0 { max / peak } else { 0.0 };
+        DirectionError {
+            max_q_error: max,
+            relative_to_peak_q: relative,
+            step,
+            directions_for_half_percent: ((n as f64 * relative / 0.005).ceil() as usize).max(n),
         }
     }
 
@@ -504,6 +542,7 @@ impl Tally {
             final_state: self.last.clone(),
             failures: self.counts.clone(),
             second_order_work_first_nonpositive: self.nonpositive.clone(),
+            direction_error: self.direction_error(scene.fabric.directions),
             steps: stats.steps,
             newton: NewtonSummary {
                 mean_iterations: stats.mean_iterations(),

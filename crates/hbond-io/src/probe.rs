@@ -50,7 +50,7 @@ pub struct ProbeResult {
     pub stage: String,
     /// Its index in the scene.
     pub stage_index: usize,
-    /// The step of the stage probed, from 1 (0 for a stage with no step run).
+    /// The step of the stage probed, from 1.
     pub stage_step: usize,
     /// The state probed (its global step, strain and stress).
     pub record: StepRecord,

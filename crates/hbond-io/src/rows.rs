@@ -224,6 +224,12 @@ row! {
         pub p: f64,
         /// Deviatoric stress `q = σ11 − σ22` \[Pa\].
         pub q: f64,
+        /// The estimated discretization error of `q` in the orientations
+        /// \[Pa\]: half the difference of the even and odd halves of the
+        /// orientation rule (docs/theory.md §11, eq. (63)).
+        pub q_error: f64,
+        /// The estimated discretization error of `p` \[Pa\] (eq. (63)).
+        pub p_error: f64,
         /// Volumetric strain `εv = ε11 + ε22` (contraction positive).
         pub eps_v: f64,
         /// Weighted broken bonds over all bonds (paper eq. 13).
@@ -363,6 +369,8 @@ impl HistoryRow {
             sig12: r.stress[2],
             p: r.p,
             q: r.q,
+            q_error: r.q_error,
+            p_error: r.p_error,
             eps_v: r.eps_v,
             bond_failure_ratio: r.bond_failure_ratio,
             failed_compression: r.failed[0],

@@ -67,7 +67,7 @@ pub const KEYS: &[Key] = &[
     k("numerics.symmetry", "auto or off", "", "-", "Use the mirror symmetry θ ↔ π − θ when it holds (half the cells computed)."),
     k("numerics.equilibrium_corrections", "integer in [0, 20]", "", "-", "Newton corrections of each cell's equilibrium at the end of an increment; 0 is the one-shot residual-corrected scheme (docs/theory.md §5.2, §10.1)."),
     k("stages", "list", "required", "-", "Loading stages, run in order; each has a `type`."),
-    k("stages[].type", "isotropic, biaxial, proportional, general, cyclic or constant_p", "required", "-", "The kind of stage. Each step of a stage is three linear constraint rows `Σ a σ + Σ b ε = c` over 11, 22, 12 (docs/theory.md §9.3–9.4)."),
+    k("stages[].type", "isotropic, biaxial, proportional, general, cyclic or constant_p", "required", "-", "The kind of stage. Each step of a stage is three linear constraint rows `Σ a σ + Σ b ε = c` over 11, 22, 12 (docs/theory.md §12, eq. (65))."),
     k("stages[].name", "string", "stageN", "-", "Name of the stage in the outputs (N counts from 1)."),
     k("stages[].steps", "integer in [1, 100000000]", "required (not cyclic)", "-", "Number of equal increments; at most 10⁸ per stage (`hbond_core::params::MAX_STEPS_PER_STAGE`)."),
     k("stages[].pressure", "float", "required (isotropic)", "Pa", "Isotropic: `σ11 = σ22` ramped to this value, `ε12 = 0`."),

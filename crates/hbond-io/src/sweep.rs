@@ -442,7 +442,7 @@ pub struct SweepRow {
     pub peak_eps11: Option<f64>,
     /// `ε11` at the peak, from the start of the peak's stage.
     pub peak_eps11_stage: Option<f64>,
-    /// The last state: `q` \[Pa\], `ε11`, `εv` and the bond failure ratio.
+    /// `q` of the last state \[Pa\].
     pub final_q: Option<f64>,
     /// Total `ε11` of the last state.
     pub final_eps11: Option<f64>,

@@ -9,8 +9,8 @@ use hbond_io::scene::{self, SceneError};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyMapping, PyTuple};
-use std::sync::Mutex;
 use serde_yaml::{Mapping, Value};
+use std::sync::Mutex;
 
 /// The H-bond material point: a statistical set of cells, one per
 /// orientation, under a homogeneous strain.
@@ -172,6 +172,15 @@ impl PyModel {
     #[getter]
     fn strain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         Ok(conv::vector3(py, self.with(py, |st| st.inner.strain())?))
+    }
+
+    /// The run's own estimate of the discretization error of the current
+    /// stress in the orientations, ``(q_error, p_error)`` [Pa]: half the
+    /// difference of the even and odd halves of the orientation rule
+    /// (docs/theory.md §11), the ``q_error`` and ``p_error`` columns of
+    /// ``history.csv``.
+    fn stress_error(&self, py: Python<'_>) -> PyResult<(f64, f64)> {
+        self.with(py, |st| st.inner.stress_error())
     }
 
     /// The current volume ``V0 det(I - strain)``.
@@ -343,13 +352,7 @@ impl PyModel {
         })?;
         Ok(format!(
             "hbond.Model(directions={}, strain=[{:e}, {:e}, {:e}], stress=[{:e}, {:e}, {:e}])",
-            n,
-            e[0],
-            e[1],
-            e[2],
-            s[0],
-            s[1],
-            s[2]
+            n, e[0], e[1], e[2], s[0], s[1], s[2]
         ))
     }
 }

@@ -52,7 +52,11 @@ impl PyMaterialPoints {
     }
 
     /// Run `f` on the points, holding their lock, with the GIL released.
-    fn with<T: Send>(&self, py: Python<'_>, f: impl FnOnce(&mut Points) -> T + Send) -> PyResult<T> {
+    fn with<T: Send>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&mut Points) -> T + Send,
+    ) -> PyResult<T> {
         detached(py, || {
             let mut g = self.inner.lock().unwrap_or_else(|p| p.into_inner());
             f(&mut g)
@@ -73,7 +77,11 @@ impl PyMaterialPoints {
     }
 
     /// An `(n,)` read-only array of `f(points, i)`.
-    fn column<'py>(&self, py: Python<'py>, f: impl Fn(&Points, usize) -> f64 + Send + Sync) -> PyResult<Bound<'py, PyAny>> {
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&Points, usize) -> f64 + Send + Sync,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let v = self.with(py, |p| (0..p.len()).map(|i| f(p, i)).collect::<Vec<f64>>())?;
         read_only(PyArray1::from_vec(py, v).into_any())
     }
@@ -111,7 +119,9 @@ impl PyMaterialPoints {
         steps: usize,
     ) -> PyResult<Self> {
         if n == 0 {
-            return Err(hbond_error("invalid value for `n`: 0: at least one material point"));
+            return Err(hbond_error(
+                "invalid value for `n`: 0: at least one material point",
+            ));
         }
         if !(pressure.is_finite() && pressure >= 0.0) {
             return Err(hbond_error(format!(
@@ -160,7 +170,9 @@ impl PyMaterialPoints {
         let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| {
             hbond_error(format!(
                 "`de`: expected an ({n}, 3) float array, got shape {}",
-                arr.getattr("shape").map(|s| s.to_string()).unwrap_or_default()
+                arr.getattr("shape")
+                    .map(|s| s.to_string())
+                    .unwrap_or_default()
             ))
         })?;
         let shape = arr.shape();
@@ -171,11 +183,17 @@ impl PyMaterialPoints {
             )));
         }
         let view = arr.as_array();
-        let incs: Vec<[f64; 3]> = view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+        let incs: Vec<[f64; 3]> = view
+            .rows()
+            .into_iter()
+            .map(|r| [r[0], r[1], r[2]])
+            .collect();
         let out = self.with(py, move |p| {
             p.integrate(&incs, tangent).map(|r| {
                 let s: Vec<f64> = r.stress.iter().flatten().copied().collect();
-                let t: Option<Vec<f64>> = r.tangent.map(|t| t.iter().flatten().flatten().copied().collect());
+                let t: Option<Vec<f64>> = r
+                    .tangent
+                    .map(|t| t.iter().flatten().flatten().copied().collect());
                 (s, t)
             })
         })?;
@@ -255,7 +273,11 @@ impl PyMaterialPoints {
     /// the two sides of a brittle jump.
     #[getter]
     fn trial_events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = self.with(py, |p| (0..p.len()).map(|i| p.trial_events(i) as i64).collect::<Vec<i64>>())?;
+        let v = self.with(py, |p| {
+            (0..p.len())
+                .map(|i| p.trial_events(i) as i64)
+                .collect::<Vec<i64>>()
+        })?;
         read_only(PyArray1::from_vec(py, v).into_any())
     }
 
@@ -296,7 +318,10 @@ impl PyMaterialPoints {
         Ok(PyMaterialPoints::new_from(p))
     }
 
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let f = py.get_type::<PyMaterialPoints>().getattr("from_bytes")?;
         let b = self.to_bytes(py)?;
         Ok((f, PyTuple::new(py, [b])?))

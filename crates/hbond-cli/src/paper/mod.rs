@@ -12,6 +12,13 @@
 //! module's, so the regression tests of `tests/paper.rs` check the same
 //! numbers.
 //!
+//! Every statement the paper makes about its figures is a predicate on the
+//! seven runs ([`statements`]): the verdicts of `docs/paper.md`, the
+//! regression tests and the search of the parameter space ([`search`],
+//! `./scripts/paper-search`) are the same code. The runs are read from
+//! their directories ([`Runs::load`]) or computed in memory
+//! ([`Runs::simulate`]).
+//!
 //! Everywhere, the axial strain ε1 (and ε2, εv) is measured from the end of
 //! the isotropic consolidation, as in the paper's curves, which start at
 //! q = 0. The meso-strains εn, εt are measured from the unloaded cell.
@@ -20,14 +27,32 @@ pub mod biaxial;
 pub mod cells;
 pub mod numbers;
 pub mod proportional;
+pub mod search;
+pub mod statements;
 
 pub use numbers::{numbers, Numbers};
 
 use crate::analysis::{Loading, Point};
 use crate::chart::{DrawResult, Envelope};
-use hbond_io::output::read_run;
+use hbond_io::output::{read_run, RunResult};
+use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene::{self, Scene};
 use std::path::Path;
+
+/// The seven paper scenes, as named in `examples/paper/` (without
+/// `.yaml`), in the order of [`Runs`].
+pub const SCENES: [&str; 7] = [
+    "biaxial-bonded",
+    "biaxial-unbonded",
+    "biaxial-rs800",
+    "biaxial-rn800",
+    "proportional-lambda-0.8",
+    "proportional-lambda-1.0",
+    "proportional-lambda-1.2",
+];
+
+/// The scene without bonds, to which no `material.bond.*` override applies.
+pub const UNBONDED: &str = "biaxial-unbonded";
 
 /// One paper run: its scene and its loading from the end of the
 /// consolidation.
@@ -47,6 +72,39 @@ impl Run {
         let loading = Loading::after_consolidation(&files.history, &files.failures, &files.cells)
             .ok_or_else(|| format!("{}: empty history", dir.display()))?;
         Ok(Run { scene, loading })
+    }
+
+    /// The run of an in-memory result ([`run_scene`] with `keep_rows`).
+    pub fn from_result(r: RunResult) -> Result<Run, String> {
+        let loading = Loading::after_consolidation(&r.history, &r.failures, &r.cells)
+            .ok_or_else(|| format!("{}: empty history", r.scene.name))?;
+        Ok(Run {
+            scene: r.scene,
+            loading,
+        })
+    }
+
+    /// Run the scene file `path` in memory, with `--set`-style overrides.
+    pub fn simulate(path: &Path, set: &[(String, String)]) -> Result<Run, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let scene =
+            scene::from_str_with(&text, set).map_err(|e| format!("{}: {e}", path.display()))?;
+        let opts = RunOptions {
+            keep_rows: true,
+            ..RunOptions::default()
+        };
+        let (result, status) = run_scene(&scene, opts);
+        status.map_err(|e| format!("{}: {e}", scene.name))?;
+        Run::from_result(result.ok_or_else(|| format!("{}: no result", scene.name))?)
+    }
+
+    /// The orientation of the run's fabric nearest to `theta` \[deg\], as
+    /// `output.track_orientations_deg` picks it: the paper's 53.5° is 53.5°
+    /// at 360 directions and 54° at 180.
+    pub fn orientation(&self, theta: f64) -> f64 {
+        let n = self.scene.fabric.directions as f64;
+        let i = (theta.rem_euclid(180.0) / 180.0 * n).round() % n;
+        i * 180.0 / n
     }
 
     /// The steps after the consolidation.
@@ -92,6 +150,50 @@ impl Runs {
             ],
         })
     }
+
+    /// Run the seven scenes of the directory `scenes` (`examples/paper/`)
+    /// in memory, each with the overrides `set` (the `material.bond.*` ones
+    /// skipped for the unbonded scene, as `./scripts/paper` does). The
+    /// unbonded run is taken from `unbonded` when given: it does not depend
+    /// on the bond, so a search shares it between the sets that differ
+    /// only by the bond.
+    pub fn simulate(
+        scenes: &Path,
+        set: &[(String, String)],
+        unbonded: Option<&Run>,
+    ) -> Result<Runs, String> {
+        let run = |name: &str| {
+            let set: Vec<(String, String)> = if name == UNBONDED {
+                without_bond(set)
+            } else {
+                set.to_vec()
+            };
+            Run::simulate(&scenes.join(format!("{name}.yaml")), &set)
+        };
+        let unbonded = match unbonded {
+            Some(u) => u.clone(),
+            None => run(UNBONDED)?,
+        };
+        Ok(Runs {
+            bonded: run("biaxial-bonded")?,
+            unbonded,
+            rs800: run("biaxial-rs800")?,
+            rn800: run("biaxial-rn800")?,
+            lambdas: [
+                (-0.8, run("proportional-lambda-0.8")?),
+                (-1.0, run("proportional-lambda-1.0")?),
+                (-1.2, run("proportional-lambda-1.2")?),
+            ],
+        })
+    }
+}
+
+/// The overrides of `set` that apply to a scene without bonds.
+pub fn without_bond(set: &[(String, String)]) -> Vec<(String, String)> {
+    set.iter()
+        .filter(|(k, _)| !k.starts_with("material.bond."))
+        .cloned()
+        .collect()
 }
 
 /// A figure: its file name and the function that draws it.

@@ -885,14 +885,7 @@ impl<T: Num> GCell<T> {
     }
 
     /// The event loop of one increment (`cell.rs`'s `passes`).
-    fn passes(
-        &mut self,
-        law: &ContactLaw,
-        dl1: T,
-        dl2: T,
-        fails: &mut Failures,
-        correction: bool,
-    ) {
+    fn passes(&mut self, law: &ContactLaw, dl1: T, dl2: T, fails: &mut Failures, correction: bool) {
         let mut done = T::c(0.0);
         let mut collapsed_here = false;
         let event_scheme = law.scheme == Scheme::Event;

@@ -2,11 +2,14 @@
 //! before them (per-component strain or stress control) bit for bit.
 //!
 //! The digests in `tests/loading_digests.txt` were recorded with that
-//! driver (`driver.rs` and `params.rs` before the constraint rows) on the
-//! same cell code. A deliberate change of the results (of the cells, not
-//! of the driver) re-records them with the old driver and
-//! `HBOND_UPDATE_LOADING_DIGESTS=1`; a change of the driver must leave
-//! them as they are.
+//! driver (the per-component `Stage::controls` and `Driver::solve` of
+//! commit 32e830a) on the current cell code: a scratch copy of the crate
+//! with that `driver.rs` and `params.rs` (and without `Model::probe`) runs
+//! this module alone with
+//! `HBOND_UPDATE_LOADING_DIGESTS=1`, under a `CARGO_TARGET_DIR` of its own
+//! (two copies of a crate in one target directory link the wrong one). A
+//! deliberate change of the cell results re-records them that way; a
+//! change of the driver must leave them as they are.
 
 use crate::util::{fabric, iso, unbonded};
 use hbond_core::driver::{self, Recorder, RunStats};

@@ -130,6 +130,9 @@ class Model:
     def tangent(self) -> npt.NDArray[np.float64]:
         """The 3×3 macro tangent ``dσ/dε`` of the current state."""
         ...
+    def stress_error(self) -> tuple[float, float]:
+        """The estimated discretization error ``(q_error, p_error)`` [Pa] of the current stress."""
+        ...
     def probe(self, directions: int = 36, size: float = 1e-5, control: str = "strain") -> _Table:
         """Probe the response in ``directions`` directions of the (11, 22) plane.
 

@@ -30,8 +30,9 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
+# The native module's types are declared in hbond/__init__.pyi.
 from hbond import _hbond
-from hbond._hbond import HbondError, Result, Scene
+from hbond._hbond import HbondError, Result, Scene  # type: ignore[import-not-found]
 
 #: ``progress=``: ``True`` for a line on standard error, or a callable
 #: ``progress(done, total)`` called as each run finishes.
@@ -389,7 +390,7 @@ class _Objective:
     def params(self, u: np.ndarray) -> np.ndarray:
         return self.lo + np.clip(u, 0.0, 1.0) * self.span
 
-    def residuals(self, result: Optional[Result], status: str) -> np.ndarray:
+    def residuals(self, result: Optional[Result]) -> np.ndarray:
         t = self.target
         m = t["eps11"].size * (2 if "eps_v" in t else 1)
         if result is None:
@@ -415,8 +416,8 @@ class _Objective:
                 _, plan = _hbond._sweep_plan(self.scene, [(self.keys, [[float(x) for x in p]])])
                 planned.extend(plan)
             outcomes = self.runner.run(planned, keep=True)
-            for (k, _), (row, result) in zip(todo.items(), outcomes):
-                self.cache[k] = (self.residuals(result, row["status"]), result)
+            for k, (_, result) in zip(todo, outcomes):
+                self.cache[k] = (self.residuals(result), result)
         return [self.cache[p.tobytes()][0] for p in ps]
 
     def one(self, u: np.ndarray) -> np.ndarray:
@@ -504,7 +505,7 @@ def calibrate(scene: Any, target: Any, params: Mapping[str, Tuple[float, float]]
         result = obj.cache[obj.params(best).tobytes()][1]
         runs = runner.runs
     p = obj.params(best)
-    curve = {c: tgt[c] for c in ("eps11", "q", "eps_v") if c in tgt}
+    curve: Dict[str, np.ndarray] = {c: tgt[c] for c in ("eps11", "q", "eps_v") if c in tgt}
     fit = stage_curve(result) if result is not None else None
     if fit is not None and fit["eps11"].size >= 2:
         curve["q_fit"] = np.interp(tgt["eps11"], fit["eps11"], fit["q"])

@@ -1,0 +1,130 @@
+//! The discretization error of the orientation integral, estimated by the
+//! run itself (docs/theory.md §7.6, eqs. (62)–(64)).
+//!
+//! The `N` orientations split into two interleaved halves, the even and the
+//! odd indices `i`. Each half is an `N/2`-point rule of the same orientation
+//! integral, on the same strain path. With `σ_e` and `σ_o` the homogenized
+//! stresses of the halves (each half's weights normalised to the total),
+//! `|σ_e − σ_o| / 2` estimates the error of the `N/2` rule against the `N`
+//! rule, and so bounds, with a margin, that of the run.
+//!
+//! The halves are summed from the committed cells once per step, not in
+//! every Newton evaluation: the estimate costs one pass over the cells'
+//! meso-stresses per step, and no cell update. The stress itself is summed
+//! as before, so it is unchanged bit for bit.
+//!
+//! With the mirror reduction, a simulated cell `i` stands for `i` and
+//! `N − i`. For even `N` the two have the same parity, so the cell belongs
+//! to one half. For odd `N` they do not: the cell's weight is split, `w_i`
+//! to the half of `i` and `w_{N−i}` to the other, which is exact since the
+//! two cells evolve alike.
+
+use crate::cells::CellArrays;
+use crate::contact::ContactLaw;
+use crate::fabric::Orientations;
+
+/// The weights of the two halves, per simulated cell.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Halves {
+    /// The part of each simulated cell's weight that belongs to the even
+    /// indices.
+    pub even: Vec<f64>,
+    /// The part that belongs to the odd indices.
+    pub odd: Vec<f64>,
+    /// The total weight of the even half over the total weight.
+    pub even_share: f64,
+    /// The total weight of the odd half over the total weight.
+    pub odd_share: f64,
+}
+
+impl Halves {
+    /// The halves of a set of orientations.
+    pub fn new(orient: &Orientations) -> Self {
+        let n = orient.n;
+        let mut even = vec![0.0; orient.index.len()];
+        let mut odd = vec![0.0; orient.index.len()];
+        for (slot, &i) in orient.index.iter().enumerate() {
+            let partner = Orientations::partner_of(n, i);
+            let members: &[usize] = if orient.mirrored && partner != i {
+                &[i, partner]
+            } else {
+                &[i]
+            };
+            for &m in members {
+                let w = orient.full_weight[m];
+                if m % 2 == 0 {
+                    even[slot] += w;
+                } else {
+                    odd[slot] += w;
+                }
+            }
+        }
+        let (we, wo) = (even.iter().sum::<f64>(), odd.iter().sum::<f64>());
+        let w = we + wo;
+        Halves {
+            even,
+            odd,
+            even_share: we / w,
+            odd_share: wo / w,
+        }
+    }
+}
+
+/// The estimated discretization error of `q` and `p` \[Pa\] of the cells
+/// `cells` at the volume `volume` (eq. (64)): `(|q_e − q_o|/2, |p_e − p_o|/2)`.
+/// Zero when a half is empty (fewer than two orientations).
+pub fn stress_error(
+    law: &ContactLaw,
+    orient: &Orientations,
+    halves: &Halves,
+    cells: &CellArrays,
+    volume: f64,
+) -> (f64, f64) {
+    if halves.even_share <= 0.0 || halves.odd_share <= 0.0 {
+        return (0.0, 0.0);
+    }
+    // Σ w (σV) of each half, in the global frame: 11 and 22.
+    let (mut e, mut o) = ([0.0f64; 2], [0.0f64; 2]);
+    for slot in 0..cells.len() {
+        let (nn, tt) = cells.get(slot).sigma_v(law);
+        let (c, s) = (orient.cos[slot], orient.sin[slot]);
+        let (cc, ss) = (c * c, s * s);
+        let s11 = nn * cc + tt * ss;
+        let s22 = nn * ss + tt * cc;
+        e[0] += halves.even[slot] * s11;
+        e[1] += halves.even[slot] * s22;
+        o[0] += halves.odd[slot] * s11;
+        o[1] += halves.odd[slot] * s22;
+    }
+    let half = |sum: [f64; 2], share: f64| [sum[0] / (share * volume), sum[1] / (share * volume)];
+    let (se, so) = (half(e, halves.even_share), half(o, halves.odd_share));
+    let q = ((se[0] - se[1]) - (so[0] - so[1])).abs() / 2.0;
+    let p = ((se[0] + se[1]) - (so[0] + so[1])).abs() / 4.0;
+    (q, p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Fabric;
+
+    #[test]
+    fn halves_split_the_weight_by_parity_with_and_without_the_mirror() {
+        for (n, mirror) in [(8, false), (8, true), (9, true), (9, false)] {
+            let f = Fabric {
+                directions: n,
+                ..Fabric::default()
+            };
+            let o = Orientations::new(&f, mirror);
+            let h = Halves::new(&o);
+            let total: f64 = o.weight.iter().sum();
+            for slot in 0..o.index.len() {
+                approx::assert_relative_eq!(h.even[slot] + h.odd[slot], o.weight[slot]);
+            }
+            let evens = n.div_ceil(2) as f64;
+            approx::assert_relative_eq!(h.even_share, evens / n as f64, max_relative = 1e-12);
+            approx::assert_relative_eq!(h.even_share + h.odd_share, 1.0, max_relative = 1e-12);
+            assert!(total > 0.0);
+        }
+    }
+}
