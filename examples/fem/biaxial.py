@@ -504,18 +504,18 @@ class Biaxial:
             failure_ratio=self.points.failure_ratio,
             u=self.u,
         )
-        plot_field(out / f"shear_strain_step{step:04d}.png", self, self.element_values(self.gamma), f"accumulated shear strain, step {step}")
+        plot_field(out / f"shear_strain_step{step:04d}.png", self, self.element_values(self.gamma), f"accumulated shear strain\nstep {step}")
         plot_field(
             out / f"shear_strain_since_peak_step{step:04d}.png",
             self,
             self.element_values(self.gamma - self.gamma_at_peak),
-            f"shear strain accumulated since the peak, step {step}",
+            f"shear strain since the peak\nstep {step}",
         )
         plot_field(
             out / f"bond_failure_step{step:04d}.png",
             self,
             self.element_values(self.points.failure_ratio),
-            f"bond failure ratio, step {step}",
+            f"bond failure ratio\nstep {step}",
         )
 
 
@@ -547,7 +547,7 @@ def plot_field(path: pathlib.Path, spec: Biaxial, values: np.ndarray, title: str
     ax.set_xlim(p[0].min() - 0.02, p[0].max() + 0.02)
     ax.set_ylim(p[1].min() - 0.02, p[1].max() + 0.02)
     ax.set_aspect("equal")
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=9, loc="left")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     fig.colorbar(pc, ax=ax, shrink=0.8)

@@ -47,7 +47,7 @@ def test_to_pandas(scene):
     frames = hbond.run(scene).to_pandas()
     assert list(frames) == ["history", "failures", "cells"]
     h = frames["history"]
-    assert isinstance(h, pd.DataFrame) and list(h.columns)[:3] == ["stage", "step", "eps11"]
+    assert isinstance(h, pd.DataFrame) and list(h.columns)[:4] == ["stage", "step", "cycle", "eps11"]
     assert h["stage"].iloc[-1] == "shear"
 
 

@@ -54,10 +54,17 @@ def test_save_writes_the_cli_files(cli, tmp_path, scene):
     subprocess.run([str(cli), "run", str(path), "-o", str(tmp_path / "cli"), "--quiet"], check=True, timeout=600)
     r = hbond.run(path)
     r.save(tmp_path / "py")
-    for name in ["history.csv", "failures.csv", "cells.csv", "scene.yaml"]:
+    for name in ["history.csv", "failures.csv", "cells.csv"]:
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    # Each saved scene records its own directory, and is otherwise the same.
+    py_scene = (tmp_path / "py" / "scene.yaml").read_text()
+    cli_scene = (tmp_path / "cli" / "scene.yaml").read_text()
+    assert f"dir: {tmp_path / 'py'}" in py_scene and f"dir: {tmp_path / 'cli'}" in cli_scene
+    assert py_scene.replace(str(tmp_path / "py"), "D") == cli_scene.replace(str(tmp_path / "cli"), "D")
     a = json.loads((tmp_path / "py" / "summary.json").read_text())
     b = json.loads((tmp_path / "cli" / "summary.json").read_text())
     a.pop("wall_time_s")
     b.pop("wall_time_s")
+    assert a["scene"]["output"].pop("dir") == str(tmp_path / "py")
+    assert b["scene"]["output"].pop("dir") == str(tmp_path / "cli")
     assert a == b

@@ -137,6 +137,9 @@ enum Command {
         /// Print nothing but errors.
         #[arg(short, long)]
         quiet: bool,
+        /// Also draw probe_envelope.svg (the response envelope) and probe_w2.svg (w2 against ψ).
+        #[arg(long)]
+        plot: bool,
     },
     /// List the built-in scenes, or print one as YAML.
     Example {
@@ -227,13 +230,18 @@ fn plot_files(dir: &Path, quiet: bool) -> Result<(), Fail> {
 /// True for the name of a figure that `hbond plot` writes into a run or
 /// sweep directory (`q_eps1.svg`, `cell_45deg.svg`, ...).
 fn is_figure_name(name: &str) -> bool {
-    const FIXED: [&str; 6] = [
+    const FIXED: [&str; 11] = [
         "q_eps1.svg",
         "epsv_eps1.svg",
         "bond_failure.svg",
         "failure_map.svg",
         "sigma12_eps12.svg",
+        "cycles.svg",
+        "p_q.svg",
+        "second_order_work.svg",
         "sweep_q_eps1.svg",
+        "probe_envelope.svg",
+        "probe_w2.svg",
     ];
     FIXED.contains(&name) || (name.starts_with("cell_") && name.ends_with("deg.svg"))
 }
@@ -662,11 +670,25 @@ fn cmd_probe(
     output: Option<PathBuf>,
     set: &[(String, String)],
     quiet: bool,
+    draw: bool,
 ) -> Result<(), Fail> {
     let s = load(Some(scene), set)?;
     let p = probe_scene(&s, &req).map_err(|e| Fail::new(e.to_string()))?;
     let dir = output.unwrap_or_else(|| s.output_dir());
     let path = write_probe(&dir, &p.rows).map_err(|e| Fail::new(e.to_string()))?;
+    let figures = if draw {
+        let state = format!(
+            "{}, stage `{}` step {}, q = {:.1} kPa",
+            s.name,
+            p.stage,
+            p.stage_step,
+            p.record.q / 1e3
+        );
+        plot::plot_probe(&dir, &p.rows, req.control, &state)
+            .map_err(|e| Fail::new(e.to_string()))?
+    } else {
+        Vec::new()
+    };
     if !quiet {
         let neg: Vec<String> = p
             .rows
@@ -692,6 +714,9 @@ fn cmd_probe(
             },
             path.display()
         ))?;
+        for f in &figures {
+            out(&format!("wrote {}\n", f.display()))?;
+        }
     }
     Ok(())
 }
@@ -764,6 +789,7 @@ fn main() -> ExitCode {
             output,
             set,
             quiet,
+            plot,
         } => cmd_probe(
             &scene,
             ProbeRequest {
@@ -776,6 +802,7 @@ fn main() -> ExitCode {
             output,
             &set,
             quiet,
+            plot,
         ),
         Command::Example { name } => cmd_example(name),
         Command::Schema => out(&schema::render()),

@@ -18,7 +18,17 @@
 //! | `failure_map.svg` | orientation θ against the axial strain at failure, bond 1 and bond 2 (paper Figs. 12, 16) |
 //! | `sigma12_eps12.svg` | where a stage drives shear: the shear stress `σ12` against `ε12` |
 //! | `cell_<θ>deg.svg` | a tracked cell: its contact forces, and contact 1 in the (Fn, Ft) plane (paper Figs. 19, 21) |
+//! | `cycles.svg` | cyclic stages: the `q–ε1` loops coloured by cycle, and the bond failures per cycle |
+//! | `p_q.svg` | a stress path (a `constant_p` stage): `q` against `p` |
+//! | `second_order_work.svg` | the normalised second-order work of each step against ε1 (docs/theory.md §12, eq. (66)) |
 //! | `sweep_q_eps1.svg` | a sweep: the `q–ε1` curve of every run |
+//!
+//! `hbond probe --plot` draws, next to `probe.csv` ([`plot_probe`]):
+//!
+//! | file | what it shows |
+//! | --- | --- |
+//! | `probe_envelope.svg` | the response envelope: `(dσ11, dσ22)` of strain probes, `(dε11, dε22)` of stress probes |
+//! | `probe_w2.svg` | the second-order work `w2` against the probe direction ψ, its negative directions marked |
 
 use crate::analysis::{self, CellPoint, Failure, Loading, Point};
 use crate::chart::{
@@ -26,9 +36,10 @@ use crate::chart::{
     FailureMap, ForcePlane, Panel, BLUE, GREEN, INK, MODES, PURPLE, RED,
 };
 use crate::sweep::SweepStatus;
+use hbond_core::driver::probe::ProbeControl;
 use hbond_core::FailureMode;
 use hbond_io::output::read_run;
-use hbond_io::rows::{self, FailureRow, HistoryRow, ReadError};
+use hbond_io::rows::{self, FailureRow, HistoryRow, ProbeRow, ReadError};
 use plotters::prelude::SeriesLabelPosition;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -401,6 +412,12 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
         .map(|r| r.sig11.abs().max(r.sig22.abs()).max(r.sig12.abs()))
         .fold(0.0f64, f64::max);
     let floor_kpa = 1e-9 * scale / 1e3;
+    let stress_path = scene.as_ref().is_some_and(|s| {
+        s.stages
+            .iter()
+            .any(|st| matches!(st, hbond_core::params::Stage::ConstantP { .. }))
+    });
+    let bonded = scene.as_ref().map_or(true, |s| s.material.bond.is_some());
     let drives_shear = run.history.iter().any(|r| r.eps12 != 0.0)
         || scene
             .as_ref()
@@ -446,6 +463,17 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     }
     emit("bond_failure.svg", &|p| bond_failure(p, &name, x_desc, h))?;
     emit("failure_map.svg", &|p| failure_map(p, &name, &l, &first))?;
+    if run.history.iter().any(|r| r.cycle > 0) {
+        emit("cycles.svg", &|p| {
+            cycles(p, &name, &run.history, &run.failures, bonded)
+        })?;
+    }
+    if stress_path {
+        emit("p_q.svg", &|p| p_q(p, &name, &run.history))?;
+    }
+    emit("second_order_work.svg", &|p| {
+        second_order_work(p, &name, x_desc, h, &run.history[h_base..])
+    })?;
     for c in &l.cells {
         let t = (c.theta * 1e3).round() / 1e3;
         let fails = l.chronology(c.theta);
@@ -455,6 +483,242 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     }
     Ok(out)
 }
+
+/// The `q–ε1` loops of the cyclic stages, coloured by cycle (ε1 from the
+/// start of each row's stage), and the bond failures of each cycle
+/// (`failures.csv` rows dated by the `cycle` of their step in the history).
+fn cycles(
+    path: &Path,
+    name: &str,
+    h: &[HistoryRow],
+    failures: &[FailureRow],
+    bonded: bool,
+) -> Result<()> {
+    let n = h.iter().map(|r| r.cycle).max().unwrap_or(0);
+    let mut loops = Chart::new(
+        format!("q against ε1, by cycle ({name})"),
+        "axial strain ε1 from the start of the stage [%]",
+        "q = σ11 − σ22 [kPa]",
+        span0(
+            h.iter()
+                .filter(|r| r.cycle > 0)
+                .map(|r| 100.0 * r.eps11_stage),
+            0.04,
+        ),
+    );
+    for c in 1..=n {
+        // From the last state of the cycle before, so the loops join.
+        let first = h.iter().position(|r| r.cycle == c);
+        let Some(first) = first else { continue };
+        let start = first.saturating_sub(1);
+        let pts: Vec<(f64, f64)> = h[start..]
+            .iter()
+            .enumerate()
+            .take_while(|(i, r)| r.cycle == c || *i == 0)
+            .map(|(_, r)| {
+                // The row before the cycle's first may belong to another
+                // stage: measure it as the cycle's own stage does.
+                let e = if r.cycle == c || r.stage == h[first].stage {
+                    r.eps11_stage
+                } else {
+                    h[first].eps11_stage - (h[first].eps11 - r.eps11)
+                };
+                (100.0 * e, r.q / 1e3)
+            })
+            .collect();
+        loops
+            .curves
+            .push(curve(format!("cycle {c}"), chart::palette(c - 1), pts));
+    }
+    loops.legend = SeriesLabelPosition::UpperLeft;
+    let per_cycle: Vec<usize> = (1..=n)
+        .map(|c| {
+            failures
+                .iter()
+                .filter(|f| h.iter().find(|r| r.step == f.step).map(|r| r.cycle) == Some(c))
+                .count()
+        })
+        .collect();
+    let mut counts = Chart::new(
+        if bonded {
+            "Bond failures per cycle"
+        } else {
+            "Bond failures per cycle (unbonded: no bond to fail)"
+        },
+        "cycle",
+        "bond failures in the cycle (failures.csv rows)",
+        (0.5, n as f64 + 0.5),
+    );
+    let top = per_cycle.iter().copied().max().unwrap_or(0).max(1) as f64;
+    counts.y = Some((0.0, 1.15 * top));
+    // A bar per cycle, in the colour of its loop.
+    counts.curves = per_cycle
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            let x = (i + 1) as f64;
+            let mut bar = curve("", chart::palette(i), vec![(x, 0.0), (x, k as f64)]);
+            bar.width = (500 / (n as u32).max(1)).clamp(4, 40);
+            bar
+        })
+        .collect();
+    counts.marks = per_cycle
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| mark((i + 1) as f64, k as f64, format!(" {k}"), chart::palette(i)))
+        .collect();
+    let title = format!("Cyclic loading ({name}): loops and bond failures by cycle");
+    pair(path, (2 * W, H + 40), Some(&title), &loops, &counts)
+}
+
+/// The stress path: `q` against `p`, the whole run.
+fn p_q(path: &Path, name: &str, h: &[HistoryRow]) -> Result<()> {
+    let pts: Vec<(f64, f64)> = h.iter().map(|r| (r.p / 1e3, r.q / 1e3)).collect();
+    let mut c = Chart::new(
+        format!("Stress path: q against p ({name})"),
+        "mean stress p = (σ11 + σ22)/2 [kPa]",
+        "q = σ11 − σ22 [kPa]",
+        span0(pts.iter().map(|p| p.0), 0.06),
+    );
+    // Room right of the path for the labels of its peak and end.
+    c.x.1 += 0.25 * (c.x.1 - c.x.0);
+    if let Some(&(p, q)) = pts.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+        c.marks
+            .push(mark(p, q, format!(" largest q: {q:.1} kPa"), BLUE));
+    }
+    if let Some(&(p, q)) = pts.last() {
+        c.marks.push(mark(p, q, " end", RED));
+    }
+    c.curves.push(curve("", INK, pts));
+    svg(path, (W, H), |a| c.draw(a))
+}
+
+/// The normalised second-order work of each step against ε1 (the first
+/// row, the initial state, has none). `rows` are the history rows of `h`.
+fn second_order_work(
+    path: &Path,
+    name: &str,
+    x_desc: &str,
+    h: &[Point],
+    rows: &[HistoryRow],
+) -> Result<()> {
+    let pts: Vec<(f64, f64)> = h
+        .iter()
+        .zip(rows)
+        .filter(|(_, r)| r.step > 0)
+        .map(|(p, r)| (p.e1, r.second_order_work))
+        .collect();
+    let neg = pts.iter().filter(|p| p.1 < 0.0).count();
+    let mut c = Chart::new(
+        format!("Second-order work of each step ({name}; {neg} steps with w2 < 0)"),
+        x_desc,
+        "w2 = Δσ:Δε / (|Δσ| |Δε|)",
+        strain_range(h),
+    );
+    c.y = Some((
+        pts.iter().map(|p| p.1).fold(0.0f64, f64::min).max(-1.0) - 0.05,
+        1.05,
+    ));
+    c.curves.push(curve("", INK, pts));
+    svg(path, (W, H), |a| c.draw(a))
+}
+
+/// The figures of a probe, next to its `probe.csv` in `dir`: the response
+/// envelope and `w2` against the direction ψ; returns the files written.
+pub fn plot_probe(
+    dir: &Path,
+    rows: &[ProbeRow],
+    control: ProbeControl,
+    state: &str,
+) -> Result<Vec<PathBuf>> {
+    let ok: Vec<&ProbeRow> = rows.iter().filter(|r| r.ok).collect();
+    let strain = matches!(control, ProbeControl::Strain);
+    let response = |r: &ProbeRow| {
+        if strain {
+            (r.ds11 / 1e3, r.ds22 / 1e3)
+        } else {
+            (1e6 * r.de11, 1e6 * r.de22)
+        }
+    };
+    let (x_desc, y_desc) = if strain {
+        ("dσ11 [kPa]", "dσ22 [kPa]")
+    } else {
+        ("dε11 [1e-6]", "dε22 [1e-6]")
+    };
+    let mut pts: Vec<(f64, f64)> = ok.iter().map(|r| response(r)).collect();
+    if let Some(&p0) = pts.first() {
+        pts.push(p0);
+    }
+    let what = if strain {
+        "stress responses of strain probes"
+    } else {
+        "strain responses of stress probes"
+    };
+    let negative: Vec<&&ProbeRow> = ok.iter().filter(|r| r.w2 < 0.0).collect();
+    let mut env = Chart::new(
+        format!("Response envelope: {what} ({state})"),
+        x_desc,
+        y_desc,
+        span0(pts.iter().map(|p| p.0), 0.08),
+    );
+    env.curves.push(curve("response to the probes", INK, pts));
+    env.marks.push(mark(0.0, 0.0, " probed state", GREY_MARK));
+    env.marks.extend(negative.iter().map(|r| {
+        let (x, y) = response(r);
+        mark(x, y, "", RED)
+    }));
+    if !negative.is_empty() {
+        env.curves
+            .push(curve("red: directions with w2 < 0", RED, Vec::new()));
+    }
+    // Where the directions ψ = 0°, 90°, 180°, 270° land, to read the envelope by.
+    for r in ok.iter().filter(|r| (r.angle_deg % 90.0).abs() < 1e-9) {
+        let (x, y) = response(r);
+        env.marks
+            .push(mark(x, y, format!(" ψ = {}°", r.angle_deg), chart::BLUE));
+    }
+    env.legend = SeriesLabelPosition::LowerLeft;
+    let p_env = dir.join("probe_envelope.svg");
+    svg(&p_env, (W, H + 100), |a| env.draw(a))?;
+
+    let mut w: Vec<(f64, f64)> = ok.iter().map(|r| (r.angle_deg, r.w2)).collect();
+    // The directions go round: ψ = 360° is ψ = 0°.
+    if let Some(first) = ok.first().filter(|r| r.angle_deg == 0.0) {
+        w.push((360.0, first.w2));
+    }
+    let range = if negative.is_empty() {
+        "none".to_string()
+    } else {
+        format!("{} of {} directions", negative.len(), ok.len())
+    };
+    let mut wc = Chart::new(
+        format!("Second-order work against the probe direction ({state}); w2 < 0: {range}"),
+        "probe direction ψ [deg] (0: dε11 or dσ11 alone)",
+        "w2 = dσ:dε / (|dσ| |dε|)",
+        (0.0, 360.0),
+    );
+    // Room above w2 = 1 for the legend, below the lowest point for its mark.
+    wc.y = Some((
+        w.iter().map(|p| p.1).fold(0.0f64, f64::min).max(-1.0) - 0.1,
+        1.35,
+    ));
+    wc.curves.push(curve("w2", INK, w));
+    wc.hlines.push(line(0.0, "w2 = 0", GREY_MARK));
+    wc.marks = negative
+        .iter()
+        .map(|r| mark(r.angle_deg, r.w2, "", RED))
+        .collect();
+    if !negative.is_empty() {
+        wc.curves
+            .push(curve("red: directions with w2 < 0", RED, Vec::new()));
+    }
+    wc.legend = SeriesLabelPosition::UpperRight;
+    let p_w = dir.join("probe_w2.svg");
+    svg(&p_w, (W + 200, H), |a| wc.draw(a))?;
+    Ok(vec![p_env, p_w])
+}
+
+const GREY_MARK: plotters::style::RGBColor = chart::GREY;
 
 /// The shear stress against the shear strain, for a stage that drives shear.
 fn shear(path: &Path, name: &str, h: &[HistoryRow]) -> Result<()> {

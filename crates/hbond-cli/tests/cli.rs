@@ -86,7 +86,13 @@ fn set_overrides_a_nested_key() {
         "--set",
         "stages[1].steps=50",
     ]);
-    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+    // Only the warning on the coarse direction count, no error.
+    let err = text(&out.stderr);
+    assert!(
+        err.lines()
+            .all(|l| l.starts_with("hbond: warning: the estimated direction error")),
+        "{err}"
+    );
     let resolved = s.read("b/scene.yaml");
     assert!(resolved.contains("shear: 1000000000.0"), "{resolved}");
     let summary: serde_json::Value = serde_json::from_str(&s.read("b/summary.json")).unwrap();

@@ -17,6 +17,7 @@ mod util;
 mod cli;
 mod first_hour;
 mod golden;
+mod loading;
 mod never_lost;
 mod probe;
 mod sweeps;

@@ -85,11 +85,18 @@ impl PyRunResult {
 
     /// Write the files the CLI writes (``history.csv``, ``failures.csv``,
     /// ``cells.csv``, ``summary.json``, ``scene.yaml``) into ``dir``, which
-    /// is created if needed. The CSV and YAML files are byte for byte those
-    /// of ``hbond run`` on the same scene.
+    /// is created if needed. The CSV files are byte for byte those of
+    /// ``hbond run`` on the same scene; the saved scene records ``dir`` as
+    /// its ``output.dir``, as ``hbond run -o dir`` does.
     fn save(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
         let inner = &self.inner;
-        detached(py, || write_result(&dir, inner))?.map_err(|e| output_error(&e))
+        detached(py, || {
+            let mut r = inner.clone();
+            r.scene.output.dir = Some(dir.clone());
+            r.summary.scene.output.dir = Some(dir.clone());
+            write_result(&dir, &r)
+        })?
+        .map_err(|e| output_error(&e))
     }
 
     fn __repr__(&self) -> String {
