@@ -4,14 +4,14 @@
 name: paper-proportional-lambda-1.0
 material:
   radius: 1.0
-  particle_stiffness: {normal: 2.0e8, tangential: 1.6e8}   # knp, ktp [N/m]; ktp = 0.8 knp
+  particle_stiffness: {normal: 2.0e8, tangential: 2.4e8}   # knp, ktp [N/m]; ktp = 1.2 knp
   friction_angle_deg: 30.0
   rotation_constraint: true
   bond:
-    stiffness: {normal: 2.0e8, tangential: 1.6e8}          # knb = knp, ktb = ktp
+    stiffness: {normal: 2.0e8, tangential: 2.4e8}          # knb = knp, ktb = ktp
     strength: {compression: 5.0e5, traction: 5.0e5, shear: 6.0e5}
 fabric:
-  opening_angle_deg: 47.0            # dense specimen (see docs/paper.md)
+  opening_angle_deg: 45.0            # dense specimen, the best set of the search (docs/paper.md)
   directions: 360
   cell_volume: hexagon
 stages:

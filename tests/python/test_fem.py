@@ -50,7 +50,7 @@ def test_patch_test_equals_one_material_point():
     # The first peak, past the jump, and the steps after it that stay on
     # the same branch.
     assert abs(fe.max() - sp.max()) / sp.max() < 1e-6, (fe.max(), sp.max())
-    assert rel[peak : peak + 3].max() < 1e-6, rel[peak : peak + 3]
+    assert rel[first_jump : peak + 4].max() < 1e-6, rel[first_jump : peak + 4]
     # Homogeneous: every Gauss point has the same state.
     s = spec.points.stress
     assert np.abs(s - s[0]).max() < 1e-6 * np.abs(s).max()

@@ -154,10 +154,10 @@ def test_one_set_of_defaults_at_every_entry_point():
     full = hbond.Model()
     partial = hbond.Model(fabric={"directions": 90}, material={"radius": 1.0})
     assert partial.fabric == dict(full.fabric, directions=90)
-    assert partial.fabric["opening_angle_deg"] == 47.0
+    assert partial.fabric["opening_angle_deg"] == 45.0
     assert partial.material == full.material
-    assert partial.material["particle_stiffness"]["tangential"] == 1.6e8
-    assert partial.material["bond"]["stiffness"]["tangential"] == 1.6e8
+    assert partial.material["particle_stiffness"]["tangential"] == 2.4e8
+    assert partial.material["bond"]["stiffness"]["tangential"] == 2.4e8
     scene = hbond.Scene({"stages": [ISOTROPIC]}).to_dict()
     assert scene["material"] == full.material and scene["fabric"] == full.fabric
     assert hbond.default_scene().to_dict()["material"] == full.material

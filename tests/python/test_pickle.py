@@ -55,8 +55,11 @@ def test_result_pickle_round_trip(scene, tmp_path):
     assert_same_result(r, again)
     r.save(tmp_path / "a")
     again.save(tmp_path / "b")
+    # The same bytes, but for the directory each saved scene records.
     for name in ["history.csv", "failures.csv", "cells.csv", "summary.json", "scene.yaml"]:
-        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+        a = (tmp_path / "a" / name).read_text().replace(str(tmp_path / "a"), "D")
+        b = (tmp_path / "b" / name).read_text().replace(str(tmp_path / "b"), "D")
+        assert a == b, name
 
 
 def test_process_pool_ships_scenes_and_results(scene):

@@ -12,8 +12,9 @@
 //!   `coarse.csv`;
 //! - `refine`: a finer grid around the best sets and the Pareto front of
 //!   the coarse grid, at 180 directions, `refine.csv`;
-//! - `verify`: the best sets of both, the front and the paper scenes as they
-//!   are, at 360 directions, `verify.csv`;
+//! - `verify`: the best sets of both, the front, and the paper scenes as
+//!   they are and as they were before the search, at 360 directions,
+//!   `verify.csv`;
 //! - `report`: `search.md` and the figures `search-map.svg`,
 //!   `search-pareto.svg` into `--docs`;
 //! - `all`: the four in order;
@@ -220,7 +221,7 @@ fn centres(rows: &[Row]) -> Vec<ParamSet> {
 
 fn verify_sets(coarse: &[Row], refined: &[Row]) -> Vec<ParamSet> {
     let all: Vec<Row> = coarse.iter().chain(refined).cloned().collect();
-    let mut v = vec![ParamSet::PAPER];
+    let mut v = vec![ParamSet::PAPER, ParamSet::BEFORE];
     for r in search::ranked(&all).iter().take(VERIFY_TOP) {
         if !v.contains(&r.set) {
             v.push(r.set);
@@ -266,7 +267,10 @@ fn map_panels() -> Vec<MapPanel> {
             "19.4 + 21.1: bond 1 of 53.5° and 49° fails in compression",
             &["19.4", "21.1"],
         ),
-        p("16.4: domain A (bond 1 shear, bond 2 traction)", &["16.4"]),
+        p(
+            "9.3: the larger contractancy of the bonded specimen",
+            &["9.3"],
+        ),
     ]
 }
 
@@ -287,11 +291,24 @@ fn report(c: &Config) {
     println!("wrote {}", md.display());
     let all: Vec<Row> = coarse.iter().chain(&refined).cloned().collect();
     let map = figures.join("search-map.svg");
+    let best = search::ranked(&verified).first().map(|r| r.set);
+    let before = ParamSet::BEFORE;
+    let mut marks = vec![(
+        before.alpha0,
+        before.kt_kn,
+        "the paper scenes before the search",
+    )];
+    let mut named = vec![(before, "the paper scenes before the search")];
+    if let Some(b) = best.filter(|b| *b != before) {
+        marks.push((b.alpha0, b.kt_kn, "the best set at 360 directions"));
+        named.push((b, "the best set at 360 directions"));
+    }
     search::draw_map(
         &map,
         "The search: where each statement holds over (α0, kt/kn), coarse grid at 180 directions",
         &coarse,
         &map_panels(),
+        &marks,
     )
     .unwrap_or_else(|e| fail(e));
     println!("wrote {}", map.display());
@@ -300,6 +317,8 @@ fn report(c: &Config) {
         &par,
         "The search: statements on the specimen against statements on the cells (every set at 180 directions; the Pareto front in red)",
         &all,
+        &verified,
+        &named,
     )
     .unwrap_or_else(|e| fail(e));
     println!("wrote {}", par.display());

@@ -417,7 +417,7 @@ pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
             .iter()
             .any(|st| matches!(st, hbond_core::params::Stage::ConstantP { .. }))
     });
-    let bonded = scene.as_ref().map_or(true, |s| s.material.bond.is_some());
+    let bonded = scene.as_ref().is_none_or(|s| s.material.bond.is_some());
     let drives_shear = run.history.iter().any(|r| r.eps12 != 0.0)
         || scene
             .as_ref()

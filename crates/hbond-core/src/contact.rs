@@ -218,7 +218,7 @@ mod tests {
         let law = ContactLaw::new(&m, Scheme::Event, 16, true);
         approx::assert_relative_eq!(law.kn_bonded, 2.0e8 / 3.0, max_relative = 1e-15);
         approx::assert_relative_eq!(law.kn_broken, 1.0e8, max_relative = 1e-15);
-        approx::assert_relative_eq!(law.kt_bonded, 1.6e8 / 3.0, max_relative = 1e-15);
+        approx::assert_relative_eq!(law.kt_bonded, 2.4e8 / 3.0, max_relative = 1e-15);
     }
 
     #[test]

@@ -91,12 +91,12 @@ pub struct Bond {
 
 impl Default for Bond {
     /// The paper's bond: the particles' material (`knb = knp = 2e8 N/m`,
-    /// `ktb = ktp = 1.6e8 N/m`, docs/paper.md) and its strengths.
+    /// `ktb = ktp = 2.4e8 N/m`, docs/paper.md) and its strengths.
     fn default() -> Self {
         Bond {
             stiffness: Stiffness {
                 normal: 2.0e8,
-                tangential: 1.6e8,
+                tangential: 2.4e8,
             },
             strength: Strength::default(),
         }
@@ -123,14 +123,14 @@ pub struct Material {
 
 impl Default for Material {
     /// The paper's calibrated material (docs/paper.md): `r = 1 m`,
-    /// `knp = 2e8 N/m`, `ktp = 0.8 knp`, `φ = 30°`, `g = 1`, bonded by
+    /// `knp = 2e8 N/m`, `ktp = 1.2 knp`, `φ = 30°`, `g = 1`, bonded by
     /// [`Bond::default`].
     fn default() -> Self {
         Material {
             radius: 1.0,
             particle_stiffness: Stiffness {
                 normal: 2.0e8,
-                tangential: 1.6e8,
+                tangential: 2.4e8,
             },
             friction_angle_deg: 30.0,
             rotation_constraint: true,
@@ -194,10 +194,10 @@ pub struct Fabric {
 }
 
 impl Default for Fabric {
-    /// The paper's dense specimen (docs/paper.md): `α0 = 47°`, 360 directions, isotropic.
+    /// The paper's dense specimen (docs/paper.md): `α0 = 45°`, 360 directions, isotropic.
     fn default() -> Self {
         Fabric {
-            opening_angle_deg: 47.0,
+            opening_angle_deg: 45.0,
             directions: 360,
             anisotropy: Anisotropy::default(),
             cell_volume: CellVolume::Hexagon,

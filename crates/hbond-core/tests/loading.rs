@@ -7,7 +7,7 @@
 
 mod reference;
 
-use crate::util::{fabric, iso, unbonded};
+use crate::util::{fabric, iso, paper_material, unbonded};
 use hbond_core::driver::probe::ProbeControl;
 use hbond_core::driver::{self, second_order_work, Recorder};
 use hbond_core::params::*;
@@ -101,7 +101,7 @@ fn an_elastic_strain_cycle_closes_on_itself() {
         iso(1e5, 20),
         cyclic(strain_wave(2e-5), Lateral::Stress, cycles, per),
     ];
-    let (_, rec) = run_ok(Material::default(), fabric(90), n, &stages);
+    let (_, rec) = run_ok(paper_material(), fabric(90), n, &stages);
     let h = &rec.history;
     assert_eq!(h.len(), 21 + cycles * per);
     assert!(rec.failures.is_empty(), "no bond fails");
@@ -137,12 +137,7 @@ fn drained_cycles_above_the_failure_threshold_break_fewer_bonds_later() {
         iso(1e5, 20),
         cyclic(strain_wave(5e-3), Lateral::Stress, cycles, 40),
     ];
-    let (_, rec) = run_ok(
-        Material::default(),
-        fabric(90),
-        Numerics::default(),
-        &stages,
-    );
+    let (_, rec) = run_ok(paper_material(), fabric(90), Numerics::default(), &stages);
     let per = failures_per_cycle(&rec, cycles);
     eprintln!("drained cycles, failures per cycle: {:?}", &per[1..]);
     assert_eq!(per[0], 0, "none during the consolidation");
@@ -162,7 +157,7 @@ fn drained_cycles_above_the_failure_threshold_break_fewer_bonds_later() {
 /// 1e-8 of `p` near the peak, where `σ11 ≈ 2.9 p` sets the scale).
 #[test]
 fn constant_p_is_held_on_every_step() {
-    for (m, name) in [(Material::default(), "bonded"), (unbonded(), "unbonded")] {
+    for (m, name) in [(paper_material(), "bonded"), (unbonded(), "unbonded")] {
         for tau in [1e-8, 1e-9] {
             let n = Numerics {
                 stress_tolerance: tau,
@@ -201,7 +196,7 @@ fn constant_p_is_held_on_every_step() {
 /// strain- or stress-driven.
 #[test]
 fn isochoric_cycles_keep_the_volume() {
-    for (m, name) in [(Material::default(), "bonded"), (unbonded(), "unbonded")] {
+    for (m, name) in [(paper_material(), "bonded"), (unbonded(), "unbonded")] {
         for (control, kind) in [(strain_wave(1e-3), "strain"), (stress_wave(3e4), "stress")] {
             let stages = [iso(1e5, 20), cyclic(control, Lateral::Isochoric, 3, 40)];
             let (_, rec) = run_ok(m.clone(), fabric(90), Numerics::default(), &stages);
@@ -231,12 +226,7 @@ fn isochoric_cycles_keep_the_volume() {
 fn a_stress_cycle_past_the_peak_stops_cleanly() {
     for lateral in [Lateral::Stress, Lateral::Isochoric] {
         let stages = [iso(1e5, 20), cyclic(stress_wave(1e6), lateral, 2, 40)];
-        let (model, rec, err) = run(
-            Material::default(),
-            fabric(90),
-            Numerics::default(),
-            &stages,
-        );
+        let (model, rec, err) = run(paper_material(), fabric(90), Numerics::default(), &stages);
         let Some(HbondError::StageFailed {
             stage,
             step,
@@ -299,7 +289,7 @@ fn second_order_work_is_that_of_the_step_increments() {
             axial_strain: 0.02,
         },
     ];
-    let (_, rec) = run_ok(Material::default(), aniso, Numerics::default(), &stages);
+    let (_, rec) = run_ok(paper_material(), aniso, Numerics::default(), &stages);
     let h = &rec.history;
     assert_eq!(h[0].second_order_work, 0.0);
     assert!(
@@ -330,7 +320,7 @@ fn second_order_work_is_that_of_the_step_increments() {
 #[test]
 fn strain_probes_of_a_bonded_elastic_state_follow_the_tangent() {
     let (mut model, _) = run_ok(
-        Material::default(),
+        paper_material(),
         fabric(90),
         Numerics::default(),
         &[iso(1e5, 20)],
@@ -401,12 +391,7 @@ fn probing_leaves_the_model_unchanged() {
             axial_strain: 0.012,
         },
     ];
-    let (mut model, _) = run_ok(
-        Material::default(),
-        fabric(90),
-        Numerics::default(),
-        &stages,
-    );
+    let (mut model, _) = run_ok(paper_material(), fabric(90), Numerics::default(), &stages);
     let before = fingerprint(&model);
     let tangent = model.clone().tangent();
     for (control, size) in [(ProbeControl::Strain, 1e-3), (ProbeControl::Stress, 1e5)] {
@@ -432,12 +417,7 @@ fn stress_probes_that_cannot_be_held_are_not_ok() {
             axial_strain: 0.016,
         },
     ];
-    let (model, _) = run_ok(
-        Material::default(),
-        fabric(90),
-        Numerics::default(),
-        &stages,
-    );
+    let (model, _) = run_ok(paper_material(), fabric(90), Numerics::default(), &stages);
     let probes = model.probe(36, 1e6, ProbeControl::Stress).unwrap();
     let lost: Vec<_> = probes.iter().filter(|p| !p.ok).collect();
     eprintln!(

@@ -5,14 +5,14 @@
 name: paper-biaxial-bonded
 material:
   radius: 1.0
-  particle_stiffness: {normal: 2.0e8, tangential: 1.6e8}   # knp, ktp [N/m]; ktp = 0.8 knp (docs/paper.md)
+  particle_stiffness: {normal: 2.0e8, tangential: 2.4e8}   # knp, ktp [N/m]; ktp = 1.2 knp (docs/paper.md)
   friction_angle_deg: 30.0
   rotation_constraint: true          # g = 1 (paper); false: 2011 H-model
   bond:                              # omit, or null, for an unbonded specimen
-    stiffness: {normal: 2.0e8, tangential: 1.6e8}          # knb = knp, ktb = ktp [N/m]
+    stiffness: {normal: 2.0e8, tangential: 2.4e8}          # knb = knp, ktb = ktp [N/m]
     strength: {compression: 5.0e5, traction: 5.0e5, shear: 6.0e5}   # Rnc, Rnt, Rs [N]
 fabric:
-  opening_angle_deg: 47.0            # alpha0: the dense specimen of docs/paper.md
+  opening_angle_deg: 45.0            # alpha0: the best set of the search of docs/paper.md
   directions: 360
   anisotropy: {amplitude: 0.0, direction_deg: 0.0}
   cell_volume: hexagon               # hexagon | box_in | box_out | polygon

@@ -2,11 +2,11 @@
 name: paper-biaxial-unbonded
 material:
   radius: 1.0
-  particle_stiffness: {normal: 2.0e8, tangential: 1.6e8}
+  particle_stiffness: {normal: 2.0e8, tangential: 2.4e8}
   friction_angle_deg: 30.0
   bond: null
 fabric:
-  opening_angle_deg: 47.0
+  opening_angle_deg: 45.0
   directions: 360
 stages:
   - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 100}

@@ -988,8 +988,8 @@ mod tests {
         let stage = "stages: [{type: isotropic, pressure: 1e5, steps: 1}]\n";
         let s = from_str(&format!("material: {{radius: 1.0}}\n{stage}")).unwrap();
         assert_eq!(s.material, Material::default());
-        assert_eq!(s.fabric.opening_angle_deg, 47.0);
-        assert_eq!(s.material.particle_stiffness.tangential, 1.6e8);
+        assert_eq!(s.fabric.opening_angle_deg, 45.0);
+        assert_eq!(s.material.particle_stiffness.tangential, 2.4e8);
         let s = from_str(&format!("material: {{bond: null}}\n{stage}")).unwrap();
         assert!(s.material.bond.is_none());
         let s = from_str(&format!(

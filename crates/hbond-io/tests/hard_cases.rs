@@ -148,7 +148,8 @@ fn infinite_strengths_never_break() {
 #[test]
 fn direct_tension_reports_the_tensile_strength() {
     let text = "name: tension\n\
-        fabric: {directions: 90}\n\
+        fabric: {directions: 90, opening_angle_deg: 40.0}\n\
+        material: {particle_stiffness: {normal: 2.0e8, tangential: 1.0e8}, bond: {stiffness: {normal: 2.0e8, tangential: 1.0e8}}}\n\
         stages:\n\
         \x20 - {name: pull, type: general, steps: 300, e11: {strain: -0.03}, s22: {stress: 0.0}}\n";
     let sc = scene(text);

@@ -137,9 +137,16 @@ pub fn fig16_numbers(n: &mut Numbers, r: &Runs) {
     n.section("Fig. 16: domains (bond maps)");
     for band in domains(&b.loading, b.scene.fabric.directions) {
         if band.from < 90.0 {
+            // The labels of the paper's domains start with their key.
+            let d = &band.domain;
+            let text = if d.label.starts_with(&format!("{}:", d.key)) {
+                d.label.clone()
+            } else {
+                format!("{}: {}", d.key, d.label)
+            };
             n.row(
                 &format!("θ = {}", theta_range(band.from, band.to, direction_step(b))),
-                format!("{}: {}", band.domain.key, band.domain.label),
+                text,
             );
         }
     }

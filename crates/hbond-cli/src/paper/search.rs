@@ -86,14 +86,29 @@ fn round6(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
 }
 
+/// A parameter value for a reader: three decimals at most, "2.83", "0.8".
+pub fn short(x: f64) -> String {
+    let s = format!("{x:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
 impl ParamSet {
-    /// The paper scenes as they are (`examples/paper/`).
+    /// The paper scenes as they are (`examples/paper/`): the best set of
+    /// the search (`docs/paper.md`).
     pub const PAPER: ParamSet = ParamSet {
-        alpha0: 47.0,
-        kt_kn: 0.8,
+        alpha0: 45.0,
+        kt_kn: 1.2,
         knb_knp: 1.0,
         g: true,
         volume: Volume::Hexagon,
+    };
+
+    /// The paper scenes before the search: α0 = 47°, `kt/kn` = 0.8.
+    pub const BEFORE: ParamSet = ParamSet {
+        alpha0: 47.0,
+        kt_kn: 0.8,
+        ..ParamSet::PAPER
     };
 
     /// The `--set` overrides of this set on the paper scenes, `knp` being
@@ -160,9 +175,9 @@ impl ParamSet {
     pub fn label(&self) -> String {
         format!(
             "α0 = {}°, kt/kn = {}, knb/knp = {}, g = {}, {}",
-            self.alpha0,
-            self.kt_kn,
-            self.knb_knp,
+            short(self.alpha0),
+            short(self.kt_kn),
+            short(self.knb_knp),
             u8::from(self.g),
             self.volume.as_str()
         )
@@ -755,7 +770,7 @@ pub fn run(
 /// equal scores).
 pub fn ranked(rows: &[Row]) -> Vec<&Row> {
     let mut v: Vec<&Row> = rows.iter().filter(|r| r.error.is_none()).collect();
-    v.sort_by(|a, b| b.score().cmp(&a.score()));
+    v.sort_by_key(|r| std::cmp::Reverse(r.score()));
     v
 }
 
@@ -777,7 +792,7 @@ pub fn pareto(rows: &[Row]) -> Vec<&Row> {
             front.push(r);
         }
     }
-    front.sort_by(|a, b| obj(b).cmp(&obj(a)));
+    front.sort_by_key(|r| std::cmp::Reverse(obj(r)));
     front
 }
 
@@ -851,8 +866,15 @@ pub struct MapPanel {
 /// of that (α0, `kt/kn`) (over `knb/knp`, `g` and the volume) on which every
 /// statement of the panel holds, and marked with the share in %. A panel
 /// without statements shows the most statements reproduced by one row of
-/// the cell.
-pub fn draw_map(path: &Path, title: &str, rows: &[Row], panels: &[MapPanel]) -> DrawResult {
+/// the cell, coloured from the fewest to the most. The cells of `marks`
+/// (α0, `kt/kn`) are framed in black on every panel, and named in the key.
+pub fn draw_map(
+    path: &Path,
+    title: &str,
+    rows: &[Row],
+    panels: &[MapPanel],
+    marks: &[(f64, f64, &str)],
+) -> DrawResult {
     let ok = ranked(rows);
     let mut alphas: Vec<f64> = ok.iter().map(|r| r.set.alpha0).collect();
     let mut kts: Vec<f64> = ok.iter().map(|r| r.set.kt_kn).collect();
@@ -873,7 +895,14 @@ pub fn draw_map(path: &Path, title: &str, rows: &[Row], panels: &[MapPanel]) -> 
             kts.iter().position(|&k| k == r.set.kt_kn).unwrap_or(0),
         )
     };
-    let (max_yes, _) = ok.first().map_or((1, 0), |r| r.score());
+    // The range of the most statements reproduced in one cell.
+    let mut most: HashMap<(usize, usize), usize> = HashMap::new();
+    for r in &ok {
+        let e = most.entry(cell_of(r)).or_insert(0);
+        *e = (*e).max(r.score().0);
+    }
+    let lo = most.values().copied().min().unwrap_or(0);
+    let hi = most.values().copied().max().unwrap_or(1).max(lo + 1);
     figure(path, size, title, |a| {
         let (grid, key) = a.split_vertically(ph * nrows as u32);
         let areas = grid.split_evenly((nrows, cols));
@@ -883,13 +912,12 @@ pub fn draw_map(path: &Path, title: &str, rows: &[Row], panels: &[MapPanel]) -> 
                 .iter()
                 .filter_map(|id| statements::index(id))
                 .collect();
-            // (holding, total) or (best yes, best yes) per cell.
+            // (holding, total) per cell, or the most reproduced.
             let mut cells: HashMap<(usize, usize), (usize, usize)> = HashMap::new();
             for r in &ok {
                 let e = cells.entry(cell_of(r)).or_insert((0, 0));
                 if idx.is_empty() {
                     e.0 = e.0.max(r.score().0);
-                    e.1 = max_yes.max(1);
                 } else {
                     e.1 += 1;
                     if idx.iter().all(|&i| r.verdicts[i] == Verdict::Yes) {
@@ -935,12 +963,12 @@ pub fn draw_map(path: &Path, title: &str, rows: &[Row], panels: &[MapPanel]) -> 
                 .axis_desc_style((FONT, 14))
                 .draw());
             for (&(i, j), &(n, tot)) in &cells {
-                let share = n as f64 / tot.max(1) as f64;
-                let fill = if idx.is_empty() {
-                    heat(share.powi(3))
+                let share = if idx.is_empty() {
+                    (0.05 + 0.95 * (n.saturating_sub(lo)) as f64 / (hi - lo) as f64).min(1.0)
                 } else {
-                    heat(share)
+                    n as f64 / tot.max(1) as f64
                 };
+                let fill = heat(share);
                 let (x, y) = (i as f64, j as f64);
                 t!(chart.draw_series(std::iter::once(Rectangle::new(
                     [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
@@ -958,12 +986,35 @@ pub fn draw_map(path: &Path, title: &str, rows: &[Row], panels: &[MapPanel]) -> 
                     .pos(Pos::new(HPos::Center, VPos::Center));
                 t!(chart.draw_series(std::iter::once(Text::new(text, (x, y), style))));
             }
+            for &(a, k, _) in marks {
+                let (Some(i), Some(j)) = (
+                    alphas.iter().position(|&x| (x - a).abs() < 1e-9),
+                    kts.iter().position(|&x| (x - k).abs() < 1e-9),
+                ) else {
+                    continue;
+                };
+                let (x, y) = (i as f64, j as f64);
+                t!(chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)],
+                    INK.stroke_width(3)
+                ))));
+            }
         }
         let style = TextStyle::from((FONT, 15).into_font()).color(&GREY);
+        let named: Vec<String> = marks
+            .iter()
+            .map(|(a, k, l)| format!("{l} (α0 = {}°, kt/kn = {})", short(*a), short(*k)))
+            .collect();
         t!(key.draw(&Text::new(
             "Each cell: one (α0, kt/kn); the number is the share [%] of its sets (knb/knp, g, cell volume) \
-             on which every statement of the panel holds (white: none). \"statements reproduced\": the most by one set.",
-            (30, 20),
+             on which every statement of the panel holds (white: none); first panel: the most statements \
+             reproduced by one set.",
+            (30, 8),
+            style.clone()
+        )));
+        t!(key.draw(&Text::new(
+            format!("Framed: {}.", named.join("; ")),
+            (30, 28),
             style.clone()
         )));
         for (k, s) in [0.0, 0.25, 0.5, 0.75, 1.0].iter().enumerate() {
@@ -1003,33 +1054,68 @@ fn heat(s: f64) -> RGBColor {
     RGBColor(m(c0.0, c1.0), m(c0.1, c1.1), m(c0.2, c1.2))
 }
 
-/// The Pareto figure: every row as a point (statements on the specimen
-/// against statements on the cells reproduced, a little jitter so that the
-/// sets with the same counts show as a cloud), the front joined and
-/// labelled.
-pub fn draw_pareto(path: &Path, title: &str, rows: &[Row]) -> DrawResult {
+/// The Pareto figure: every row as a disc (statements on the specimen
+/// against statements on the cells reproduced; its area, the number of
+/// rows with those counts), the front joined and labelled (with the count
+/// at the directions of `verified` where a row of it has the set), the
+/// most statements each scale has as dashed lines, and the sets of `marks`
+/// circled and named.
+pub fn draw_pareto(
+    path: &Path,
+    title: &str,
+    rows: &[Row],
+    verified: &[Row],
+    marks: &[(ParamSet, &str)],
+) -> DrawResult {
     let ok = ranked(rows);
     let front = pareto(rows);
-    let sp = STATEMENTS
-        .iter()
-        .filter(|s| s.scale == Scale::Specimen)
-        .count() as f64;
-    let ce = STATEMENTS.len() as f64 - sp;
+    let testable = |scale: Scale| {
+        STATEMENTS
+            .iter()
+            .filter(|s| s.scale == scale && s.testable())
+            .count() as f64
+    };
+    let (sp, ce) = (testable(Scale::Specimen), testable(Scale::Cells));
+    let obj = |r: &Row| {
+        (
+            r.yes_on(Scale::Specimen) as f64,
+            r.yes_on(Scale::Cells) as f64,
+        )
+    };
     figure(path, (1300, 820), title, |a| {
         let mut chart = t!(ChartBuilder::on(a)
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(60)
-            .build_cartesian_2d(-0.5..sp + 0.5, -0.5..ce + 0.5));
+            .build_cartesian_2d(-0.5..sp + 1.0, -0.5..ce + 1.0));
         t!(chart
             .configure_mesh()
             .x_desc("statements on the specimen reproduced (Figs. 9–15)")
             .y_desc("statements on the cells reproduced (Figs. 16–21)")
+            .x_labels(sp as usize / 2 + 2)
+            .y_labels(ce as usize / 2 + 2)
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0}"))
             .label_style((FONT, 14))
             .axis_desc_style((FONT, 16))
             .light_line_style(RGBColor(240, 240, 240))
             .draw());
-        // How many rows at each pair of counts: the area of a disc.
+        let dash = |from: (f64, f64), to: (f64, f64)| {
+            DashedLineSeries::new(vec![from, to], 6, 4, GREY.stroke_width(1))
+        };
+        t!(chart.draw_series(dash((sp, -0.5), (sp, ce + 1.0))));
+        t!(chart.draw_series(dash((-0.5, ce), (sp + 1.0, ce))));
+        let small = TextStyle::from((FONT, 13).into_font()).color(&GREY);
+        t!(chart.draw_series(std::iter::once(Text::new(
+            format!("all {ce:.0} testable statements on the cells"),
+            (0.0, ce + 0.1),
+            small.clone().pos(Pos::new(HPos::Left, VPos::Bottom))
+        ))));
+        t!(chart.draw_series(std::iter::once(Text::new(
+            format!("all {sp:.0} testable statements on the specimen "),
+            (sp, 1.0),
+            small.pos(Pos::new(HPos::Right, VPos::Bottom))
+        ))));
         let mut at: HashMap<(usize, usize), usize> = HashMap::new();
         for r in &ok {
             *at.entry((r.yes_on(Scale::Specimen), r.yes_on(Scale::Cells)))
@@ -1043,32 +1129,47 @@ pub fn draw_pareto(path: &Path, title: &str, rows: &[Row]) -> DrawResult {
                 RGBColor(60, 120, 200).mix(0.35).filled()
             ))));
         }
-        let pts: Vec<(f64, f64)> = front
-            .iter()
-            .map(|r| {
-                (
-                    r.yes_on(Scale::Specimen) as f64,
-                    r.yes_on(Scale::Cells) as f64,
-                )
-            })
-            .collect();
+        let pts: Vec<(f64, f64)> = front.iter().map(|r| obj(r)).collect();
         t!(chart.draw_series(LineSeries::new(pts.clone(), RED.stroke_width(2))));
         for (r, p) in front.iter().zip(&pts) {
             t!(chart.draw_series(std::iter::once(Circle::new(*p, 5, RED.filled()))));
-            let s = &r.set;
-            let label = format!(
-                " {} yes: α0 {}°, kt/kn {}, knb/knp {}, g {}, {}",
-                r.score().0,
-                s.alpha0,
-                s.kt_kn,
-                s.knb_knp,
-                u8::from(s.g),
-                s.volume.as_str()
-            );
+            let again = verified
+                .iter()
+                .find(|v| v.set == r.set)
+                .map_or(String::new(), |v| {
+                    format!(" ({} at {} directions)", v.score().0, v.directions)
+                });
+            let label = format!(" {} yes{again}: {} ", r.score().0, r.set.label());
+            // Right of the point in the left half, left of it in the right half.
+            let h = if p.0 > 0.6 * sp {
+                HPos::Right
+            } else {
+                HPos::Left
+            };
             let style = TextStyle::from((FONT, 13).into_font())
                 .color(&INK)
-                .pos(Pos::new(HPos::Left, VPos::Bottom));
+                .pos(Pos::new(h, VPos::Bottom));
             t!(chart.draw_series(std::iter::once(Text::new(label, *p, style))));
+        }
+        for (k, (set, name)) in marks.iter().enumerate() {
+            let Some(r) = ok.iter().find(|r| r.set == *set) else {
+                continue;
+            };
+            let p = obj(r);
+            t!(chart.draw_series(std::iter::once(Circle::new(p, 9, INK.stroke_width(2)))));
+            let style = TextStyle::from((FONT, 13).into_font())
+                .color(&INK)
+                .pos(Pos::new(HPos::Right, VPos::Top));
+            let y = p.1 - 0.35 - 0.45 * k as f64;
+            t!(chart.draw_series(std::iter::once(Text::new(
+                format!(
+                    "{name}: {} yes at {} directions ",
+                    r.score().0,
+                    r.directions
+                ),
+                (p.0 - 0.2, y),
+                style
+            ))));
         }
         Ok(())
     })
@@ -1095,9 +1196,9 @@ pub fn rows_table(rows: &[&Row], ids: &[&str]) -> String {
         let _ = write!(
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            p.alpha0,
-            p.kt_kn,
-            p.knb_knp,
+            short(p.alpha0),
+            short(p.kt_kn),
+            short(p.knb_knp),
             u8::from(p.g),
             p.volume.as_str(),
             t.yes,
@@ -1108,6 +1209,42 @@ pub fn rows_table(rows: &[&Row], ids: &[&str]) -> String {
         for id in ids {
             let v = r.verdict(id).map_or("?", Verdict::as_str);
             let _ = write!(s, " {v} |");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// How many rows reproduce both statement `a` and statement `b`.
+pub fn together(rows: &[Row], a: &str, b: &str) -> usize {
+    ranked(rows)
+        .iter()
+        .filter(|r| r.verdict(a) == Some(Verdict::Yes) && r.verdict(b) == Some(Verdict::Yes))
+        .count()
+}
+
+/// The Markdown table of [`together`]: a row per statement of `rows_ids`,
+/// a column per statement of `cols_ids`; the first column counts the rows
+/// that reproduce the row's statement.
+pub fn together_table(rows: &[Row], rows_ids: &[&str], cols_ids: &[&str]) -> String {
+    let mut s = String::from("| | alone |");
+    for c in cols_ids {
+        let _ = write!(s, " {c} |");
+    }
+    s.push_str("\n| --- | ---: |");
+    for _ in cols_ids {
+        s.push_str(" ---: |");
+    }
+    s.push('\n');
+    let _ = write!(s, "| alone | |");
+    for c in cols_ids {
+        let _ = write!(s, " {} |", together(rows, c, c));
+    }
+    s.push('\n');
+    for r in rows_ids {
+        let _ = write!(s, "| {r} | {} |", together(rows, r, r));
+        for c in cols_ids {
+            let _ = write!(s, " {} |", together(rows, r, c));
         }
         s.push('\n');
     }
@@ -1174,6 +1311,14 @@ pub fn report(coarse: &[Row], refined: &[Row], verified: &[Row], costs: &[Cost])
         "\n## Pareto front: statements on the specimen against the cells (180 directions)\n\n",
     );
     s.push_str(&rows_table(&pareto(&all), &ids));
+    s.push_str(
+        "\n## Statements reproduced together (sets of the coarse and the fine grids, 180 directions)\n\n",
+    );
+    s.push_str(&together_table(
+        &all,
+        &["9.2", "9.3", "9.4", "9.7", "11.1", "11.2", "13.5"],
+        &["16.5", "16.6", "17.1", "17.2", "19.4", "19.5", "21.1"],
+    ));
     s.push_str("\n## Each statement: how many sets reproduce it, and the best of them\n\n");
     s.push_str("| # | paper | sets (of ");
     let _ = write!(

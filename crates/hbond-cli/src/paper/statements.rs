@@ -113,6 +113,13 @@ pub struct Statement {
     pub check: fn(&Runs) -> Verdict,
 }
 
+impl Statement {
+    /// Whether the statement has a check (not a written verdict).
+    pub fn testable(&self) -> bool {
+        !std::ptr::fn_addr_eq(self.check, untestable as fn(&Runs) -> Verdict)
+    }
+}
+
 /// How many statements have each verdict.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Tally {
@@ -334,19 +341,25 @@ fn s9_3(r: &Runs) -> Verdict {
     Verdict::grade(b > 0.1 && b > 1.5 * u, b > u)
 }
 
-/// 9.4: after the first peak q rises again by at least 8 % to a second
-/// peak, and falls after it (the end 3 % below it). Partly: it rises
-/// again, but to the end of the test.
+/// The second peak of a curve: after the first peak, q rises by 8 % above
+/// its trough over 0.5 % of ε1 at least (a hardening, not a wiggle of a
+/// falling curve); the indices of the trough and of the peak.
+fn second_rise(h: &[Point]) -> Option<(usize, usize)> {
+    let i = first_peak(h, PEAK_DROP)?;
+    match second_peak(h, i) {
+        (tr, Some(j)) if h[j].q >= 1.08 * h[tr].q && h[j].e1 - h[tr].e1 >= 0.5 => Some((tr, j)),
+        _ => None,
+    }
+}
+
+/// 9.4: after the first peak q hardens again to a second peak
+/// ([`second_rise`]), and falls after it (the end 3 % below it). Partly:
+/// it hardens again, but to the end of the test.
 fn s9_4(r: &Runs) -> Verdict {
     let b = r.bonded.points();
-    let Some(i) = first_peak(b, PEAK_DROP) else {
-        return Verdict::No;
-    };
-    match second_peak(b, i) {
-        (tr, Some(j)) if b[j].q >= 1.08 * b[tr].q => {
-            Verdict::grade(last(&r.bonded).q < 0.97 * b[j].q, true)
-        }
-        _ => Verdict::No,
+    match second_rise(b) {
+        Some((_, j)) => Verdict::grade(last(&r.bonded).q < 0.97 * b[j].q, true),
+        None => Verdict::No,
     }
 }
 
@@ -388,8 +401,8 @@ fn s9_6(r: &Runs) -> Verdict {
 }
 
 /// 9.7: at 3 %, 5 % and the end of the test the bonded q is within 8 %
-/// of the unbonded one, and the bonded curve has a second peak within 10 %
-/// of the unbonded peak, followed by a softening (the end 5 % below it).
+/// of the unbonded one, and the bonded curve has a second peak
+/// ([`second_rise`]) within 10 % of the unbonded peak, followed by a softening (the end 5 % below it).
 /// Partly: it joins the unbonded curve without that second peak.
 fn s9_7(r: &Runs) -> Verdict {
     let (b, u) = (&r.bonded, &r.unbonded);
@@ -398,7 +411,7 @@ fn s9_7(r: &Runs) -> Verdict {
         .iter()
         .all(|&e| (at(b, e, |x| x.q) / at(u, e, |x| x.q) - 1.0).abs() < 0.08);
     let h = b.points();
-    let second = first_peak(h, PEAK_DROP).and_then(|i| second_peak(h, i).1);
+    let second = second_rise(h).map(|(_, j)| j);
     let peak_ok =
         second.is_some_and(|j| (h[j].q / q_max(u) - 1.0).abs() < 0.1 && last(b).q < 0.95 * h[j].q);
     Verdict::grade(joins && peak_ok, joins)

@@ -11,7 +11,7 @@
 //! deliberate change of the cell results re-records them that way; a
 //! change of the driver must leave them as they are.
 
-use crate::util::{fabric, iso, unbonded};
+use crate::util::{fabric, iso, paper_material, unbonded};
 use hbond_core::driver::{self, Recorder, RunStats};
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
@@ -91,7 +91,7 @@ fn reference_scenes() -> Vec<(&'static str, Material, Fabric, Stage, Vec<Stage>)
     vec![
         (
             "biaxial-bonded",
-            Material::default(),
+            paper_material(),
             fabric(90),
             iso20.clone(),
             vec![biaxial(150, 1e5, 0.03)],
@@ -105,14 +105,14 @@ fn reference_scenes() -> Vec<(&'static str, Material, Fabric, Stage, Vec<Stage>)
         ),
         (
             "biaxial-ramped-lateral",
-            Material::default(),
+            paper_material(),
             fabric(72),
             iso20.clone(),
             vec![biaxial(80, 2e5, 0.01), biaxial(10, 5e5, -0.004)],
         ),
         (
             "proportional",
-            Material::default(),
+            paper_material(),
             fabric(90),
             iso20.clone(),
             vec![
@@ -123,7 +123,7 @@ fn reference_scenes() -> Vec<(&'static str, Material, Fabric, Stage, Vec<Stage>)
         ),
         (
             "general-shear",
-            Material::default(),
+            paper_material(),
             aniso,
             iso20.clone(),
             vec![general(
@@ -135,7 +135,7 @@ fn reference_scenes() -> Vec<(&'static str, Material, Fabric, Stage, Vec<Stage>)
         ),
         (
             "general-two-stresses",
-            Material::default(),
+            paper_material(),
             fabric(90),
             iso20.clone(),
             vec![general(60, Some(Stress(4e5)), Some(Stress(1.5e5)), None)],
@@ -149,14 +149,14 @@ fn reference_scenes() -> Vec<(&'static str, Material, Fabric, Stage, Vec<Stage>)
         ),
         (
             "tension-cannot-be-held",
-            Material::default(),
+            paper_material(),
             fabric(90),
             iso20,
             vec![general(40, Some(Stress(-2e6)), Some(Stress(1e5)), None)],
         ),
         (
             "sigma11-cannot-be-held",
-            Material::default(),
+            paper_material(),
             fabric(90),
             iso(1e5, 10),
             vec![general(40, Some(Stress(-3e6)), Some(Strain(0.0)), None)],

@@ -31,6 +31,25 @@ pub fn material() -> Material {
     }
 }
 
+/// The paper material as it was calibrated before the parameter search
+/// (`ktp = ktb = 1.6e8 N/m`), with which the loading-path tests and their
+/// recorded digests were written: every value written out, so that they do
+/// not follow the defaults.
+pub fn paper_material() -> Material {
+    let stiffness = Stiffness {
+        normal: 2.0e8,
+        tangential: 1.6e8,
+    };
+    Material {
+        particle_stiffness: stiffness,
+        bond: Some(Bond {
+            stiffness,
+            ..Bond::default()
+        }),
+        ..material()
+    }
+}
+
 /// The fabric these tests were written for, with `n` orientations:
 /// `α0 = 40°`, isotropic, the `hexagon` volume.
 pub fn fabric(n: usize) -> Fabric {
