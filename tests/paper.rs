@@ -709,6 +709,29 @@ fn the_checker_on_the_paper_scenes_gives_the_verdicts_of_docs_paper_md() {
     assert!(differ.is_empty(), "{}", differ.join("\n"));
 }
 
+/// The verdicts docs/paper.md published for the paper scenes before the
+/// search (α0 = 47°, kt/kn = 0.8), one letter per statement in its order
+/// (`y`es, `p`artly, `n`o), 10.4 now `u`ntestable (its written verdict
+/// stays "partly"): 36 yes, 7 partly, 9 no.
+const EARLIER: &str = "yyyyyyyypyunypnyyyyyyyppyyypypyyyyypnnnnyyyyyynnyyyny";
+
+/// The checker on the parameters before the search gives the verdicts
+/// published for them: turning the written verdicts into code changed the
+/// reading of no statement.
+#[test]
+fn the_checker_on_the_earlier_parameters_gives_the_earlier_verdicts() {
+    let over = ParamSet::BEFORE.overrides(2e8, 360);
+    let runs = Runs::simulate(&scenes(), &over, None).expect("the earlier scenes run");
+    let got = statements::code(&statements::check(&runs));
+    let differ: Vec<String> = STATEMENTS
+        .iter()
+        .zip(got.chars().zip(EARLIER.chars()))
+        .filter(|(_, (a, b))| a != b)
+        .map(|(s, (a, b))| format!("{}: checker {a}, published {b}", s.id))
+        .collect();
+    assert!(differ.is_empty(), "{}", differ.join("\n"));
+}
+
 // ------------------------------------------------------------ the search
 
 /// The small search: α0 = 45°, 47°, 49° and kt/kn = 0.8, 1, 1.2, at 90

@@ -284,7 +284,7 @@ fn estimate(scene: &Scene) -> (f64, f64) {
     let cells = scene.fabric.directions as f64;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
     let steps: f64 = scene.stages.iter().map(|s| s.steps() as f64).sum();
-    let time = steps * cells * 3.0 * 75e-9 / threads.min(2.0).max(1.0);
+    let time = steps * cells * 3.0 * 75e-9 / threads.clamp(1.0, 2.0);
     let rows = steps / scene.output.every as f64;
     let bytes = rows * (330.0 + 250.0 * scene.output.track_orientations_deg.len() as f64);
     (time, bytes)

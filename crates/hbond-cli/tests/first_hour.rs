@@ -102,11 +102,7 @@ fn the_history_and_the_summary_give_the_strain_of_the_stage() {
         .clone();
     let col = |name: &str| hdr.iter().position(|c| c == name).unwrap();
     let (e, es, st) = (col("eps11"), col("eps11_stage"), col("stage"));
-    let end_of_consolidation: f64 = h
-        .iter()
-        .filter(|r| &r[st] == "consolidation")
-        .last()
-        .unwrap()[e]
+    let end_of_consolidation: f64 = h.iter().rfind(|r| &r[st] == "consolidation").unwrap()[e]
         .parse()
         .unwrap();
     for r in h.iter().filter(|r| &r[st] == "shear") {
@@ -205,11 +201,7 @@ fn the_first_failure_line_is_the_first_in_the_loading() {
         .split(',')
         .position(|c| c == "eps11")
         .unwrap();
-    let origin: f64 = rows(&history)
-        .iter()
-        .filter(|r| r[0] == *"stage1")
-        .last()
-        .unwrap()[e11]
+    let origin: f64 = rows(&history).iter().rfind(|r| r[0] == *"stage1").unwrap()[e11]
         .parse()
         .unwrap();
     let label = format!("{:.2} %)", 100.0 * (first_e - origin));
