@@ -73,6 +73,23 @@ class StepResult:
     residuals: List[float] = field(default_factory=list)
 
 
+# The material and opening angle this example and docs/fem.md were made
+# with, written out so that they do not follow the defaults: the paper's
+# calibration before the parameter search of docs/paper.md (ktp = ktb =
+# 0.8 knp, α0 = 47°).
+MATERIAL = {
+    "radius": 1.0,
+    "particle_stiffness": {"normal": 2.0e8, "tangential": 1.6e8},
+    "friction_angle_deg": 30.0,
+    "rotation_constraint": True,
+    "bond": {
+        "stiffness": {"normal": 2.0e8, "tangential": 1.6e8},
+        "strength": {"compression": 5.0e5, "traction": 5.0e5, "shear": 6.0e5},
+    },
+}
+OPENING_ANGLE_DEG = 47.0
+
+
 class Biaxial:
     """The specimen, its mesh, its material points and its loading.
 
@@ -150,9 +167,14 @@ class Biaxial:
                 fext[nd[0, a]] += half
                 fext[nd[0, b_]] += half
         self.fext = fext
-        fabric = {"directions": directions}
+        fabric = {"directions": directions, "opening_angle_deg": OPENING_ANGLE_DEG}
         self.points = hbond.MaterialPoints(
-            self.n, material=material, fabric=fabric, numerics=numerics, pressure=pressure, steps=consolidation_steps
+            self.n,
+            material=MATERIAL if material is None else material,
+            fabric=fabric,
+            numerics=numerics,
+            pressure=pressure,
+            steps=consolidation_steps,
         )
         factors = np.ones(self.n)
         if strength_field is not None:

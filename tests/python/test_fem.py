@@ -27,7 +27,7 @@ CONSOLIDATION = 20
 
 def single_point(steps, axial_strain):
     """The biaxial stage on one material point, with the same directions and strain steps."""
-    m = hbond.Model(fabric={"directions": DIRECTIONS})
+    m = hbond.Model(material=fem.MATERIAL, fabric={"directions": DIRECTIONS, "opening_angle_deg": fem.OPENING_ANGLE_DEG})
     m.run_stage({"type": "isotropic", "pressure": 1e5, "steps": CONSOLIDATION})
     h = m.run_stage({"type": "biaxial", "lateral_stress": 1e5, "axial_strain": axial_strain, "steps": steps})
     return h

@@ -256,7 +256,8 @@ def test_ensemble_quantiles_are_ordered_and_a_single_seed_is_the_run():
     assert (c["q_p95"] > c["q_p05"]).any(), "the angles scatter the curves"
     assert c["eps11"].iloc[0] == 0 and c["eps11"].is_monotonic_increasing
 
-    one = hbond.ensemble(s, [47.0], key="fabric.opening_angle_deg")
+    own = hbond.Scene(s).to_dict()["fabric"]["opening_angle_deg"]
+    one = hbond.ensemble(s, [own], key="fabric.opening_angle_deg")
     h = hbond.run(s).history
     shear = h["stage"] == "shear"
     q = np.concatenate([[h["q"][np.flatnonzero(shear)[0] - 1]], h["q"][shear]])
