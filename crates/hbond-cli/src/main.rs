@@ -10,7 +10,7 @@ use hbond_cli::sweep::{self, Axis, SweepOptions, SweepRow, SweepStatus};
 use hbond_core::driver::probe::ProbeControl;
 use hbond_core::FailureMode;
 use hbond_io::probe::{probe_scene, write_probe, ProbeRequest};
-use hbond_io::run::{run_scene, Progress, RunOptions};
+use hbond_io::run::{run_scene, Progress, RunError, RunOptions};
 use hbond_io::scene::{self, Scene};
 use hbond_io::schema;
 use std::io::{IsTerminal, Write};
@@ -55,9 +55,28 @@ enum Command {
         #[arg(long)]
         plot: bool,
         /// Replace the results of an earlier run in the output directory
-        /// (its CSV, JSON and YAML files and its figures; no other file is touched).
+        /// (its CSV, JSON and YAML files, its checkpoint and its figures; no other file is touched).
         #[arg(long)]
         force: bool,
+        /// Save a checkpoint (checkpoint.bin) in the output directory every N steps, and on
+        /// Ctrl-C, so that `hbond resume DIR` can continue the run if it is stopped.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        checkpoint_every: Option<u64>,
+    },
+    /// Continue an interrupted run from the checkpoint in its directory (see `run
+    /// --checkpoint-every`): its files become those of a run never stopped.
+    Resume {
+        /// The run's output directory (with checkpoint.bin).
+        dir: PathBuf,
+        /// Print nothing but errors (no progress bar, no summary).
+        #[arg(short, long)]
+        quiet: bool,
+        /// Draw the figures (as `hbond plot`) at the end of the run.
+        #[arg(long)]
+        plot: bool,
+        /// Save checkpoints every N steps (default: as the interrupted run did).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        checkpoint_every: Option<u64>,
     },
     /// Check a scene without running it and print the resolved scene.
     Validate {
@@ -400,6 +419,14 @@ fn num(x: f64, digits: usize) -> String {
     }
 }
 
+/// How `hbond run` and `hbond resume` report and end a run.
+struct Report {
+    quiet: bool,
+    plot: bool,
+    checkpoint_every: usize,
+}
+
+#[allow(clippy::too_many_arguments)]
 fn cmd_run(
     path: Option<PathBuf>,
     output: Option<PathBuf>,
@@ -407,13 +434,50 @@ fn cmd_run(
     quiet: bool,
     with_plot: bool,
     force: bool,
+    checkpoint_every: Option<u64>,
 ) -> Result<(), Fail> {
     let mut scene = load(path.as_ref(), &set)?;
     let dir = output.unwrap_or_else(|| scene.output_dir());
     // The saved scene.yaml names the directory its results are in.
     scene.output.dir = Some(dir.clone());
     prepare_dir(&dir, force)?;
-    let (time, bytes) = estimate(&scene);
+    let report = Report {
+        quiet,
+        plot: with_plot,
+        checkpoint_every: checkpoint_every.map_or(0, |n| n as usize),
+    };
+    execute(&scene, &dir, &report, |opts| run_scene(&scene, opts))
+}
+
+fn cmd_resume(dir: PathBuf, quiet: bool, with_plot: bool, every: Option<u64>) -> Result<(), Fail> {
+    let text = std::fs::read_to_string(dir.join("scene.yaml")).map_err(|e| {
+        Fail::new(format!(
+            "cannot resume the run in {}: cannot read its scene.yaml: {e}",
+            dir.display()
+        ))
+    })?;
+    let scene = scene::from_str(&text)
+        .map_err(|e| Fail::new(format!("{}: {e}", dir.join("scene.yaml").display())))?;
+    let report = Report {
+        quiet,
+        plot: with_plot,
+        checkpoint_every: every.map_or(0, |n| n as usize),
+    };
+    execute(&scene, &dir, &report, |opts| {
+        hbond_io::run::resume_run(&dir, opts)
+    })
+}
+
+/// Run `go` (a new run or a resumed one) of `scene` into `dir`, with the
+/// progress bar or lines, the summary, the figures and the exit status.
+fn execute(
+    scene: &Scene,
+    dir: &Path,
+    report: &Report,
+    go: impl FnOnce(RunOptions<'_>) -> (Option<hbond_io::output::RunResult>, Result<(), RunError>),
+) -> Result<(), Fail> {
+    let (quiet, with_plot, dir) = (report.quiet, report.plot, dir.to_path_buf());
+    let (time, bytes) = estimate(scene);
     if !quiet && (time > 600.0 || bytes > 1e9) {
         eprintln!(
             "hbond: this run is large: about {} of computing and {} of output \
@@ -467,9 +531,10 @@ fn cmd_run(
         dir: Some(dir.clone()),
         progress: Some(&mut on_progress),
         interrupt: Some(interrupt),
+        checkpoint_every: report.checkpoint_every,
         ..RunOptions::default()
     };
-    let (result, outcome) = run_scene(&scene, opts);
+    let (result, outcome) = go(opts);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -493,13 +558,20 @@ fn cmd_run(
     }
     match outcome {
         Ok(()) => Ok(()),
-        Err(e) if e.is_interrupt() => Err(Fail(
-            format!(
-                "{e}: stopped, and wrote the results computed so far to {}",
-                dir.display()
-            ),
-            130,
-        )),
+        Err(e) if e.is_interrupt() => {
+            let resume = if dir.join(hbond_io::run::CHECKPOINT_FILE).exists() {
+                format!("; `hbond resume {}` continues it", dir.display())
+            } else {
+                String::new()
+            };
+            Err(Fail(
+                format!(
+                    "{e}: stopped, and wrote the results computed so far to {}{resume}",
+                    dir.display()
+                ),
+                130,
+            ))
+        }
         Err(e) => {
             let kept = if result.is_some() {
                 format!("; the results so far are in {}", dir.display())
@@ -762,7 +834,14 @@ fn main() -> ExitCode {
             quiet,
             plot,
             force,
-        } => cmd_run(scene, output, set, quiet, plot, force),
+            checkpoint_every,
+        } => cmd_run(scene, output, set, quiet, plot, force, checkpoint_every),
+        Command::Resume {
+            dir,
+            quiet,
+            plot,
+            checkpoint_every,
+        } => cmd_resume(dir, quiet, plot, checkpoint_every),
         Command::Validate { scene, set } => {
             load(scene.as_ref(), &set).and_then(|s| out(&s.to_yaml()))
         }

@@ -7,7 +7,8 @@
 //! - [`golden`]: the sha256 of every output of the built-in scenes;
 //! - [`validation`]: bad scenes and output directories refused with
 //!   status 2;
-//! - [`never_lost`]: a run killed with SIGKILL leaves complete rows.
+//! - [`never_lost`]: a run killed with SIGKILL leaves complete rows;
+//! - [`resume`]: a run killed after a checkpoint and resumed equals one never stopped.
 //!
 //! [`util`] holds the [`util::Sandbox`] they run the binary in. The paper's
 //! regression tests are a test binary of their own, `--test paper`.
@@ -20,5 +21,6 @@ mod golden;
 mod loading;
 mod never_lost;
 mod probe;
+mod resume;
 mod sweeps;
 mod validation;

@@ -60,6 +60,33 @@ pub trait Observer {
     fn interrupted(&self) -> bool {
         false
     }
+
+    /// Called after every step has been reported by [`Observer::on_step`],
+    /// with what it takes to resume the run after that step
+    /// ([`Driver::resume`]), and once more with `stopping = true` when an
+    /// interruption stops the run. A checkpointing observer saves `state`
+    /// with the model; the default does nothing.
+    fn checkpoint(&mut self, _model: &Model, _state: &ResumePoint, _stopping: bool) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Where a run stands after a step: with the committed [`Model`], all the
+/// driver needs to continue as if it had never stopped ([`Driver::resume`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ResumePoint {
+    /// The stage being run (index in the scene).
+    pub stage: usize,
+    /// Steps of that stage done.
+    pub done: usize,
+    /// The stress at the start of the stage (the origin of its ramps, eq. (50)).
+    pub start: [f64; 3],
+    /// The global step counter.
+    pub step: usize,
+    /// Statistics so far.
+    pub stats: RunStats,
+    /// The last converged increment of each component: the Newton guess.
+    pub guess: [f64; 3],
 }
 
 /// An observer that keeps everything in memory.
@@ -80,7 +107,7 @@ impl Observer for Recorder {
 }
 
 /// Statistics of a run.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunStats {
     /// Steps run.
     pub steps: usize,
@@ -171,6 +198,41 @@ impl<'a> Driver<'a> {
         self.run_stage_until(index, stage, stage.steps(), obs)
     }
 
+    /// Continue a run of `stages` from `at` (reported by
+    /// [`Observer::checkpoint`]), on the model committed at that point: the
+    /// steps that follow are those of a run never stopped, bit for bit. The
+    /// state at `at` itself is not reported again.
+    pub fn resume(
+        &mut self,
+        stages: &[Stage],
+        at: &ResumePoint,
+        obs: &mut dyn Observer,
+    ) -> Result<RunStats> {
+        crate::params::validate_stages(stages)?;
+        let Some(stage) = stages.get(at.stage) else {
+            return Err(HbondError::InvalidParameter {
+                field: "resume.stage".into(),
+                value: at.stage.to_string(),
+                reason: format!("the scene has {} stages", stages.len()),
+            });
+        };
+        if at.done > stage.steps() {
+            return Err(HbondError::InvalidParameter {
+                field: "resume.done".into(),
+                value: at.done.to_string(),
+                reason: format!("stage {} has {} steps", at.stage + 1, stage.steps()),
+            });
+        }
+        self.step = at.step;
+        self.stats = at.stats.clone();
+        self.guess = at.guess;
+        self.stage_steps(at.stage, stage, at.done + 1, stage.steps(), at.start, obs)?;
+        for (i, s) in stages.iter().enumerate().skip(at.stage + 1) {
+            self.run_stage(i, s, obs)?;
+        }
+        Ok(self.stats.clone())
+    }
+
     /// Run the first `steps` steps of one stage (all of them if `steps` is
     /// larger), with the increments of the whole stage: the state reached is
     /// the state of [`Driver::run_stage`] at that step.
@@ -182,12 +244,33 @@ impl<'a> Driver<'a> {
         obs: &mut dyn Observer,
     ) -> Result<()> {
         stage.validate(&format!("stages[{index}]"))?;
-        let name = stage.display_name(index);
         let start = self.model.stress();
-        let n = stage.steps().min(steps);
         self.guess = [0.0; 3];
-        for k in 1..=n {
+        self.stage_steps(index, stage, 1, stage.steps().min(steps), start, obs)
+    }
+
+    /// Steps `first..=last` of a stage that started at stress `start`.
+    fn stage_steps(
+        &mut self,
+        index: usize,
+        stage: &Stage,
+        first: usize,
+        last: usize,
+        start: [f64; 3],
+        obs: &mut dyn Observer,
+    ) -> Result<()> {
+        let name = stage.display_name(index);
+        let point = |me: &Self, done: usize| ResumePoint {
+            stage: index,
+            done,
+            start,
+            step: me.step,
+            stats: me.stats.clone(),
+            guess: me.guess,
+        };
+        for k in first..=last {
             if obs.interrupted() {
+                obs.checkpoint(self.model, &point(self, k - 1), true)?;
                 return Err(HbondError::Interrupted {
                     stage: name,
                     step: self.step,
@@ -244,6 +327,7 @@ impl<'a> Driver<'a> {
             }
             let new = self.model.failures()[logged..].to_vec();
             obs.on_step(self.model, &rec, &new)?;
+            obs.checkpoint(self.model, &point(self, k), false)?;
         }
         Ok(())
     }
@@ -962,5 +1046,78 @@ mod tests {
         assert!(s[0] > s0[0] + 1e3, "loaded: {s:?}");
         assert_eq!(spring.label(), "sigma11 + 100000000 eps11");
         assert_eq!(deviator.label(), "sigma11 - sigma22");
+    }
+
+    /// Records every step, and saves the model and the resume point after
+    /// step `at`.
+    struct Saving {
+        rec: Recorder,
+        at: usize,
+        saved: Option<(Vec<u8>, ResumePoint)>,
+    }
+
+    impl Observer for Saving {
+        fn on_step(&mut self, m: &Model, r: &StepRecord, f: &[FailureEvent]) -> Result<()> {
+            self.rec.on_step(m, r, f)
+        }
+        fn checkpoint(&mut self, m: &Model, at: &ResumePoint, _stopping: bool) -> Result<()> {
+            if at.step == self.at {
+                self.saved = Some((m.to_bytes(), at.clone()));
+            }
+            Ok(())
+        }
+    }
+
+    /// A run saved after a step, restored and resumed, reports the steps
+    /// that follow bit for bit as the run never stopped: across a stage
+    /// boundary, in a stress-controlled stage with failures.
+    #[test]
+    fn resume_from_a_saved_state_is_bitwise_the_same_run() {
+        let stages = [
+            Stage::Isotropic {
+                name: None,
+                steps: 20,
+                pressure: 1e5,
+            },
+            Stage::Biaxial {
+                name: None,
+                steps: 400,
+                lateral_stress: 1e5,
+                axial_strain: 0.02,
+            },
+        ];
+        let fabric = Fabric {
+            directions: 60,
+            ..Fabric::default()
+        };
+        let model = || {
+            Model::for_stages(
+                Material::default(),
+                fabric.clone(),
+                Numerics::default(),
+                &stages,
+            )
+            .expect("valid")
+        };
+        for at in [20, 150] {
+            let mut whole = Saving {
+                rec: Recorder::default(),
+                at,
+                saved: None,
+            };
+            let mut m = model();
+            let stats = run(&mut m, &stages, &mut whole).expect("runs");
+            assert!(!whole.rec.failures.is_empty(), "a path with failures");
+            let (bytes, point) = whole.saved.expect("saved");
+            let mut restored = Model::from_bytes(&bytes).expect("a fresh snapshot");
+            let mut rest = Recorder::default();
+            let resumed = Driver::new(&mut restored)
+                .resume(&stages, &point, &mut rest)
+                .expect("resumes");
+            assert_eq!(resumed, stats);
+            assert_eq!(rest.history[..], whole.rec.history[at + 1..]);
+            assert_eq!(restored.failures(), m.failures());
+            assert_eq!(restored.to_bytes(), m.to_bytes());
+        }
     }
 }

@@ -130,6 +130,7 @@ fn kind_name(k: u8) -> String {
     match k {
         b'M' => "a Model".into(),
         b'P' => "material points".into(),
+        b'C' => "a run checkpoint".into(),
         k => format!("unknown kind {k:#04x}"),
     }
 }
@@ -192,15 +193,30 @@ fn unframe(bytes: &[u8], kind: u8) -> Result<&[u8], SnapshotError> {
     }
     if bytes[8] != kind {
         return Err(SnapshotError::WrongKind {
-            expected: if kind == b'M' {
-                "a Model"
-            } else {
-                "material points"
+            expected: match kind {
+                b'M' => "a Model",
+                b'P' => "material points",
+                _ => "a run checkpoint",
             },
             found: kind_name(bytes[8]),
         });
     }
     Ok(payload)
+}
+
+/// Any serializable state in the snapshot frame (the header above, with
+/// kind `b'C'`, "a run checkpoint"): how `hbond-io` saves a run's
+/// checkpoint around the [`Model`] bytes, with the same checks on reading.
+pub fn seal_checkpoint<T: Serialize>(state: &T) -> Vec<u8> {
+    let payload =
+        postcard::to_allocvec(state).expect("serializing plain data into a Vec cannot fail");
+    frame(b'C', &payload)
+}
+
+/// The state of [`seal_checkpoint`] back; truncated, garbled, wrong-kind or
+/// wrong-version bytes give a [`SnapshotError`].
+pub fn open_checkpoint<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, SnapshotError> {
+    decode(unframe(bytes, b'C')?)
 }
 
 fn decode<'a, T: Deserialize<'a>>(payload: &'a [u8]) -> Result<T, SnapshotError> {

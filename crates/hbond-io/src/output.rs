@@ -272,6 +272,42 @@ impl<R: Row> Sink<R> {
         })
     }
 
+    /// Reopen the file of an interrupted run, cut back to its first `len`
+    /// bytes (what a checkpoint recorded), to append to it.
+    fn reopen(dir: &Path, len: u64) -> Result<Self, OutputError> {
+        let path = dir.join(R::FILE);
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .map_err(io_err(&path))?;
+        let have = f.metadata().map_err(io_err(&path))?.len();
+        if have < len {
+            return Err(OutputError::Io {
+                source: io::Error::other(format!(
+                    "it has {have} bytes, fewer than the {len} the checkpoint recorded: \
+                     it was changed after the checkpoint"
+                )),
+                path,
+            });
+        }
+        f.set_len(len).map_err(io_err(&path))?;
+        std::io::Seek::seek(&mut f, std::io::SeekFrom::End(0)).map_err(io_err(&path))?;
+        Ok(Sink {
+            writer: csv::Writer::from_writer(f),
+            path,
+            row: std::marker::PhantomData,
+        })
+    }
+
+    /// Bytes written so far (everything is flushed after every step).
+    fn len(&self) -> Result<u64, OutputError> {
+        self.writer
+            .get_ref()
+            .metadata()
+            .map(|m| m.len())
+            .map_err(io_err(&self.path))
+    }
+
     fn write(&mut self, rows: &[R]) -> Result<(), OutputError> {
         for r in rows {
             self.writer
@@ -308,6 +344,23 @@ impl Files {
         let p = dir.join("scene.yaml");
         std::fs::write(&p, scene.to_yaml()).map_err(io_err(&p))?;
         Ok(files)
+    }
+
+    /// Reopen the three CSV files of an interrupted run in `dir`, each cut
+    /// back to the length a checkpoint recorded (history, failures, cells),
+    /// to go on appending.
+    pub fn reopen(dir: &Path, lengths: [u64; 3]) -> Result<Files, OutputError> {
+        Ok(Files {
+            history: Sink::reopen(dir, lengths[0])?,
+            failures: Sink::reopen(dir, lengths[1])?,
+            cells: Sink::reopen(dir, lengths[2])?,
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// The lengths of the three CSV files (history, failures, cells).
+    pub fn lengths(&self) -> Result<[u64; 3], OutputError> {
+        Ok([self.history.len()?, self.failures.len()?, self.cells.len()?])
     }
 
     /// The output directory.
@@ -395,12 +448,13 @@ pub fn write_result(dir: &Path, r: &RunResult) -> Result<(), OutputError> {
 }
 
 /// The files a run writes into its directory.
-pub const RESULT_FILES: [&str; 5] = [
+pub const RESULT_FILES: [&str; 6] = [
     "history.csv",
     "failures.csv",
     "cells.csv",
     "summary.json",
     "scene.yaml",
+    crate::run::CHECKPOINT_FILE,
 ];
 
 /// The result files of a run that `dir` already holds.
@@ -457,7 +511,7 @@ pub fn read_run(dir: &Path) -> Result<RunFiles, crate::rows::ReadError> {
 /// The figures of `summary.json` that accumulate over the steps: the peak,
 /// the tensile strength, the last state and the failure counts. It keeps
 /// no history, so its memory does not grow with the number of steps.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Tally {
     peak: Option<Peak>,
     tension: f64,

@@ -1,15 +1,35 @@
 //! Running a scene: the model, the driver, the streaming files and the summary.
+//!
+//! # Checkpoints
+//!
+//! With [`RunOptions::checkpoint_every`] `= N`, the run saves
+//! [`CHECKPOINT_FILE`] in its directory after every `N`-th step, and once
+//! more when it is interrupted: the committed model ([`Model::to_bytes`]),
+//! where the driver stands ([`ResumePoint`]), the running summary, and the
+//! length of each CSV file at that step. Each is written to a temporary
+//! file and renamed over the last, so a run killed at any instant leaves
+//! either the previous checkpoint or the new one, whole. [`resume_run`]
+//! cuts the CSV files back to the recorded lengths, restores the model
+//! and the driver, and continues: the files it leaves are those of a run
+//! never stopped, byte for byte, but for the `wall_time_s` of
+//! `summary.json` (the sum of the computing time of both parts). A run
+//! that ends, completed or failed, removes its checkpoint; an interrupted
+//! run, or one that could not write its files, keeps it.
 
 use crate::output::{Files, OutputError, RunResult, RunStatus, Tally};
 use crate::rows::{CellRow, FailureRow, HistoryRow};
 use crate::scene::{Scene, SceneError};
-use hbond_core::driver::{Driver, Observer};
+use hbond_core::driver::{Driver, Observer, ResumePoint, RunStats};
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{HbondError, Model};
-use std::path::PathBuf;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
+
+/// The checkpoint of a run, in its directory.
+pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
 
 /// Any error of a run.
 #[derive(Debug, thiserror::Error)]
@@ -23,6 +43,14 @@ pub enum RunError {
     /// The model stopped (a stage could not be held, or an interruption).
     #[error(transparent)]
     Model(HbondError),
+    /// A run cannot be resumed from its directory.
+    #[error("cannot resume the run in {}: {reason}", dir.display())]
+    Resume {
+        /// The run directory.
+        dir: PathBuf,
+        /// Why not.
+        reason: String,
+    },
 }
 
 impl RunError {
@@ -60,6 +88,31 @@ pub struct RunOptions<'a> {
     pub progress: Option<&'a mut dyn FnMut(&Progress<'_>)>,
     /// Set to stop after the current step.
     pub interrupt: Option<Arc<AtomicBool>>,
+    /// Save a checkpoint into `dir` every this many steps (0: never), and
+    /// when interrupted; see the module docs.
+    pub checkpoint_every: usize,
+}
+
+/// What a checkpoint holds besides the model: the session's running state.
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    /// `scene.yaml` as the run wrote it: a resume refuses a changed scene.
+    scene: String,
+    /// [`Model::to_bytes`] of the committed state.
+    model: Vec<u8>,
+    /// Where the driver stands.
+    at: ResumePoint,
+    /// The lengths of history.csv, failures.csv and cells.csv.
+    lengths: [u64; 3],
+    /// Computing time so far \[s\].
+    wall: f64,
+    /// The run's `checkpoint_every`, kept by a resume that gives none.
+    every: usize,
+    last_written: Option<usize>,
+    stage: usize,
+    stage_origin: f64,
+    last_eps11: f64,
+    tally: Tally,
 }
 
 struct Session<'a, 'b> {
@@ -84,9 +137,96 @@ struct Session<'a, 'b> {
     error: Option<OutputError>,
     progress: Option<&'b mut (dyn FnMut(&Progress<'_>) + 'a)>,
     interrupt: Option<Arc<AtomicBool>>,
+    checkpoint_every: usize,
+    /// `scene.yaml` as written.
+    scene_yaml: String,
+    t0: Instant,
+    /// Computing time before this process (a resumed run's first part).
+    wall_before: f64,
+}
+
+impl<'a, 'b> Session<'a, 'b> {
+    /// A session for a fresh run of `scene` on `model`.
+    fn new(scene: &Scene, model: &Model, files: Option<Files>, opts: RunOptions<'a>) -> Self
+    where
+        'a: 'b,
+    {
+        let names: Vec<String> = scene
+            .stages
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s.display_name(i))
+            .collect();
+        let mut stage_end = Vec::new();
+        let mut acc = 0;
+        for s in &scene.stages {
+            acc += s.steps();
+            stage_end.push(acc);
+        }
+        let mut tracked: Vec<usize> = scene
+            .output
+            .track_orientations_deg
+            .iter()
+            .map(|&d| model.nearest_orientation(d))
+            .collect();
+        tracked.dedup();
+        Session {
+            files,
+            names,
+            stage_end,
+            tracked,
+            every: scene.output.every,
+            total: acc,
+            keep: opts.keep_rows,
+            last_written: None,
+            stage: 0,
+            stage_origin: 0.0,
+            last_eps11: 0.0,
+            history: Vec::new(),
+            failures: Vec::new(),
+            cells: Vec::new(),
+            tally: Tally::default(),
+            error: None,
+            progress: opts.progress,
+            interrupt: opts.interrupt,
+            checkpoint_every: opts.checkpoint_every,
+            scene_yaml: scene.to_yaml(),
+            t0: Instant::now(),
+            wall_before: 0.0,
+        }
+    }
 }
 
 impl Session<'_, '_> {
+    /// Save the checkpoint of the state after the step of `at`.
+    fn save_checkpoint(&self, model: &Model, at: &ResumePoint) -> Result<(), OutputError> {
+        let Some(files) = &self.files else {
+            return Ok(());
+        };
+        let cp = Checkpoint {
+            scene: self.scene_yaml.clone(),
+            model: model.to_bytes(),
+            at: at.clone(),
+            lengths: files.lengths()?,
+            wall: self.wall_before + self.t0.elapsed().as_secs_f64(),
+            every: self.checkpoint_every,
+            last_written: self.last_written,
+            stage: self.stage,
+            stage_origin: self.stage_origin,
+            last_eps11: self.last_eps11,
+            tally: self.tally.clone(),
+        };
+        let bytes = hbond_core::snapshot::seal_checkpoint(&cp);
+        let path = files.dir().join(CHECKPOINT_FILE);
+        let tmp = files.dir().join(format!("{CHECKPOINT_FILE}.tmp"));
+        let io = |p: &Path| {
+            let p = p.to_path_buf();
+            move |source| OutputError::Io { path: p, source }
+        };
+        std::fs::write(&tmp, &bytes).map_err(io(&tmp))?;
+        std::fs::rename(&tmp, &path).map_err(io(&path))
+    }
+
     /// The history row of a step of the current stage.
     fn row(&self, r: &StepRecord) -> HistoryRow {
         HistoryRow::new(&self.names[r.stage], r, self.stage_origin)
@@ -168,12 +308,29 @@ impl Observer for Session<'_, '_> {
             .as_ref()
             .is_some_and(|f| f.load(Ordering::SeqCst))
     }
+
+    fn checkpoint(
+        &mut self,
+        model: &Model,
+        at: &ResumePoint,
+        stopping: bool,
+    ) -> hbond_core::Result<()> {
+        let every = self.checkpoint_every;
+        if every == 0 || self.error.is_some() || !(stopping || at.step % every == 0) {
+            return Ok(());
+        }
+        if let Err(e) = self.save_checkpoint(model, at) {
+            let msg = e.to_string();
+            self.error = Some(e);
+            return Err(HbondError::Observer(msg));
+        }
+        Ok(())
+    }
 }
 
 /// Run a validated scene. The result holds everything computed, also when
 /// the run stopped early; the error says why it stopped.
 pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Result<(), RunError>) {
-    let t0 = Instant::now();
     if let Err(e) = crate::scene::validate(scene) {
         return (None, Err(e.into()));
     }
@@ -193,61 +350,106 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         },
         None => None,
     };
-    let names: Vec<String> = scene
-        .stages
-        .iter()
-        .enumerate()
-        .map(|(i, s)| s.display_name(i))
-        .collect();
-    let mut stage_end = Vec::new();
-    let mut acc = 0;
-    for s in &scene.stages {
-        acc += s.steps();
-        stage_end.push(acc);
-    }
-    let mut tracked: Vec<usize> = scene
-        .output
-        .track_orientations_deg
-        .iter()
-        .map(|&d| model.nearest_orientation(d))
-        .collect();
-    tracked.dedup();
-    let mut session = Session {
-        files,
-        names,
-        stage_end,
-        tracked,
-        every: scene.output.every,
-        total: acc,
-        keep: opts.keep_rows,
-        last_written: None,
-        stage: 0,
-        stage_origin: 0.0,
-        last_eps11: 0.0,
-        history: Vec::new(),
-        failures: Vec::new(),
-        cells: Vec::new(),
-        tally: Tally::default(),
-        error: None,
-        progress: opts.progress,
-        interrupt: opts.interrupt,
-    };
+    let mut session = Session::new(scene, &model, files, opts);
     let mut driver = Driver::new(&mut model);
     let outcome = driver.run(&scene.stages, &mut session);
     let stats = match &outcome {
         Ok(s) => s.clone(),
         Err(_) => driver.stats().clone(),
     };
+    finish(scene, &model, session, stats, outcome)
+}
+
+/// Continue the interrupted run in `dir` from its checkpoint (module docs).
+/// `opts.dir` is ignored (the run stays in `dir`); checkpoints go on every
+/// `opts.checkpoint_every` steps, or as the run had them when that is 0.
+pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Result<(), RunError>) {
+    let fail = |reason: String| {
+        (
+            None,
+            Err(RunError::Resume {
+                dir: dir.to_path_buf(),
+                reason,
+            }),
+        )
+    };
+    let path = dir.join(CHECKPOINT_FILE);
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return fail(format!(
+                "it has no {CHECKPOINT_FILE}: the run was started without --checkpoint-every, \
+                 or it ended (a completed or failed run removes its checkpoint)"
+            ))
+        }
+        Err(e) => return fail(format!("cannot read {}: {e}", path.display())),
+    };
+    let cp: Checkpoint = match hbond_core::snapshot::open_checkpoint(&bytes) {
+        Ok(c) => c,
+        Err(e) => return fail(format!("{CHECKPOINT_FILE}: {e}")),
+    };
+    match std::fs::read_to_string(dir.join("scene.yaml")) {
+        Ok(t) if t == cp.scene => {}
+        Ok(_) => {
+            return fail(
+                "scene.yaml differs from the scene the checkpoint was taken with; \
+                 a resumed run must go on with its own scene"
+                    .into(),
+            )
+        }
+        Err(e) => return fail(format!("cannot read scene.yaml: {e}")),
+    }
+    let scene = match crate::scene::from_str(&cp.scene) {
+        Ok(s) => s,
+        Err(e) => return (None, Err(e.into())),
+    };
+    let mut model = match Model::from_bytes(&cp.model) {
+        Ok(m) => m,
+        Err(e) => return fail(format!("{CHECKPOINT_FILE}: {e}")),
+    };
+    let files = match Files::reopen(dir, cp.lengths) {
+        Ok(f) => f,
+        Err(e) => return (None, Err(e.into())),
+    };
+    let mut session = Session::new(&scene, &model, Some(files), opts);
+    if session.checkpoint_every == 0 {
+        session.checkpoint_every = cp.every;
+    }
+    session.scene_yaml = cp.scene;
+    session.wall_before = cp.wall;
+    session.last_written = cp.last_written;
+    session.stage = cp.stage;
+    session.stage_origin = cp.stage_origin;
+    session.last_eps11 = cp.last_eps11;
+    session.tally = cp.tally;
+    let mut driver = Driver::new(&mut model);
+    let outcome = driver.resume(&scene.stages, &cp.at, &mut session);
+    let stats = match &outcome {
+        Ok(s) => s.clone(),
+        Err(_) => driver.stats().clone(),
+    };
+    finish(&scene, &model, session, stats, outcome)
+}
+
+/// The end of a run: its last row, the summary, and its checkpoint removed
+/// if it ended.
+fn finish(
+    scene: &Scene,
+    model: &Model,
+    mut session: Session<'_, '_>,
+    stats: RunStats,
+    outcome: hbond_core::Result<RunStats>,
+) -> (Option<RunResult>, Result<(), RunError>) {
     // The last computed step is always in the history, also when the run stopped.
     if let Some(last) = session.tally.last().cloned() {
         if session.last_written != Some(last.step) && session.error.is_none() {
             let row = session.row(&last);
-            if let Err(e) = session.emit(&model, &row, &[], true) {
+            if let Err(e) = session.emit(model, &row, &[], true) {
                 session.error = Some(e);
             }
         }
     }
-    let wall = t0.elapsed().as_secs_f64();
+    let wall = session.wall_before + session.t0.elapsed().as_secs_f64();
     let mut summary = session
         .tally
         .summary(scene, &stats, wall, model.orientations().mirrored);
@@ -269,6 +471,22 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         if let Err(e) = f.write_summary(&summary) {
             if err.is_ok() {
                 err = Err(e.into());
+            }
+        }
+        let ended = match &err {
+            Ok(()) => true,
+            Err(e) => matches!(e, RunError::Model(_)) && !e.is_interrupt(),
+        };
+        if ended {
+            let cp = f.dir().join(CHECKPOINT_FILE);
+            if let Err(e) = std::fs::remove_file(&cp) {
+                if e.kind() != std::io::ErrorKind::NotFound && err.is_ok() {
+                    err = Err(OutputError::Io {
+                        path: cp,
+                        source: e,
+                    }
+                    .into());
+                }
             }
         }
     }

@@ -178,6 +178,7 @@ pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunRe
             keep_rows: true,
             progress: Some(&mut on_progress),
             interrupt: Some(interrupt.clone()),
+            checkpoint_every: 0,
         };
         run_scene(&scene, opts)
     })?;
