@@ -65,6 +65,20 @@ struct Stats {
     l1_true: f64,
     below_half: f64,
     steps: usize,
+    /// Steps marked unreliable (`q_error_reliable` false), and below half
+    /// among those and among the others.
+    marked: usize,
+    below_marked: usize,
+    below_kept: usize,
+}
+
+/// `a` over `b` in per cent (0 when `b` is 0).
+fn pct(a: usize, b: usize) -> f64 {
+    if b == 0 {
+        0.0
+    } else {
+        100.0 * a as f64 / b as f64
+    }
 }
 
 fn quantile(v: &[f64], q: f64) -> f64 {
@@ -79,6 +93,7 @@ fn compare(run: &[HistoryRow], reference: &[(f64, f64)]) -> (Stats, Vec<(f64, f6
     let mut ratios = Vec::new();
     let mut pts = Vec::new();
     let (mut l1e, mut l1t, mut below) = (0.0, 0.0, 0usize);
+    let (mut marked, mut below_marked, mut below_kept) = (0usize, 0usize, 0usize);
     for w in run.windows(2) {
         let de = (w[1].eps11 - w[0].eps11).abs();
         let r = &w[1];
@@ -91,8 +106,15 @@ fn compare(run: &[HistoryRow], reference: &[(f64, f64)]) -> (Stats, Vec<(f64, f6
         pts.push((100.0 * r.eps11_stage, r.q_error / 1e3, truth / 1e3));
         if truth > 1e-6 * peak {
             ratios.push(r.q_error / truth);
-            if r.q_error < 0.5 * truth {
+            let under = r.q_error < 0.5 * truth;
+            if under {
                 below += 1;
+            }
+            if !r.q_error_reliable {
+                marked += 1;
+                below_marked += usize::from(under);
+            } else {
+                below_kept += usize::from(under);
             }
         }
     }
@@ -112,6 +134,9 @@ fn compare(run: &[HistoryRow], reference: &[(f64, f64)]) -> (Stats, Vec<(f64, f6
         l1_true: l1t,
         below_half: below as f64 / n as f64,
         steps: ratios.len(),
+        marked,
+        below_marked,
+        below_kept,
     };
     (stats, pts)
 }
@@ -141,7 +166,10 @@ fn main() {
          same axial strain against a reference at N = {reference_n}. \"ratio\" is \
          estimate over true error, over the steps of the loading stage where the \
          true error exceeds 1e-6 of the peak; \"below ½\" is the fraction of those \
-         steps where the estimate falls below half the true error; L1 is the \
+         steps where the estimate falls below half the true error; \"marked\" is \
+         the fraction of those steps the run marks unreliable (`q_error_reliable` \
+         false, eq. (63a)), and the last two columns give \"below ½\" among the \
+         marked steps and among the others; L1 is the \
          integral over ε11 (Pa). `cargo run --release -p hbond-cli --example \
          direction_error` regenerates this section.\n",
         ns.iter()
@@ -152,12 +180,12 @@ fn main() {
     .unwrap();
     writeln!(
         md,
-        "| scene | N | steps | median ratio | 90th pct ratio | L1 estimate | L1 true | below ½ |"
+        "| scene | N | steps | median ratio | 90th pct ratio | L1 estimate | L1 true | below ½ | marked | below ½, marked | below ½, others |"
     )
     .unwrap();
     writeln!(
         md,
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
     )
     .unwrap();
     let mut all = Vec::new();
@@ -177,17 +205,20 @@ fn main() {
             );
             writeln!(
                 md,
-                "| {} | {n} | {} | {:.2} | {:.2} | {:.3e} | {:.3e} | {:.0} % |",
+                "| {} | {n} | {} | {:.2} | {:.2} | {:.3e} | {:.3e} | {:.0} % | {:.0} % | {:.0} % | {:.0} % |",
                 sc.name,
                 s.steps,
                 s.median,
                 s.p90,
                 s.l1_estimate,
                 s.l1_true,
-                100.0 * s.below_half
+                100.0 * s.below_half,
+                pct(s.marked, s.steps),
+                pct(s.below_marked, s.marked),
+                pct(s.below_kept, s.steps - s.marked)
             )
             .unwrap();
-            all.push((n, s));
+            all.push((sc.name.clone(), n, s));
             if sc.name == "paper-biaxial-bonded" && n == 360 {
                 figure = Some(pts);
             }
@@ -196,8 +227,8 @@ fn main() {
     for &n in ns {
         let m: Vec<f64> = all
             .iter()
-            .filter(|(k, s)| *k == n && s.median.is_finite())
-            .map(|(_, s)| s.median)
+            .filter(|(_, k, s)| *k == n && s.median.is_finite())
+            .map(|(_, _, s)| s.median)
             .collect();
         if !m.is_empty() {
             writeln!(
@@ -209,25 +240,112 @@ fn main() {
             .unwrap();
         }
     }
+    // The figures of the conclusions, by family of scenes.
+    let family = |name: &str| {
+        if name.contains("proportional") {
+            "the three proportional paths"
+        } else {
+            "the four biaxial tests"
+        }
+    };
+    let mut families: Vec<(&str, Vec<&Stats>)> = Vec::new();
+    for (name, _, s) in &all {
+        let f = family(name);
+        match families.iter_mut().find(|(k, _)| *k == f) {
+            Some((_, v)) => v.push(s),
+            None => families.push((f, vec![s])),
+        }
+    }
+    let span = |v: &[f64]| {
+        (
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    // The longest stretch of the figure's run where the estimate stays
+    // under half the true error.
+    let stretch = figure.as_ref().map_or((0.0, 0.0), |pts| {
+        let (mut best, mut start) = ((0.0f64, 0.0f64), None);
+        for p in pts {
+            let under = p.2 > 0.0 && p.1 < 0.5 * p.2;
+            match (under, start) {
+                (true, None) => start = Some(p.0),
+                (false, Some(a)) => {
+                    if p.0 - a > best.1 - best.0 {
+                        best = (a, p.0);
+                    }
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        best
+    });
     writeln!(
         md,
-        "\n![estimated against true error](figures/direction-error.svg)\n\n\
-         **What it shows.** The estimate has the size of the true error. Its L1 \
-         over the curve against the true L1 is 0.46–0.69 on the bonded and unbonded \
-         biaxial tests, 0.35–0.61 for `Rn = 800 kN`, 0.93–1.12 for `Rs = 800 kN` and \
-         1.5–2.3 on the three proportional paths, at every N (measured on \
-         2026-12-15); the median ratio step by step lies between 0.1 and 10, mostly \
-         between 0.7 and 2. On the proportional paths it is conservative (1–16 % of \
-         the steps below half the true error); on the biaxial tests it is not \
-         (11–67 %). It tracks the true error \
-         through the first failure burst, where many orientations fail at \
-         neighbouring strains, and misses it where the error comes from a few cells \
-         whose collapse moves with N (the bonded biaxial test between 6 % and 7 %, \
-         the figure, and the `Rn = 800 kN` scene, whose failures are few and \
-         late): there both halves see the same few failures, and their difference \
-         is small. Read `q_error` as the order of magnitude of the direction error, \
-         not as a bound; the steps where it is unreliable are not yet marked in the \
-         output.\n"
+        "\n![estimated against true error](figures/direction-error.svg)\n"
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "**What it shows** (every figure below is computed from the table by this \
+         example):\n"
+    )
+    .unwrap();
+    for (f, v) in &families {
+        let l1: Vec<f64> = v.iter().map(|s| s.l1_estimate / s.l1_true).collect();
+        let below: Vec<f64> = v.iter().map(|s| 100.0 * s.below_half).collect();
+        let (steps, marked, bm, bk) = v.iter().fold((0, 0, 0, 0), |a, s| {
+            (
+                a.0 + s.steps,
+                a.1 + s.marked,
+                a.2 + s.below_marked,
+                a.3 + s.below_kept,
+            )
+        });
+        let (l1a, l1b) = span(&l1);
+        let (ba, bb) = span(&below);
+        writeln!(
+            md,
+            "- On {f}, the L1 of the estimate over the true L1 is {l1a:.2}–{l1b:.2}; \
+             the estimate falls below half the true error at {ba:.0}–{bb:.0} % of the \
+             steps. The run marks {:.0} % of the steps unreliable; the estimate is below \
+             half the true error at {:.0} % of the marked steps and at {:.0} % of the \
+             others.",
+            pct(marked, steps),
+            pct(bm, marked),
+            pct(bk, steps - marked)
+        )
+        .unwrap();
+    }
+    let (steps, marked, bm, bk) = all.iter().fold((0, 0, 0, 0), |a, (_, _, s)| {
+        (
+            a.0 + s.steps,
+            a.1 + s.marked,
+            a.2 + s.below_marked,
+            a.3 + s.below_kept,
+        )
+    });
+    writeln!(
+        md,
+        "\nOver every scene and N, {:.0} % of the steps are marked; the estimate is below \
+         half the true error at {:.0} % of them, against {:.0} % of the steps not marked, \
+         and {:.0} % of all. The estimate has the size of the true error, but it is not a \
+         bound. It fails in two ways. The difference of the halves is signed and \
+         changes sign along the path: near a crossing it falls far below the error it \
+         estimates, and those are the steps the run marks (a dip below 0.3 of the \
+         largest estimate of the last 20 steps, eq. (63a)). And where the error comes \
+         from a few cells whose collapse moves with N, both halves see the same few \
+         events and their difference stays small over a stretch of the curve (the \
+         bonded biaxial test at N = 360 from {:.2} % to {:.2} % of strain, the longest \
+         such stretch of the figure): no dip marks that. Read `q_error` as the order of magnitude of the direction error, \
+         and distrust it where `q_error_reliable` is false.\n",
+        pct(marked, steps),
+        pct(bm, marked),
+        pct(bk, steps - marked),
+        pct(bm + bk, steps),
+        stretch.0,
+        stretch.1
     )
     .unwrap();
     std::fs::write("docs/accuracy-direction-error.md", &md).expect("docs/");

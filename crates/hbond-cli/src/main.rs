@@ -395,8 +395,16 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
         ));
     }
     let de = &s.direction_error;
+    let marked = if de.unreliable_steps > 0 {
+        format!(
+            "; {} of {} steps marked unreliable, column q_error_reliable",
+            de.unreliable_steps, s.steps
+        )
+    } else {
+        String::new()
+    };
     t.push_str(&format!(
-        "  direction error ≈ {} % of peak q (the run's estimate of its error in the orientations, column q_error)\n",
+        "  direction error ≈ {} % of peak q (the run's estimate of its error in the orientations, column q_error{marked})\n",
         num(100.0 * de.relative_to_peak_q, 2)
     ));
     t.push_str(&format!(

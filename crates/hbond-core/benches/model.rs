@@ -148,5 +148,40 @@ fn mirror(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, updates, default_scene, scaling, steps, mirror);
+/// The cost of the run's own error estimate (docs/theory.md §11), side by
+/// side with what a step of the default scene costs: the estimate is one
+/// pass over the committed cells per step, an evaluation one cell update
+/// per cell, and a stress-controlled step takes about three evaluations.
+/// `cargo bench -p hbond-core -- direction_error`.
+fn direction_error(c: &mut Criterion) {
+    let mut g = c.benchmark_group("direction_error");
+    g.measurement_time(Duration::from_secs(3));
+    let stages = paper_stages(150, 0.015);
+    let f = Fabric {
+        directions: 360,
+        ..Fabric::default()
+    };
+    let mut m =
+        Model::for_stages(Material::default(), f, numerics(1, Symmetry::Auto), &stages).unwrap();
+    driver::run(&mut m, &stages, &mut Recorder::default()).unwrap();
+    let de = [1e-4, -4e-5, 0.0];
+    g.bench_function("stress_error_360", |b| {
+        b.iter(|| black_box(m.stress_error()))
+    });
+    g.bench_function("evaluate_360", |b| {
+        b.iter(|| black_box(m.evaluate(black_box(de), false)))
+    });
+    g.bench_function("record_360", |b| b.iter(|| black_box(m.record(1, 1, 3))));
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    updates,
+    default_scene,
+    scaling,
+    steps,
+    mirror,
+    direction_error
+);
 criterion_main!(benches);

@@ -18,6 +18,12 @@
 //! to one half. For odd `N` they do not: the cell's weight is split, `w_i`
 //! to the half of `i` and `w_{N−i}` to the other, which is exact since the
 //! two cells evolve alike.
+//!
+//! The difference of the halves is a signed quantity that changes sign
+//! along the path; near a crossing its magnitude falls far below the error
+//! it estimates. [`Reliability`] marks those steps (eq. (63a)): a step's
+//! estimate is unreliable when it is below [`DIP`] times its largest value
+//! over the last [`WINDOW`] steps of the stage.
 
 use crate::cells::CellArrays;
 use crate::contact::ContactLaw;
@@ -103,10 +109,71 @@ pub fn stress_error(
     (q, p)
 }
 
+/// Steps over which [`Reliability`] looks back (eq. (63a)).
+pub const WINDOW: usize = 20;
+
+/// The fraction of its recent largest value below which an estimate is
+/// marked unreliable (eq. (63a)).
+pub const DIP: f64 = 0.3;
+
+/// The relative size below which an estimate is round-off (eq. (63a)).
+pub const FLOOR: f64 = 1e-9;
+
+/// Marks the steps where the estimate `q_error` has dipped (eq. (63a)):
+/// fed with each step's `q_error` in order, it says whether that estimate
+/// stands. Measured on the paper's seven scenes (docs/accuracy.md), the
+/// estimate falls below half the true error at 63 % of the steps it
+/// marks, and at 14 % of the others.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Reliability {
+    /// The last [`WINDOW`] estimates, oldest first.
+    recent: std::collections::VecDeque<f64>,
+}
+
+impl Reliability {
+    /// Forget the past (at the start of a stage).
+    pub fn reset(&mut self) {
+        self.recent.clear();
+    }
+
+    /// Whether the estimate `q_error` of the next step stands; `stress` is
+    /// the step's stress scale (its largest component in magnitude). An
+    /// estimate whose recent largest value is below [`FLOOR`] times that
+    /// is round-off, and is never marked: the halves agree there.
+    pub fn push(&mut self, q_error: f64, stress: f64) -> bool {
+        if self.recent.len() == WINDOW {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(q_error);
+        let top = self.recent.iter().copied().fold(0.0, f64::max);
+        q_error >= DIP * top || top <= FLOOR * stress
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::params::Fabric;
+
+    /// A dip below 0.3 of the recent largest estimate is marked; a flat or
+    /// rising estimate, zero included, is not; a reset forgets the past.
+    #[test]
+    fn reliability_marks_the_dips() {
+        let mut r = Reliability::default();
+        assert!(r.push(0.0, 1.0) && r.push(0.0, 1.0));
+        assert!(r.push(10.0, 1.0) && r.push(9.0, 1.0) && r.push(3.0, 1.0));
+        // The 10.0 of step 2 stays in the window up to step 2 + WINDOW − 1.
+        for _ in 5..=(2 + WINDOW - 1) {
+            assert!(!r.push(2.9, 1.0));
+        }
+        // Then the largest is the 9.0, and 2.9 ≥ 0.3 × 9.0.
+        assert!(r.push(2.9, 1.0));
+        r.push(100.0, 1.0);
+        r.reset();
+        assert!(r.push(1.0, 1.0));
+        // Round-off: a dip of an estimate 1e-10 of the stress is not marked.
+        assert!(r.push(1e-4, 1e6) && r.push(1e-6, 1e6));
+    }
 
     #[test]
     fn halves_split_the_weight_by_parity_with_and_without_the_mirror() {

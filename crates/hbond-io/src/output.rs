@@ -205,6 +205,10 @@ pub struct DirectionError {
     /// of the peak `|q|`, from the `1/N` rate (eq. (64)); at least the
     /// run's own.
     pub directions_for_half_percent: usize,
+    /// Steps whose estimate is marked unreliable (`q_error_reliable`
+    /// false, eq. (63a)).
+    #[serde(default)]
+    pub unreliable_steps: usize,
 }
 
 /// How a run ended: the `status` of `summary.json` and of `sweep.csv`.
@@ -522,6 +526,8 @@ pub struct Tally {
     nonpositive_stage: Option<usize>,
     /// The largest `q_error` and its step.
     max_q_error: (f64, usize),
+    /// Steps whose `q_error` is marked unreliable.
+    unreliable: usize,
 }
 
 impl Tally {
@@ -539,6 +545,9 @@ impl Tally {
         self.tension = self.tension.max(-r.stress[0]);
         if r.q_error > self.max_q_error.0 {
             self.max_q_error = (r.q_error, r.step);
+        }
+        if !row.q_error_reliable {
+            self.unreliable += 1;
         }
         if let Some(prev) = &self.last {
             let moved = |a: &[f64; 3], b: &[f64; 3]| a != b;
@@ -572,6 +581,7 @@ impl Tally {
             relative_to_peak_q: relative,
             step,
             directions_for_half_percent: ((n as f64 * relative / 0.005).ceil() as usize).max(n),
+            unreliable_steps: self.unreliable,
         }
     }
 

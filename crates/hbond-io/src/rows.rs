@@ -230,6 +230,11 @@ row! {
         pub q_error: f64,
         /// The estimated discretization error of `p` \[Pa\] (eq. (63)).
         pub p_error: f64,
+        /// False where `q_error` is likely to understate the error: it
+        /// has dipped below 0.3 of its largest value over the last 20
+        /// steps of the stage, as the two halves cross (docs/theory.md
+        /// §11, eq. (63a)).
+        pub q_error_reliable: bool,
         /// Volumetric strain `εv = ε11 + ε22` (contraction positive).
         pub eps_v: f64,
         /// Weighted broken bonds over all bonds (paper eq. 13).
@@ -371,6 +376,7 @@ impl HistoryRow {
             q: r.q,
             q_error: r.q_error,
             p_error: r.p_error,
+            q_error_reliable: true,
             eps_v: r.eps_v,
             bond_failure_ratio: r.bond_failure_ratio,
             failed_compression: r.failed[0],

@@ -20,6 +20,7 @@ use crate::output::{Files, OutputError, RunResult, RunStatus, Tally};
 use crate::rows::{CellRow, FailureRow, HistoryRow};
 use crate::scene::{Scene, SceneError};
 use hbond_core::driver::{Driver, Observer, ResumePoint, RunStats};
+use hbond_core::estimate::Reliability;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{HbondError, Model};
 use serde::{Deserialize, Serialize};
@@ -112,6 +113,8 @@ struct Checkpoint {
     stage: usize,
     stage_origin: f64,
     last_eps11: f64,
+    reliability: Reliability,
+    last_reliable: bool,
     tally: Tally,
 }
 
@@ -130,6 +133,9 @@ struct Session<'a, 'b> {
     stage_origin: f64,
     /// ε11 of the last step.
     last_eps11: f64,
+    /// Marks the dips of `q_error` (eq. (63a)), and its verdict on the last step.
+    reliability: Reliability,
+    last_reliable: bool,
     history: Vec<HistoryRow>,
     failures: Vec<FailureRow>,
     cells: Vec<CellRow>,
@@ -182,6 +188,8 @@ impl<'a, 'b> Session<'a, 'b> {
             stage: 0,
             stage_origin: 0.0,
             last_eps11: 0.0,
+            reliability: Reliability::default(),
+            last_reliable: true,
             history: Vec::new(),
             failures: Vec::new(),
             cells: Vec::new(),
@@ -214,6 +222,8 @@ impl Session<'_, '_> {
             stage: self.stage,
             stage_origin: self.stage_origin,
             last_eps11: self.last_eps11,
+            reliability: self.reliability.clone(),
+            last_reliable: self.last_reliable,
             tally: self.tally.clone(),
         };
         let bytes = hbond_core::snapshot::seal_checkpoint(&cp);
@@ -229,7 +239,9 @@ impl Session<'_, '_> {
 
     /// The history row of a step of the current stage.
     fn row(&self, r: &StepRecord) -> HistoryRow {
-        HistoryRow::new(&self.names[r.stage], r, self.stage_origin)
+        let mut row = HistoryRow::new(&self.names[r.stage], r, self.stage_origin);
+        row.q_error_reliable = self.last_reliable;
+        row
     }
 
     /// Write (and keep, if asked) the rows of one step: its history row if
@@ -282,8 +294,11 @@ impl Observer for Session<'_, '_> {
         if r.stage != self.stage {
             self.stage = r.stage;
             self.stage_origin = self.last_eps11;
+            self.reliability.reset();
         }
         self.last_eps11 = r.strain[0];
+        let scale = r.stress.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        self.last_reliable = self.reliability.push(r.q_error, scale);
         let row = self.row(r);
         if let Err(e) = self.emit(model, &row, new, written) {
             let msg = e.to_string();
@@ -421,6 +436,8 @@ pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Resul
     session.stage = cp.stage;
     session.stage_origin = cp.stage_origin;
     session.last_eps11 = cp.last_eps11;
+    session.reliability = cp.reliability;
+    session.last_reliable = cp.last_reliable;
     session.tally = cp.tally;
     let mut driver = Driver::new(&mut model);
     let outcome = driver.resume(&scene.stages, &cp.at, &mut session);

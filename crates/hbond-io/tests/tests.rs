@@ -3,7 +3,8 @@
 //! - [`validation`]: every bad scene refused with its path, value and range;
 //! - [`never_lost`]: the writers refuse non-finite values and never write
 //!   them;
-//! - [`hard_cases`]: the hard cases that read a scene or write the files.
+//! - [`hard_cases`]: the hard cases that read a scene or write the files;
+//! - [`reliability`]: the steps whose error estimate dips are marked.
 //!
 //! [`util`] holds the temporary directory, the scene builders and the
 //! invariant checker they share. The tests that run the `hbond` binary are
@@ -14,4 +15,5 @@ mod util;
 mod hard_cases;
 mod loading;
 mod never_lost;
+mod reliability;
 mod validation;
