@@ -825,6 +825,92 @@ pub fn validate(s: &Scene) -> Result<(), SceneError> {
     Ok(())
 }
 
+/// The three scene keys that describe a material point.
+pub const SECTION_KEYS: [&str; 3] = ["material", "fabric", "numerics"];
+
+/// The `material`, `fabric` and `numerics` of a scene, without stages: what
+/// a material point needs (the C interface's `yaml` argument).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sections {
+    /// Grain and bond material.
+    pub material: Material,
+    /// Cell set.
+    pub fabric: Fabric,
+    /// Numerical settings.
+    pub numerics: Numerics,
+}
+
+/// Parse YAML text holding a mapping with the keys [`SECTION_KEYS`], each
+/// optional, into validated sections with every default filled in (empty
+/// text or `{}` gives the defaults).
+///
+/// The text is read like a scene file (the same types, ranges, defaults and
+/// messages, located at their line and column), and a key other than the
+/// three is refused with a suggestion.
+pub fn sections_from_str(text: &str) -> Result<Sections, SceneError> {
+    use serde_yaml::Value;
+    let value: Value = serde_yaml::from_str(text).map_err(|e| SceneError {
+        path: String::new(),
+        line: e.location().map(|l| l.line()),
+        column: e.location().map(|l| l.column()),
+        message: humanize(&e.to_string()),
+    })?;
+    let mut map = match value {
+        Value::Null => serde_yaml::Mapping::new(),
+        Value::Mapping(m) => m,
+        other => {
+            let what = match other {
+                Value::Bool(_) => "a boolean",
+                Value::Number(_) => "a number",
+                Value::String(_) => "a string",
+                Value::Sequence(_) => "a list",
+                _ => "a tagged value",
+            };
+            return Err(SceneError::plain(
+                "",
+                format!(
+                    "expected a mapping with the keys `material`, `fabric` and `numerics` (each optional), found {what}"
+                ),
+            ));
+        }
+    };
+    let valid = SECTION_KEYS
+        .iter()
+        .map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    for key in map.keys() {
+        let name = match key {
+            Value::String(k) => k.clone(),
+            other => serde_yaml::to_string(other)
+                .unwrap_or_default()
+                .trim()
+                .to_string(),
+        };
+        if !SECTION_KEYS.contains(&name.as_str()) {
+            let hint = suggest(&name, SECTION_KEYS)
+                .map(|s| format!("; did you mean `{s}`?"))
+                .unwrap_or_default();
+            let loc = locate::find(text, &[Seg::Key(name.clone())]);
+            return Err(SceneError {
+                path: String::new(),
+                line: loc.map(|l| l.0),
+                column: loc.map(|l| l.1),
+                message: format!("unknown key `{name}`{hint} (valid: {valid})"),
+            });
+        }
+    }
+    let stages: Value = serde_yaml::from_str("[{type: isotropic, pressure: 0.0, steps: 1}]")
+        .map_err(|e| SceneError::plain("stages", e.to_string()))?;
+    map.insert(Value::String("stages".into()), stages);
+    let scene = resolve(&Value::Mapping(map), Some(text), &[])?;
+    Ok(Sections {
+        material: scene.material,
+        fabric: scene.fabric,
+        numerics: scene.numerics,
+    })
+}
+
 impl Scene {
     /// The output directory: `output.dir`, or `hbond-out/<name>`.
     pub fn output_dir(&self) -> PathBuf {
