@@ -154,3 +154,47 @@ fn biaxial_is_clean_under_address_sanitizer() {
         &[("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0:exitcode=23")],
     );
 }
+
+/// misuse.c, compiled with `flags`: every misuse case gets its documented
+/// status and a message naming the function and the argument (the program
+/// checks each; here, that it ran them all and exited cleanly).
+fn misuse(name: &str, flags: &[&str], env: &[(&str, &str)]) -> String {
+    let dir = scratch(name);
+    let exe = compile_c("misuse", &dir, flags);
+    let out = Command::new(&exe)
+        .envs(env.iter().copied())
+        .output()
+        .expect("run misuse");
+    check(&format!("{}", exe.display()), &out);
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let cases = stdout.lines().filter(|l| l.contains(" | ")).count();
+    assert!(
+        stdout.contains(&format!("misuse: {cases} cases hold")) && cases >= 60,
+        "{stdout}"
+    );
+    // Every error line names the function it came from.
+    for line in stdout.lines().filter(|l| l.contains(" | HBOND_ERR")) {
+        assert!(line.contains(" | hbond_"), "a message without its function: {line}");
+    }
+    stdout
+}
+
+#[test]
+fn misuse_gets_documented_statuses() {
+    let out = misuse("misuse", &[], &[]);
+    if let Ok(path) = std::env::var("HBOND_MISUSE_REPORT") {
+        std::fs::write(path, out).expect("write the misuse report");
+    }
+}
+
+/// The misuse cases under AddressSanitizer: double frees, foreign and
+/// freed pointers are refused without being touched.
+#[test]
+fn misuse_is_clean_under_address_sanitizer() {
+    misuse(
+        "misuse-asan",
+        &["-fsanitize=address", "-fno-omit-frame-pointer"],
+        &[("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0:exitcode=23")],
+    );
+}
