@@ -2,7 +2,7 @@
 //! linked to `libhbond_capi.a`: the biaxial path against `hbond_core::Points`
 //! bit for bit (plain and under AddressSanitizer), and the misuse cases.
 
-use crate::util::{check, compile_c, scratch};
+use crate::util::{check, compile_c_with, scratch, Link};
 use hbond_core::driver::{Driver, Recorder};
 use hbond_core::params::Stage;
 use hbond_core::{FailureKind, Model, Points};
@@ -123,7 +123,7 @@ fn biaxial(name: &str, flags: &[&str], env: &[(&str, &str)]) {
     let reference = dir.join("reference.f64");
     let values = write_reference(&reference);
     assert_eq!(values, STEPS * N * 12 + 1 + N * 7);
-    let exe = compile_c("biaxial", &dir, flags);
+    let exe = compile_c_with("biaxial", &dir, flags, Link::Static);
     let out = Command::new(&exe)
         .arg(&reference)
         .envs(env.iter().copied())
@@ -158,9 +158,9 @@ fn biaxial_is_clean_under_address_sanitizer() {
 /// misuse.c, compiled with `flags`: every misuse case gets its documented
 /// status and a message naming the function and the argument (the program
 /// checks each; here, that it ran them all and exited cleanly).
-fn misuse(name: &str, flags: &[&str], env: &[(&str, &str)]) -> String {
+fn misuse(name: &str, flags: &[&str], env: &[(&str, &str)], link: Link) -> String {
     let dir = scratch(name);
-    let exe = compile_c("misuse", &dir, flags);
+    let exe = compile_c_with("misuse", &dir, flags, link);
     let out = Command::new(&exe)
         .envs(env.iter().copied())
         .output()
@@ -182,7 +182,7 @@ fn misuse(name: &str, flags: &[&str], env: &[(&str, &str)]) -> String {
 
 #[test]
 fn misuse_gets_documented_statuses() {
-    let out = misuse("misuse", &[], &[]);
+    let out = misuse("misuse", &[], &[], Link::Static);
     if let Ok(path) = std::env::var("HBOND_MISUSE_REPORT") {
         std::fs::write(path, out).expect("write the misuse report");
     }
@@ -196,5 +196,12 @@ fn misuse_is_clean_under_address_sanitizer() {
         "misuse-asan",
         &["-fsanitize=address", "-fno-omit-frame-pointer"],
         &[("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0:exitcode=23")],
+        Link::Static,
     );
+}
+
+/// The same cases linked to the shared library, `-lhbond_capi`.
+#[test]
+fn misuse_links_to_the_shared_library() {
+    misuse("misuse-shared", &[], &[], Link::Shared);
 }

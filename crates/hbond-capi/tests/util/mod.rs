@@ -58,9 +58,23 @@ pub fn cc() -> String {
     std::env::var("CC").unwrap_or_else(|_| "cc".into())
 }
 
+/// How a C program is linked to the library.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Link {
+    /// `libhbond_capi.a` and the system libraries it needs.
+    Static,
+    /// `-lhbond_capi`: `libhbond_capi.so`, found at run time by an rpath.
+    Shared,
+}
+
 /// Compile `tests/c/<name>.c` with `flags` and link it to the staticlib
 /// into `dir`; the executable's path.
 pub fn compile_c(name: &str, dir: &Path, flags: &[&str]) -> PathBuf {
+    compile_c_with(name, dir, flags, Link::Static)
+}
+
+/// [`compile_c`], linked as `link` says.
+pub fn compile_c_with(name: &str, dir: &Path, flags: &[&str], link: Link) -> PathBuf {
     let src = root().join("tests/c").join(format!("{name}.c"));
     let exe = dir.join(name);
     let out = Command::new(cc())
@@ -72,7 +86,13 @@ pub fn compile_c(name: &str, dir: &Path, flags: &[&str]) -> PathBuf {
         .arg("-I")
         .arg(root().join("include"))
         .arg(&src)
-        .arg(staticlib())
+        .args(match link {
+            Link::Static => vec![staticlib().display().to_string()],
+            Link::Shared => {
+                let lib = staticlib().parent().expect("a directory").display().to_string();
+                vec![format!("-L{lib}"), format!("-Wl,-rpath,{lib}"), "-lhbond_capi".into()]
+            }
+        })
         .args(["-lpthread", "-ldl", "-lm"])
         .arg("-o")
         .arg(&exe)
