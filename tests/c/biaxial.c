@@ -25,6 +25,8 @@
  * (n*3), strains (n*3) and bond failure ratios (n). The constants below
  * must equal those of that file.
  *
+ * The reference is computed with numerics.threads: 1.
+ *
  * Exit status 0 when every value matches; 1 with a message otherwise.
  */
 #include "hbond.h"
@@ -41,9 +43,16 @@
 #define TOL 1.0e-9    /* relative tolerance on the lateral stress */
 #define MAX_IT 25     /* Newton iterations per step */
 
+/* numerics.threads: 1 by default; -DTHREADS=0 spreads the points over a
+ * pool of every core, which must not change a bit. */
+#ifndef THREADS
+#define THREADS 1
+#endif
+#define STRINGIFY_(x) #x
+#define STRINGIFY(x) STRINGIFY_(x)
 static const char *YAML =
     "fabric: {directions: 60}\n"
-    "numerics: {threads: 1}\n";
+    "numerics: {threads: " STRINGIFY(THREADS) "}\n";
 static const double FACTORS[N] = {1.0, 0.9, 1.1, 0.8};
 static const double SHEAR[N] = {0.0, 0.0, 0.2, -0.1}; /* de12 / D */
 static const double JUMP[3] = {0.6, -0.15, 0.05};

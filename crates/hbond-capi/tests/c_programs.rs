@@ -145,12 +145,15 @@ fn biaxial_matches_rust_bit_for_bit() {
 
 /// The same program under AddressSanitizer (the C side instrumented, every
 /// allocation of the Rust side through ASan's malloc), with leak detection
-/// on: it exits cleanly, without a report.
+/// on and no suppressions: it exits cleanly, without a report. It runs
+/// with `numerics.threads: 0` (a pool of every core), so the worker
+/// threads are checked too, and the results equal the single-threaded
+/// reference bit for bit.
 #[test]
 fn biaxial_is_clean_under_address_sanitizer() {
     biaxial(
         "biaxial-asan",
-        &["-fsanitize=address", "-fno-omit-frame-pointer"],
+        &["-fsanitize=address", "-fno-omit-frame-pointer", "-DTHREADS=0"],
         &[("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0:exitcode=23")],
     );
 }
