@@ -256,13 +256,11 @@ fn with_points<T>(
     let h = handle(p)?;
     let mut g = match h.points.try_lock() {
         Ok(g) => g,
-        Err(TryLockError::WouldBlock) => {
-            return Err(Error::new(
-                HBOND_ERR_BUSY,
-                "p",
-                "is in use by another call (on another thread): calls on one handle must not overlap",
-            ))
-        }
+        Err(TryLockError::WouldBlock) => return Err(Error::new(
+            HBOND_ERR_BUSY,
+            "p",
+            "is in use by another call (on another thread): calls on one handle must not overlap",
+        )),
         Err(TryLockError::Poisoned(_)) => {
             return Err(Error::new(
                 HBOND_ERR_PANIC,
@@ -340,7 +338,9 @@ fn build(text: &str, n: usize, pressure: f64) -> Result<Points, Error> {
         .map_err(|e| Error::invalid("yaml", e.to_string()))?
         .cells_per_point();
     let per_point = cells.saturating_mul(2 * 16 * std::mem::size_of::<f64>());
-    if n.checked_mul(per_point).is_none_or(|b| b > isize::MAX as usize) {
+    if n.checked_mul(per_point)
+        .is_none_or(|b| b > isize::MAX as usize)
+    {
         return Err(Error::invalid(
             "n",
             format!("= {n}: too many points of {cells} cells to address"),
@@ -481,7 +481,11 @@ pub unsafe extern "C" fn hbond_points_integrate(
                             format!("= {}: {f}", flat[k]),
                         ))
                     } else {
-                        Err(Error::new(HBOND_ERR_POINT_FAILURE, "de", format!("failed: {f}")))
+                        Err(Error::new(
+                            HBOND_ERR_POINT_FAILURE,
+                            "de",
+                            format!("failed: {f}"),
+                        ))
                     }
                 }
             }
@@ -696,7 +700,10 @@ pub unsafe extern "C" fn hbond_points_load(
             return Err(Error::null("buf"));
         }
         if len > isize::MAX as usize {
-            return Err(Error::invalid("len", format!("= {len}: larger than memory")));
+            return Err(Error::invalid(
+                "len",
+                format!("= {len}: larger than memory"),
+            ));
         }
         let bytes = std::slice::from_raw_parts(buf, len);
         let points = Points::from_bytes(bytes).map_err(|e| {

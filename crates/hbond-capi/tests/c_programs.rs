@@ -2,7 +2,7 @@
 //! linked to `libhbond_capi.a`: the biaxial path against `hbond_core::Points`
 //! bit for bit (plain and under AddressSanitizer), and the misuse cases.
 
-use crate::util::{check, compile_c_with, scratch, Link};
+use crate::util::{check, compile_c, scratch, Link};
 use hbond_core::driver::{Driver, Recorder};
 use hbond_core::params::Stage;
 use hbond_core::{FailureKind, Model, Points};
@@ -28,7 +28,9 @@ fn step(pts: &mut Points, de22: &mut [f64; N]) -> Vec<[[f64; 3]; 3]> {
     let mut de: Vec<[f64; 3]> = (0..N).map(|i| [D, de22[i], SHEAR[i] * D]).collect();
     let mut last = Vec::new();
     for _ in 0..MAX_IT {
-        let r = pts.integrate(&de, true).expect("a step of the biaxial path");
+        let r = pts
+            .integrate(&de, true)
+            .expect("a step of the biaxial path");
         let (stress, tangent) = (r.stress.to_vec(), r.tangent.expect("asked for").to_vec());
         let mut done = true;
         for i in 0..N {
@@ -123,7 +125,7 @@ fn biaxial(name: &str, flags: &[&str], env: &[(&str, &str)]) {
     let reference = dir.join("reference.f64");
     let values = write_reference(&reference);
     assert_eq!(values, STEPS * N * 12 + 1 + N * 7);
-    let exe = compile_c_with("biaxial", &dir, flags, Link::Static);
+    let exe = compile_c("biaxial", &dir, flags, Link::Static);
     let out = Command::new(&exe)
         .arg(&reference)
         .envs(env.iter().copied())
@@ -135,7 +137,11 @@ fn biaxial(name: &str, flags: &[&str], env: &[(&str, &str)]) {
         stdout.contains(&format!("{values} values equal bit for bit")),
         "{stdout}"
     );
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -153,8 +159,15 @@ fn biaxial_matches_rust_bit_for_bit() {
 fn biaxial_is_clean_under_address_sanitizer() {
     biaxial(
         "biaxial-asan",
-        &["-fsanitize=address", "-fno-omit-frame-pointer", "-DTHREADS=0"],
-        &[("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0:exitcode=23")],
+        &[
+            "-fsanitize=address",
+            "-fno-omit-frame-pointer",
+            "-DTHREADS=0",
+        ],
+        &[(
+            "ASAN_OPTIONS",
+            "detect_leaks=1:abort_on_error=0:exitcode=23",
+        )],
     );
 }
 
@@ -163,13 +176,17 @@ fn biaxial_is_clean_under_address_sanitizer() {
 /// checks each; here, that it ran them all and exited cleanly).
 fn misuse(name: &str, flags: &[&str], env: &[(&str, &str)], link: Link) -> String {
     let dir = scratch(name);
-    let exe = compile_c_with("misuse", &dir, flags, link);
+    let exe = compile_c("misuse", &dir, flags, link);
     let out = Command::new(&exe)
         .envs(env.iter().copied())
         .output()
         .expect("run misuse");
     check(&format!("{}", exe.display()), &out);
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let cases = stdout.lines().filter(|l| l.contains(" | ")).count();
     assert!(
@@ -178,7 +195,10 @@ fn misuse(name: &str, flags: &[&str], env: &[(&str, &str)], link: Link) -> Strin
     );
     // Every error line names the function it came from.
     for line in stdout.lines().filter(|l| l.contains(" | HBOND_ERR")) {
-        assert!(line.contains(" | hbond_"), "a message without its function: {line}");
+        assert!(
+            line.contains(" | hbond_"),
+            "a message without its function: {line}"
+        );
     }
     stdout
 }
@@ -198,7 +218,10 @@ fn misuse_is_clean_under_address_sanitizer() {
     misuse(
         "misuse-asan",
         &["-fsanitize=address", "-fno-omit-frame-pointer"],
-        &[("ASAN_OPTIONS", "detect_leaks=1:abort_on_error=0:exitcode=23")],
+        &[(
+            "ASAN_OPTIONS",
+            "detect_leaks=1:abort_on_error=0:exitcode=23",
+        )],
         Link::Static,
     );
 }

@@ -83,7 +83,11 @@ fn header_compiles_as_c_and_cpp() {
     let dir = scratch("header");
     let include = root().join("include");
     let c = dir.join("use.c");
-    std::fs::write(&c, "#include \"hbond.h\"\nint main(void) { return HBOND_OK; }\n").unwrap();
+    std::fs::write(
+        &c,
+        "#include \"hbond.h\"\nint main(void) { return HBOND_OK; }\n",
+    )
+    .unwrap();
     let cpp = dir.join("use.cpp");
     std::fs::write(
         &cpp,
@@ -98,7 +102,14 @@ fn header_compiles_as_c_and_cpp() {
         ("g++", "-std=c++17", &cpp),
     ] {
         let out = Command::new(compiler)
-            .args(["-fsyntax-only", "-Wall", "-Wextra", "-Werror", "-pedantic", std])
+            .args([
+                "-fsyntax-only",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+                std,
+            ])
             .arg("-I")
             .arg(&include)
             .arg(src)

@@ -29,11 +29,23 @@ fn drive(p: *mut hbond_points, n: usize, steps: usize) -> Vec<f64> {
     let mut stress = vec![0.0; 3 * n];
     for k in 0..steps {
         let de: Vec<f64> = (0..n)
-            .flat_map(|i| [2e-4, -(i as f64 + 1.0) * 3e-5, if k % 2 == 0 { 1e-5 } else { 0.0 }])
+            .flat_map(|i| {
+                [
+                    2e-4,
+                    -(i as f64 + 1.0) * 3e-5,
+                    if k % 2 == 0 { 1e-5 } else { 0.0 },
+                ]
+            })
             .collect();
         // SAFETY: arrays of n×3 doubles; no tangent, no failure report.
         let s = unsafe {
-            hbond_points_integrate(p, de.as_ptr(), stress.as_mut_ptr(), ptr::null_mut(), ptr::null_mut())
+            hbond_points_integrate(
+                p,
+                de.as_ptr(),
+                stress.as_mut_ptr(),
+                ptr::null_mut(),
+                ptr::null_mut(),
+            )
         };
         assert_eq!(s, HBOND_OK, "{}", last_error());
         // SAFETY: a live handle.
@@ -50,7 +62,10 @@ fn a_panic_becomes_a_status() {
     let s = guard_for_tests("hbond_points_integrate", || panic!("an index out of range"));
     assert_eq!(s, HBOND_ERR_PANIC);
     let msg = last_error();
-    assert!(msg.starts_with("hbond_points_integrate: internal error"), "{msg}");
+    assert!(
+        msg.starts_with("hbond_points_integrate: internal error"),
+        "{msg}"
+    );
     assert!(msg.contains("an index out of range"), "{msg}");
     // A formatted (String) payload too.
     let s = guard_for_tests("hbond_points_update", || panic!("step {}", 7));
@@ -106,7 +121,10 @@ fn overlapping_calls_on_one_handle_are_refused() {
         .join()
         .unwrap();
         assert_eq!(status, HBOND_ERR_BUSY);
-        assert!(msg.contains("hbond_points_integrate: `p` is in use by another call"), "{msg}");
+        assert!(
+            msg.contains("hbond_points_integrate: `p` is in use by another call"),
+            "{msg}"
+        );
     });
     assert!(held);
     // SAFETY: a live handle; nothing was integrated, so there is no trial.
@@ -135,7 +153,10 @@ fn handles_on_threads_run_concurrently() {
                 let r = drive(p, n, 40);
                 if t % 2 == 0 {
                     // SAFETY: a live handle; NULL is refused.
-                    assert_eq!(unsafe { hbond_points_size(p, ptr::null_mut()) }, HBOND_ERR_NULL_POINTER);
+                    assert_eq!(
+                        unsafe { hbond_points_size(p, ptr::null_mut()) },
+                        HBOND_ERR_NULL_POINTER
+                    );
                 }
                 let msg = last_error();
                 // SAFETY: a live handle.

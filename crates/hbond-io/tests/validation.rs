@@ -127,3 +127,43 @@ fn the_core_refuses_the_same_stages() {
     let e = Model::new(material, bad_fabric, Numerics::default()).unwrap_err();
     assert!(e.to_string().contains("`fabric.directions`: 1"), "{e}");
 }
+
+/// `sections_from_str` (the C interface's `yaml`): empty text is the
+/// default scene's sections; a key is read as in a scene file, with the
+/// same defaults around it; a key other than the three sections, a
+/// non-mapping and a bad value are refused with the key, line and column.
+#[test]
+fn sections_are_read_like_a_scene() {
+    let d = scene::default_scene();
+    for text in ["", "{}", "# nothing\n"] {
+        let s = scene::sections_from_str(text).expect("the defaults");
+        assert_eq!(
+            (&s.material, &s.fabric, &s.numerics),
+            (&d.material, &d.fabric, &d.numerics),
+            "{text:?}"
+        );
+    }
+    let s = scene::sections_from_str("fabric: {directions: 30}\nnumerics: {threads: 1}\n")
+        .expect("two sections");
+    assert_eq!(s.fabric.directions, 30);
+    assert_eq!(s.fabric.opening_angle_deg, d.fabric.opening_angle_deg);
+    assert_eq!(s.numerics.threads, 1);
+    assert_eq!(s.material, d.material);
+
+    let e = scene::sections_from_str("fabric: {}\nmaterail: {radius: 1.0}\n").unwrap_err();
+    assert_eq!((e.line, e.column), (Some(2), Some(1)), "{e}");
+    assert!(
+        e.to_string()
+            .contains("unknown key `materail`; did you mean `material`?"),
+        "{e}"
+    );
+    let e = scene::sections_from_str("stages: []").unwrap_err();
+    assert!(e.to_string().contains("unknown key `stages`"), "{e}");
+    let e = scene::sections_from_str("[1, 2]").unwrap_err();
+    assert!(e.to_string().contains("expected a mapping"), "{e}");
+    let e = scene::sections_from_str("fabric:\n  directions: 0\n").unwrap_err();
+    assert_eq!(e.path, "fabric.directions");
+    assert_eq!(e.line, Some(2), "{e}");
+    let e = scene::sections_from_str("fabric: [directions: {").unwrap_err();
+    assert!(e.line.is_some(), "{e}");
+}

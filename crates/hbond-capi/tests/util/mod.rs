@@ -23,7 +23,10 @@ pub fn profile_dir() -> PathBuf {
 /// target is compiled with all its crate types for the tests).
 pub fn staticlib() -> PathBuf {
     let dir = profile_dir();
-    for candidate in [dir.join("libhbond_capi.a"), dir.join("deps/libhbond_capi.a")] {
+    for candidate in [
+        dir.join("libhbond_capi.a"),
+        dir.join("deps/libhbond_capi.a"),
+    ] {
         if candidate.exists() {
             return candidate;
         }
@@ -67,18 +70,21 @@ pub enum Link {
     Shared,
 }
 
-/// Compile `tests/c/<name>.c` with `flags` and link it to the staticlib
-/// into `dir`; the executable's path.
-pub fn compile_c(name: &str, dir: &Path, flags: &[&str]) -> PathBuf {
-    compile_c_with(name, dir, flags, Link::Static)
-}
-
-/// [`compile_c`], linked as `link` says.
-pub fn compile_c_with(name: &str, dir: &Path, flags: &[&str], link: Link) -> PathBuf {
+/// Compile `tests/c/<name>.c` with `flags` and link it to the library as
+/// `link` says, into `dir`; the executable's path.
+pub fn compile_c(name: &str, dir: &Path, flags: &[&str], link: Link) -> PathBuf {
     let src = root().join("tests/c").join(format!("{name}.c"));
     let exe = dir.join(name);
     let out = Command::new(cc())
-        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-g"])
+        .args([
+            "-std=c11",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            "-O1",
+            "-g",
+        ])
         // The reference is computed in Rust, which never contracts a*b+c
         // into an FMA: neither may the C program.
         .arg("-ffp-contract=off")
@@ -89,8 +95,16 @@ pub fn compile_c_with(name: &str, dir: &Path, flags: &[&str], link: Link) -> Pat
         .args(match link {
             Link::Static => vec![staticlib().display().to_string()],
             Link::Shared => {
-                let lib = staticlib().parent().expect("a directory").display().to_string();
-                vec![format!("-L{lib}"), format!("-Wl,-rpath,{lib}"), "-lhbond_capi".into()]
+                let lib = staticlib()
+                    .parent()
+                    .expect("a directory")
+                    .display()
+                    .to_string();
+                vec![
+                    format!("-L{lib}"),
+                    format!("-Wl,-rpath,{lib}"),
+                    "-lhbond_capi".into(),
+                ]
             }
         })
         .args(["-lpthread", "-ldl", "-lm"])
