@@ -117,4 +117,25 @@ fn header_compiles_as_c_and_cpp() {
             .unwrap_or_else(|e| panic!("{compiler} runs: {e}"));
         check(&format!("{compiler} {std} -fsyntax-only on hbond.h"), &out);
     }
+    // The header on its own, as C and as C++.
+    let header = include.join("hbond.h");
+    for (compiler, lang) in [("gcc", "c"), ("g++", "c++")] {
+        let out = Command::new(compiler)
+            .args([
+                "-fsyntax-only",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+                "-x",
+                lang,
+            ])
+            .arg(&header)
+            .output()
+            .unwrap_or_else(|e| panic!("{compiler} runs: {e}"));
+        check(
+            &format!("{compiler} -fsyntax-only -x {lang} include/hbond.h"),
+            &out,
+        );
+    }
 }
