@@ -91,12 +91,7 @@ fn argument(flag: &'static str, message: impl Into<String>) -> ProbeError {
 /// The index of the stage `after` names: a stage name, or else a number
 /// from 1.
 pub fn stage_index(scene: &Scene, after: &str) -> Result<usize, ProbeError> {
-    let names: Vec<String> = scene
-        .stages
-        .iter()
-        .enumerate()
-        .map(|(i, s)| s.display_name(i))
-        .collect();
+    let names = scene.stage_names();
     if let Some(i) = names.iter().position(|n| n == after) {
         return Ok(i);
     }

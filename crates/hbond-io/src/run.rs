@@ -157,12 +157,7 @@ impl<'a, 'b> Session<'a, 'b> {
     where
         'a: 'b,
     {
-        let names: Vec<String> = scene
-            .stages
-            .iter()
-            .enumerate()
-            .map(|(i, s)| s.display_name(i))
-            .collect();
+        let names = scene.stage_names();
         let mut stage_end = Vec::new();
         let mut acc = 0;
         for s in &scene.stages {

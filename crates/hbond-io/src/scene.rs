@@ -912,6 +912,16 @@ pub fn sections_from_str(text: &str) -> Result<Sections, SceneError> {
 }
 
 impl Scene {
+    /// The name of every stage, as the outputs label it (its `name`, or
+    /// `stage1`, `stage2`, …).
+    pub fn stage_names(&self) -> Vec<String> {
+        self.stages
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s.display_name(i))
+            .collect()
+    }
+
     /// The output directory: `output.dir`, or `hbond-out/<name>`.
     pub fn output_dir(&self) -> PathBuf {
         self.output
