@@ -39,7 +39,127 @@
 //! contacts, is eq. (39) (§6.3, §7.3).
 
 use crate::contact::{ContactLaw, ContactState, FailureMode, Slip};
-use crate::params::Scheme;
+use crate::params::{Envelope, Scheme};
+
+/// The strengths of one cell's two bonds \[N\] (docs/theory.md §4.1 and
+/// §13). The four inclined contacts of a cell are images of one another
+/// by the cell's symmetry, so they share bond 1's strengths; the two axial
+/// contacts share bond 2's. Contact 2 carries no tangential force, so bond
+/// 2 has no shear limit here.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// `Rnc` of bond 1.
+    pub rnc1: f64,
+    /// `Rnt` of bond 1.
+    pub rnt1: f64,
+    /// `Rs` of bond 1.
+    pub rs1: f64,
+    /// `Rnc` of bond 2.
+    pub rnc2: f64,
+    /// `Rnt` of bond 2.
+    pub rnt2: f64,
+}
+
+impl Limits {
+    /// The strengths of the law, the same for every cell.
+    #[inline(always)]
+    pub fn uniform(law: &ContactLaw) -> Limits {
+        Limits {
+            rnc1: law.rnc,
+            rnt1: law.rnt,
+            rs1: law.rs,
+            rnc2: law.rnc,
+            rnt2: law.rnt,
+        }
+    }
+}
+
+/// The two terms `((Fn/Rn)², (Ft/Rs)²)` of the elliptic envelope
+/// (docs/theory.md eq. (73)), with `Rn = Rnc` for `Fn ≥ 0` and `Rnt` for
+/// `Fn < 0`. A zero force gives a zero term, even against a zero strength.
+#[inline]
+pub fn elliptic_terms(fnv: f64, ft: f64, rnc: f64, rnt: f64, rs: f64) -> (f64, f64) {
+    let rn = if fnv >= 0.0 { rnc } else { rnt };
+    let n = if fnv == 0.0 { 0.0 } else { (fnv / rn).powi(2) };
+    let t = if ft == 0.0 { 0.0 } else { (ft / rs).powi(2) };
+    (n, t)
+}
+
+/// The failure mode on the elliptic envelope (docs/theory.md eq. (74)):
+/// shear when the shear term is the larger, otherwise compression or
+/// traction by the sign of `Fn`.
+#[inline]
+pub fn elliptic_mode(fnv: f64, ft: f64, rnc: f64, rnt: f64, rs: f64) -> FailureMode {
+    let (n, t) = elliptic_terms(fnv, ft, rnc, rnt, rs);
+    if t > n {
+        FailureMode::Shear
+    } else if fnv >= 0.0 {
+        FailureMode::Compression
+    } else {
+        FailureMode::Traction
+    }
+}
+
+/// The first fraction `s ∈ [0, 1]` at which the straight path from
+/// `(Fn, Ft) = a` to `b` leaves the elliptic envelope (docs/theory.md
+/// eqs. (75)–(76)), or infinity. The path is split where `Fn` changes
+/// sign (the envelope changes its normal semi-axis there); on each piece
+/// the envelope function is a quadratic in `s`, whose exit root is taken
+/// in the cancellation-free form. A start on or beyond the envelope that
+/// moves outward fails at once.
+pub fn elliptic_crossing(a: (f64, f64), b: (f64, f64), rnc: f64, rnt: f64, rs: f64) -> f64 {
+    let (dn, dt) = (b.0 - a.0, b.1 - a.1);
+    let split = if (a.0 < 0.0) != (b.0 < 0.0) && dn != 0.0 {
+        (-a.0 / dn).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let inv2 = |r: f64| 1.0 / (r * r);
+    for (sa, sb) in [(0.0, split), (split, 1.0)] {
+        if sb < sa || (sa > 0.0 && sb <= sa) {
+            continue;
+        }
+        let fa = a.0 + sa * dn;
+        let ta = a.1 + sa * dt;
+        let fm = a.0 + 0.5 * (sa + sb) * dn;
+        let rn = if fm >= 0.0 { rnc } else { rnt };
+        // A zero strength fails as soon as its force is not zero.
+        if (rn == 0.0 && fm != 0.0) || (rs == 0.0 && (ta != 0.0 || dt != 0.0)) {
+            return sa;
+        }
+        let (in2, is2) = (inv2(rn), inv2(rs));
+        let qa = dn * dn * in2 + dt * dt * is2;
+        let qb = 2.0 * (fa * dn * in2 + ta * dt * is2);
+        let qc = fa * fa * in2 + ta * ta * is2 - 1.0;
+        if qc >= 0.0 {
+            if qb > 0.0 {
+                return sa;
+            }
+            continue;
+        }
+        if qa <= 0.0 {
+            continue;
+        }
+        let root = (qb * qb - 4.0 * qa * qc).sqrt();
+        let t = if qb >= 0.0 {
+            -2.0 * qc / (qb + root)
+        } else {
+            (root - qb) / (2.0 * qa)
+        };
+        if t <= sb - sa {
+            return (sa + t).clamp(0.0, 1.0);
+        }
+    }
+    f64::INFINITY
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Every elliptic failure located by the kernel: `(Fn, Ft, Rnc, Rnt, Rs)`
+    /// at the instant of failure (unit tests only).
+    pub(crate) static ELLIPTIC_LOG: std::cell::RefCell<Vec<[f64; 5]>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
 
 /// The state of one cell. Plain data: the structure-of-arrays
 /// [`crate::cells::CellArrays`] stores each field in its own array, and the
@@ -345,6 +465,7 @@ impl Cell {
     fn first_event(
         &self,
         law: &ContactLaw,
+        lim: &Limits,
         form: Form,
         t: (f64, f64, f64),
     ) -> Option<(f64, Event)> {
@@ -356,21 +477,36 @@ impl Cell {
             }
         };
         match self.c1 {
+            ContactState::Bonded if law.envelope == Envelope::Elliptic => {
+                let s = elliptic_crossing(
+                    (self.fn1, self.ft1),
+                    (fn1t, ft1t),
+                    lim.rnc1,
+                    lim.rnt1,
+                    lim.rs1,
+                );
+                if s <= 1.0 {
+                    let fnv = self.fn1 + s * (fn1t - self.fn1);
+                    let ft = self.ft1 + s * (ft1t - self.ft1);
+                    let mode = elliptic_mode(fnv, ft, lim.rnc1, lim.rnt1, lim.rs1);
+                    consider(s, Event::Fail(1, mode));
+                }
+            }
             ContactState::Bonded => {
                 consider(
-                    up(self.fn1, fn1t, law.rnc),
+                    up(self.fn1, fn1t, lim.rnc1),
                     Event::Fail(1, FailureMode::Compression),
                 );
                 consider(
-                    down(self.fn1, fn1t, -law.rnt),
+                    down(self.fn1, fn1t, -lim.rnt1),
                     Event::Fail(1, FailureMode::Traction),
                 );
                 consider(
-                    up(self.ft1, ft1t, law.rs),
+                    up(self.ft1, ft1t, lim.rs1),
                     Event::Fail(1, FailureMode::Shear),
                 );
                 consider(
-                    down(self.ft1, ft1t, -law.rs),
+                    down(self.ft1, ft1t, -lim.rs1),
                     Event::Fail(1, FailureMode::Shear),
                 );
             }
@@ -393,11 +529,11 @@ impl Cell {
         match self.c2 {
             ContactState::Bonded => {
                 consider(
-                    up(self.fn2, fn2t, law.rnc),
+                    up(self.fn2, fn2t, lim.rnc2),
                     Event::Fail(2, FailureMode::Compression),
                 );
                 consider(
-                    down(self.fn2, fn2t, -law.rnt),
+                    down(self.fn2, fn2t, -lim.rnt2),
                     Event::Fail(2, FailureMode::Traction),
                 );
             }
@@ -442,9 +578,21 @@ impl Cell {
     /// `snap` sets the force exactly to the limit
     /// that was reached (event scheme). Returns the contact whose bond failed.
     #[inline]
-    fn apply(&mut self, law: &ContactLaw, ev: Event, snap: bool) -> Option<u8> {
+    fn apply(&mut self, law: &ContactLaw, lim: &Limits, ev: Event, snap: bool) -> Option<u8> {
         match ev {
             Event::Fail(k, mode) => {
+                // On the elliptic envelope the located point is the failure
+                // force itself (eq. (76)): contact 1 is not snapped.
+                let elliptic1 = k == 1 && law.envelope == Envelope::Elliptic;
+                let snap = snap && !elliptic1;
+                #[cfg(test)]
+                if elliptic1 {
+                    ELLIPTIC_LOG.with(|l| {
+                        l.borrow_mut()
+                            .push([self.fn1, self.ft1, lim.rnc1, lim.rnt1, lim.rs1])
+                    });
+                }
+                let rnc = if k == 1 { lim.rnc1 } else { lim.rnc2 };
                 let (fnk, d, d0, state, failed) = if k == 1 {
                     (
                         &mut self.fn1,
@@ -466,7 +614,7 @@ impl Cell {
                 match mode {
                     FailureMode::Compression => {
                         if snap {
-                            *fnk = law.rnc;
+                            *fnk = rnc;
                         }
                         *d0 = d + *fnk / law.kn_broken;
                         *state = ContactState::Broken(Slip::Stick);
@@ -481,7 +629,7 @@ impl Cell {
                     }
                     FailureMode::Shear => {
                         if snap {
-                            self.ft1 = if self.ft1 >= 0.0 { law.rs } else { -law.rs };
+                            self.ft1 = if self.ft1 >= 0.0 { lim.rs1 } else { -lim.rs1 };
                         }
                         if self.fn1 > 0.0 {
                             self.d0_1 = self.d1 + self.fn1 / law.kn_broken;
@@ -520,9 +668,11 @@ impl Cell {
     /// The limits tested on the end state (plain scheme, or the last pass of
     /// the event scheme). `before` are the forces at the start of the pass,
     /// to interpolate the failure fraction for the record.
+    #[allow(clippy::too_many_arguments)]
     fn settle(
         &mut self,
         law: &ContactLaw,
+        lim: &Limits,
         before: (f64, f64, f64),
         done: f64,
         span: f64,
@@ -532,17 +682,34 @@ impl Cell {
             if self.collapsed {
                 return;
             }
+            let elliptic = law.envelope == Envelope::Elliptic;
+            let outside = |f: f64, t: f64| {
+                let (n, s) = elliptic_terms(f, t, lim.rnc1, lim.rnt1, lim.rs1);
+                n + s >= 1.0
+            };
             let ev = match self.c1 {
-                ContactState::Bonded if self.fn1 >= law.rnc => Some((
-                    up(before.0, self.fn1, law.rnc),
+                ContactState::Bonded if elliptic && outside(self.fn1, self.ft1) => {
+                    let s = elliptic_crossing(
+                        (before.0, before.1),
+                        (self.fn1, self.ft1),
+                        lim.rnc1,
+                        lim.rnt1,
+                        lim.rs1,
+                    );
+                    let mode = elliptic_mode(self.fn1, self.ft1, lim.rnc1, lim.rnt1, lim.rs1);
+                    Some((s, Event::Fail(1, mode)))
+                }
+                ContactState::Bonded if elliptic => None,
+                ContactState::Bonded if self.fn1 >= lim.rnc1 => Some((
+                    up(before.0, self.fn1, lim.rnc1),
                     Event::Fail(1, FailureMode::Compression),
                 )),
-                ContactState::Bonded if self.fn1 <= -law.rnt => Some((
-                    down(before.0, self.fn1, -law.rnt),
+                ContactState::Bonded if self.fn1 <= -lim.rnt1 => Some((
+                    down(before.0, self.fn1, -lim.rnt1),
                     Event::Fail(1, FailureMode::Traction),
                 )),
-                ContactState::Bonded if self.ft1.abs() >= law.rs => {
-                    let s = up(before.1.abs(), self.ft1.abs(), law.rs);
+                ContactState::Bonded if self.ft1.abs() >= lim.rs1 => {
+                    let s = up(before.1.abs(), self.ft1.abs(), lim.rs1);
                     Some((s, Event::Fail(1, FailureMode::Shear)))
                 }
                 ContactState::Broken(_) if self.fn1 < 0.0 => Some((1.0, Event::Lose(1))),
@@ -552,19 +719,19 @@ impl Cell {
                 _ => None,
             };
             let ev = ev.or(match self.c2 {
-                ContactState::Bonded if self.fn2 >= law.rnc => Some((
-                    up(before.2, self.fn2, law.rnc),
+                ContactState::Bonded if self.fn2 >= lim.rnc2 => Some((
+                    up(before.2, self.fn2, lim.rnc2),
                     Event::Fail(2, FailureMode::Compression),
                 )),
-                ContactState::Bonded if self.fn2 <= -law.rnt => Some((
-                    down(before.2, self.fn2, -law.rnt),
+                ContactState::Bonded if self.fn2 <= -lim.rnt2 => Some((
+                    down(before.2, self.fn2, -lim.rnt2),
                     Event::Fail(2, FailureMode::Traction),
                 )),
                 ContactState::Broken(_) if self.fn2 < 0.0 => Some((1.0, Event::Lose(2))),
                 _ => None,
             });
             let Some((s, ev)) = ev else { return };
-            if let Some(k) = self.apply(law, ev, false) {
+            if let Some(k) = self.apply(law, lim, ev, false) {
                 let s = if s.is_finite() { s } else { 1.0 };
                 fails[k as usize - 1] = done + s * span;
             }
@@ -650,15 +817,22 @@ impl Cell {
     /// docs/theory.md §5.2 (eq. (23)), whose residual is corrected by the next
     /// increment instead.
     pub fn advance(&mut self, law: &ContactLaw, dl1: f64, dl2: f64) -> Failures {
+        self.advance_with(law, &Limits::uniform(law), dl1, dl2)
+    }
+
+    /// [`Cell::advance`] with the cell's own bond strengths `lim`
+    /// (docs/theory.md §13).
+    #[inline(always)]
+    pub fn advance_with(&mut self, law: &ContactLaw, lim: &Limits, dl1: f64, dl2: f64) -> Failures {
         let mut fails = NO_FAILURES;
-        self.passes(law, dl1, dl2, &mut fails, false);
+        self.passes(law, lim, dl1, dl2, &mut fails, false);
         for _ in 0..law.corrections {
             if self.collapsed || self.residual(law).abs() <= EQUILIBRIUM_TOL * self.force_scale() {
                 break;
             }
             let (kept, kept_fails) = (*self, fails);
-            if !self.correct(law) {
-                self.passes(law, 0.0, 0.0, &mut fails, true);
+            if !self.correct(law, lim) {
+                self.passes(law, lim, 0.0, 0.0, &mut fails, true);
             }
             // Near a limit point of a sliding cell (the slide-form system
             // close to singular) Newton at fixed `(l1, l2)` can diverge: one
@@ -687,7 +861,7 @@ impl Cell {
     /// limit (the common case); `false` leaves the cell unchanged for the
     /// general event loop (docs/theory.md eq. (30)).
     #[inline(always)]
-    fn correct(&mut self, law: &ContactLaw) -> bool {
+    fn correct(&mut self, law: &ContactLaw, lim: &Limits) -> bool {
         let form = match self.c1 {
             ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => {
                 Form::Slide(slip.xi())
@@ -698,7 +872,7 @@ impl Cell {
             return false;
         };
         let trial = self.trial_forces(law, form, &x);
-        if self.first_event(law, form, trial).is_some() {
+        if self.first_event(law, lim, form, trial).is_some() {
             return false;
         }
         self.d1 += x.dd1;
@@ -713,6 +887,7 @@ impl Cell {
     fn passes(
         &mut self,
         law: &ContactLaw,
+        lim: &Limits,
         dl1: f64,
         dl2: f64,
         fails: &mut Failures,
@@ -794,7 +969,7 @@ impl Cell {
             // sit exactly at its end (s = 1), or when the cap is reached.
             let mut at_end = last;
             if !last {
-                if let Some((s, ev)) = self.first_event(law, form, trial) {
+                if let Some((s, ev)) = self.first_event(law, lim, form, trial) {
                     at_end = true;
                     if s < 1.0 {
                         self.d1 += s * x.dd1;
@@ -807,7 +982,7 @@ impl Cell {
                         };
                         self.fn2 += s * (trial.2 - before.2);
                         let was_collapsed = self.collapsed;
-                        if let Some(k) = self.apply(law, ev, true) {
+                        if let Some(k) = self.apply(law, lim, ev, true) {
                             fails[k as usize - 1] = at(done + s * span);
                         }
                         collapsed_here |= self.collapsed && !was_collapsed;
@@ -824,7 +999,7 @@ impl Cell {
             self.fn2 = trial.2;
             if at_end {
                 let (d, sp) = if correction { (1.0, 0.0) } else { (done, span) };
-                self.settle(law, before, d, sp, fails);
+                self.settle(law, lim, before, d, sp, fails);
             }
             return;
         }

@@ -14,7 +14,7 @@
 //! by eq. (40), and its tangent goes through the length derivatives of
 //! eq. (59).
 
-use crate::cell::{Cell, Failures, NO_FAILURES};
+use crate::cell::{Cell, Failures, Limits, NO_FAILURES};
 use crate::contact::{ContactLaw, ContactState, FailureMode};
 use crate::fabric::Orientations;
 use crate::params::Kinematics;
@@ -316,11 +316,30 @@ pub fn update(
     tangent: bool,
     parallel: bool,
 ) -> Sums {
+    update_with(law, None, kin, orient, begin, out, de, tangent, parallel)
+}
+
+/// [`update`] with each cell's own bond strengths (`limits[slot]`,
+/// docs/theory.md §13); `None`: the law's strengths for every cell.
+#[allow(clippy::too_many_arguments)]
+pub fn update_with(
+    law: &ContactLaw,
+    limits: Option<&[Limits]>,
+    kin: Kinematics,
+    orient: &Orientations,
+    begin: &CellArrays,
+    out: &mut CellArrays,
+    de: &[f64; 3],
+    tangent: bool,
+    parallel: bool,
+) -> Sums {
+    let uniform = Limits::uniform(law);
     let work = |(k, mut ch): (usize, CellChunk<'_>)| -> Sums {
         let mut sums = Sums::default();
         let start = k * CHUNK;
         let len = ch.d1.len();
         let b = begin.window(start, len);
+        let lims = limits.map(|l| &l[start..start + len]);
         let (cos, sin, weight) = (
             &orient.cos[start..start + len],
             &orient.sin[start..start + len],
@@ -331,7 +350,11 @@ pub fn update(
             let was_collapsed = cell.collapsed;
             let (c, s) = (cos[j], sin[j]);
             let (dl1, dl2) = length_increments(kin, cell.l1(), cell.l2(), c, s, de);
-            let f = cell.advance(law, dl1, dl2);
+            let lim = match lims {
+                Some(l) => l[j],
+                None => uniform,
+            };
+            let f = cell.advance_with(law, &lim, dl1, dl2);
             if f[0] >= 0.0 || f[1] >= 0.0 {
                 sums.failures += 1;
             }

@@ -8,7 +8,7 @@
 //! incremental law is eq. (13), the rotation-constraint flag `g` eq. (16).
 //! Bonds fail in one of three [`FailureMode`]s (§4, eqs. (17)–(21)).
 
-use crate::params::{Material, Scheme};
+use crate::params::{Envelope, Material, Scheme};
 use serde::{Deserialize, Serialize};
 
 /// Direction of sliding `ξ = ±1` of a Broken contact at the Coulomb limit.
@@ -126,6 +126,8 @@ pub struct ContactLaw {
     pub rs: f64,
     /// Whether contacts start Bonded.
     pub bonded: bool,
+    /// The failure criterion of contact 1's bond (docs/theory.md §13.4).
+    pub envelope: Envelope,
     /// Event location or plain stepping.
     pub scheme: Scheme,
     /// Cap on the located events per increment.
@@ -181,6 +183,7 @@ impl ContactLaw {
             rnt,
             rs,
             bonded: m.bond.is_some(),
+            envelope: m.bond.map_or(Envelope::Independent, |b| b.envelope),
             scheme,
             max_events,
             recontact,

@@ -18,6 +18,11 @@
 //! to one half. For odd `N` they do not: the cell's weight is split, `w_i`
 //! to the half of `i` and `w_{N−i}` to the other, which is exact since the
 //! two cells evolve alike.
+//!
+//! With `k` replicas per orientation (docs/theory.md §13.3) the halves are
+//! still by orientation index, each replica with its weight `w/k`;
+//! [`replica_stress`] gives the stress of each replica set alone, from
+//! which a standard error over the replicas follows.
 
 use crate::cells::CellArrays;
 use crate::contact::ContactLaw;
@@ -50,8 +55,13 @@ impl Halves {
             } else {
                 &[i]
             };
+            let k = orient.replicas.max(1);
             for &m in members {
-                let w = orient.full_weight[m];
+                let w = if k == 1 {
+                    orient.full_weight[m]
+                } else {
+                    orient.full_weight[m] / k as f64
+                };
                 if m % 2 == 0 {
                     even[slot] += w;
                 } else {
@@ -101,6 +111,43 @@ pub fn stress_error(
     let q = ((se[0] - se[1]) - (so[0] - so[1])).abs() / 2.0;
     let p = ((se[0] + se[1]) - (so[0] + so[1])).abs() / 4.0;
     (q, p)
+}
+
+/// The homogenized stress `[σ11, σ22, σ12]` \[Pa\] of each replica set
+/// alone (replica `r` of every orientation, its weights normalised to the
+/// total), at the volume `volume` (docs/theory.md eq. (72)). One entry
+/// without replicas.
+pub fn replica_stress(
+    law: &ContactLaw,
+    orient: &Orientations,
+    cells: &CellArrays,
+    volume: f64,
+) -> Vec<[f64; 3]> {
+    let k = orient.replicas.max(1);
+    let mut sums = vec![[0.0f64; 3]; k];
+    let mut weights = vec![0.0f64; k];
+    for slot in 0..cells.len() {
+        let (nn, tt) = cells.get(slot).sigma_v(law);
+        let (c, s) = (orient.cos[slot], orient.sin[slot]);
+        let w = orient.weight[slot];
+        let r = orient.replica[slot];
+        sums[r][0] += w * (nn * c * c + tt * s * s);
+        sums[r][1] += w * (nn * s * s + tt * c * c);
+        sums[r][2] += w * ((nn - tt) * c * s);
+        weights[r] += w;
+    }
+    let total: f64 = weights.iter().sum();
+    sums.iter()
+        .zip(&weights)
+        .map(|(s, w)| {
+            let f = total / (w * volume);
+            let mut out = [s[0] * f, s[1] * f, s[2] * f];
+            if orient.mirrored {
+                out[2] = 0.0;
+            }
+            out
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -8,6 +8,11 @@
 //! `i = 0 … ⌊N/2⌋` are simulated, each with the weight of its pair. The
 //! cell-volume conventions of [`cell_volume`] are eqs. (45)–(48); they set
 //! `V0` of eq. (41).
+//!
+//! With `fabric.cells_per_direction = k` each orientation holds `k`
+//! replica cells of weight `w_i / k` (docs/theory.md eq. (72)), stored next
+//! to each other: the cell of slot `s` is replica `s mod k` of the
+//! orientation of slot `⌊s/k⌋` of the reduced set.
 
 use crate::params::{CellVolume, Fabric};
 
@@ -18,13 +23,19 @@ pub struct Orientations {
     pub n: usize,
     /// Orientation index `i` of each simulated cell.
     pub index: Vec<usize>,
+    /// Cells per orientation `k` (replicas).
+    pub replicas: usize,
+    /// Replica `r ∈ [0, k)` of each simulated cell.
+    pub replica: Vec<usize>,
     /// `cos θ` of each simulated cell.
     pub cos: Vec<f64>,
     /// `sin θ` of each simulated cell.
     pub sin: Vec<f64>,
-    /// Weight of each simulated cell, its mirror partner's included.
+    /// Weight of each simulated cell, its mirror partner's included (and
+    /// divided by the replicas `k`).
     pub weight: Vec<f64>,
-    /// Weight `w_i` of every orientation of the full set.
+    /// Weight `w_i` of every orientation of the full set (of all its
+    /// replicas together).
     pub full_weight: Vec<f64>,
     /// Whether only one mirror half is simulated.
     pub mirrored: bool,
@@ -70,22 +81,31 @@ impl Orientations {
         } else {
             (0..n).collect()
         };
-        let weight = index
+        let k = f.cells_per_direction.max(1);
+        let weight: Vec<f64> = index
             .iter()
-            .map(|&i| {
+            .flat_map(|&i| {
                 let partner = Self::partner_of(n, i);
-                if mirrored && partner != i {
+                let w = if mirrored && partner != i {
                     full_weight[i] + full_weight[partner]
                 } else {
                     full_weight[i]
-                }
+                };
+                std::iter::repeat_n(if k == 1 { w } else { w / k as f64 }, k)
             })
             .collect();
+        let index: Vec<usize> = index
+            .iter()
+            .flat_map(|&i| std::iter::repeat_n(i, k))
+            .collect();
+        let replica = (0..index.len()).map(|s| s % k).collect();
         let mut o = Orientations {
             n,
             cos: index.iter().map(|&i| trig(i).1).collect(),
             sin: index.iter().map(|&i| trig(i).0).collect(),
             index,
+            replicas: k,
+            replica,
             weight,
             full_weight,
             mirrored,
@@ -113,17 +133,38 @@ impl Orientations {
         i as f64 * 180.0 / self.n as f64
     }
 
-    /// The simulated cell that represents orientation `i` of the full set.
+    /// The simulated cell that represents orientation `i` of the full set
+    /// (its first replica).
     #[inline]
     pub fn slot_of(&self, i: usize) -> usize {
-        if self.mirrored && i > self.n / 2 {
+        self.slot_of_replica(i, 0)
+    }
+
+    /// The simulated cell that represents replica `r` of orientation `i`.
+    #[inline]
+    pub fn slot_of_replica(&self, i: usize, r: usize) -> usize {
+        let base = if self.mirrored && i > self.n / 2 {
             Self::partner_of(self.n, i)
         } else {
             i
+        };
+        base * self.replicas + r
+    }
+
+    /// The key of orientation `i` for the draws (docs/theory.md §13.3):
+    /// its mirror base `min(i, N − i)` when the fabric is mirror-symmetric,
+    /// so that mirror images draw alike; `i` otherwise.
+    #[inline]
+    pub fn draw_key(f: &Fabric, i: usize) -> u64 {
+        let n = f.directions;
+        if Self::mirror_allowed(f) && i > n / 2 {
+            Self::partner_of(n, i) as u64
+        } else {
+            i as u64
         }
     }
 
-    /// Number of simulated cells.
+    /// Number of simulated cells (replicas included).
     #[inline]
     pub fn len(&self) -> usize {
         self.index.len()

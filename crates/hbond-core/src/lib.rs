@@ -27,6 +27,8 @@
 //!   eqs. (2), (10), (43));
 //! - [`points`]: batched material points for a finite-element code, with
 //!   the consistent tangent (§9.7, eqs. (7)–(8), (49), (58)–(59));
+//! - [`scatter`]: strength scatter, partial cementation and replicas
+//!   (§13, eqs. (67)–(72));
 //! - [`snapshot`]: [`Model`] and [`Points`] to bytes and back.
 //!
 //! The crate has no I/O: results reach the caller through an
@@ -63,6 +65,7 @@ pub mod model;
 pub mod params;
 pub mod points;
 pub mod record;
+pub mod scatter;
 pub mod snapshot;
 
 pub use contact::{ContactState, FailureMode, Slip};

@@ -16,14 +16,21 @@
 //! committed state. A Newton iteration therefore restarts from the begin
 //! state and never clones the model. [`Model::record`] gives the reported
 //! scalars (eq. (2)) and the bond failure ratio (§7.5, eq. (43)).
+//!
+//! With drawn bonds (a strength distribution or `material.bond.fraction <
+//! 1`, docs/theory.md §13) the model holds each cell's [`Draws`]: its
+//! strengths, passed to the kernel cell by cell, and whether each bond
+//! exists (a missing bond's contact starts Broken). Without them the law's
+//! strengths serve every cell, and nothing per cell is stored.
 
-use crate::cell::Cell;
+use crate::cell::{Cell, Limits};
 use crate::cells::{self, CellArrays, Sums};
 use crate::contact::{ContactLaw, ContactState};
 use crate::error::{HbondError, Result};
 use crate::fabric::{cell_volume, Orientations};
 use crate::params::{Fabric, Material, Numerics, Stage, Symmetry};
 use crate::record::{CellView, FailureEvent, StepRecord};
+use crate::scatter::Draws;
 use std::sync::Arc;
 
 /// A 3×3 matrix over the components 11, 22, 12.
@@ -65,6 +72,7 @@ pub struct Model {
     numerics: Numerics,
     law: ContactLaw,
     orient: Orientations,
+    draws: Option<Arc<Draws>>,
     state: CellArrays,
     trial: CellArrays,
     strain: [f64; 3],
@@ -145,7 +153,29 @@ impl Model {
                 format!("gives a non-positive initial volume {v0:e}"),
             ));
         }
-        let state = CellArrays::filled(orient.len(), c0);
+        let mut state = CellArrays::filled(orient.len(), c0);
+        let draws = match &material.bond {
+            Some(b) if b.is_random() => {
+                let keys: Vec<u64> = orient
+                    .index
+                    .iter()
+                    .map(|&i| Orientations::draw_key(&fabric, i))
+                    .collect();
+                let reps: Vec<u64> = orient.replica.iter().map(|&r| r as u64).collect();
+                let d = Draws::new(b, &keys, &reps);
+                let broken = ContactState::Broken(crate::contact::Slip::Stick);
+                for slot in 0..state.len() {
+                    if !d.bonded1[slot] {
+                        state.c1[slot] = broken;
+                    }
+                    if !d.bonded2[slot] {
+                        state.c2[slot] = broken;
+                    }
+                }
+                Some(Arc::new(d))
+            }
+            _ => None,
+        };
         #[cfg(feature = "parallel")]
         let pool = match numerics.threads {
             0 | 1 => None,
@@ -168,6 +198,7 @@ impl Model {
             numerics,
             law,
             orient,
+            draws,
             strain: [0.0; 3],
             stress: [0.0; 3],
             tangent: None,
@@ -321,8 +352,12 @@ impl Model {
         let law = self.law;
         let kin = self.numerics.kinematics;
         let (orient, state, trial) = (&self.orient, &self.state, &mut self.trial);
-        let mut run =
-            move || cells::update(&law, kin, orient, state, trial, &de, tangent, parallel);
+        let limits = self.draws.as_deref().map(|d| d.limits.as_slice());
+        let mut run = move || {
+            cells::update_with(
+                &law, limits, kin, orient, state, trial, &de, tangent, parallel,
+            )
+        };
         #[cfg(feature = "parallel")]
         let sums = match &self.pool {
             Some(pool) => pool.install(run),
@@ -611,12 +646,66 @@ impl Model {
         (x.round() as usize) % n
     }
 
-    /// The state of orientation `i` of the full set.
+    /// The stress `[σ11, σ22, σ12]` \[Pa\] of each replica set alone
+    /// (docs/theory.md §13.3; one entry without replicas), for a standard
+    /// error over the replicas ([`crate::estimate::replica_stress`]).
+    pub fn replica_stress(&self) -> Vec<[f64; 3]> {
+        crate::estimate::replica_stress(
+            &self.law,
+            &self.orient,
+            &self.state,
+            self.volume_at(&self.strain),
+        )
+    }
+
+    /// The drawn bonds of the cells, when they are drawn (docs/theory.md §13).
+    pub fn draws(&self) -> Option<&Draws> {
+        self.draws.as_deref()
+    }
+
+    /// The state of orientation `i` of the full set (its first replica).
     pub fn cell(&self, i: usize) -> CellView {
-        let slot = self.orient.slot_of(i);
+        self.cell_replica(i, 0)
+    }
+
+    /// The state of replica `r` of orientation `i`.
+    ///
+    /// # Panics
+    /// If `r` is not below `fabric.cells_per_direction`.
+    pub fn cell_replica(&self, i: usize, r: usize) -> CellView {
+        assert!(
+            r < self.orient.replicas,
+            "replica {r} of {}",
+            self.orient.replicas
+        );
+        let slot = self.orient.slot_of_replica(i, r);
         let c = self.state.get(slot);
+        let (bonded1, bonded2, lim, rs2) = match &self.draws {
+            Some(d) => (
+                d.bonded1[slot],
+                d.bonded2[slot],
+                d.limits[slot],
+                d.rs2[slot],
+            ),
+            None => (
+                self.law.bonded,
+                self.law.bonded,
+                Limits::uniform(&self.law),
+                self.law.rs,
+            ),
+        };
+        let or0 = |b: bool, v: f64| if b { v } else { 0.0 };
         CellView {
             orientation_index: i,
+            replica: r,
+            bonded1,
+            bonded2,
+            rnc1: or0(bonded1, lim.rnc1),
+            rnt1: or0(bonded1, lim.rnt1),
+            rs1: or0(bonded1, lim.rs1),
+            rnc2: or0(bonded2, lim.rnc2),
+            rnt2: or0(bonded2, lim.rnt2),
+            rs2: or0(bonded2, rs2),
             orientation_deg: self.orient.theta_deg(i),
             d1: c.d1,
             d2: c.d2,
@@ -634,9 +723,12 @@ impl Model {
         }
     }
 
-    /// Every orientation of the full set.
+    /// Every cell of the full set: each orientation, each of its replicas.
     pub fn cells(&self) -> Vec<CellView> {
-        (0..self.orient.n).map(|i| self.cell(i)).collect()
+        (0..self.orient.n)
+            .flat_map(|i| (0..self.orient.replicas).map(move |r| (i, r)))
+            .map(|(i, r)| self.cell_replica(i, r))
+            .collect()
     }
 
     /// Number of cells whose contact is in `state` (simulated cells only).

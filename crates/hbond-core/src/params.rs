@@ -28,18 +28,261 @@ pub struct Stiffness {
 /// Bond strengths \[N\] (docs/theory.md §4.1, eq. (17)). A strength left
 /// out takes its default (the paper's 500, 500 and 600 kN); `null` or
 /// `.inf` is an infinite strength: that mode never fails.
+///
+/// Each strength may instead be a [`Distribution`] (docs/theory.md §13):
+/// every bond then draws its own value. The number kept in the field is
+/// then the distribution's mean, and [`Strength::scatter`] holds the
+/// distribution. In a scene each of `compression`, `traction` and `shear`
+/// is either a number or a map such as `{distribution: weibull, scale: S,
+/// modulus: m}`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(from = "StrengthWire", into = "StrengthWire")]
 pub struct Strength {
     /// Compressive strength `Rnc`: the bond fails when `Fn ≥ Rnc`.
-    #[serde(with = "inf_as_null")]
     pub compression: f64,
     /// Tensile strength `Rnt` (a positive magnitude): fails when `Fn ≤ −Rnt`.
-    #[serde(with = "inf_as_null")]
     pub traction: f64,
     /// Shear strength `Rs` (contact 1 only): fails when `|Ft| ≥ Rs`.
-    #[serde(with = "inf_as_null")]
     pub shear: f64,
+    /// The distribution of each strength that is drawn per bond.
+    pub scatter: Scatter,
+}
+
+/// The distributions of the three strengths; `None` for a fixed strength.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Scatter {
+    /// Distribution of `Rnc`.
+    pub compression: Option<Distribution>,
+    /// Distribution of `Rnt`.
+    pub traction: Option<Distribution>,
+    /// Distribution of `Rs`.
+    pub shear: Option<Distribution>,
+}
+
+impl Scatter {
+    /// True when no strength is drawn.
+    pub fn is_none(&self) -> bool {
+        self.compression.is_none() && self.traction.is_none() && self.shear.is_none()
+    }
+}
+
+/// A distribution of one bond strength \[N\] (docs/theory.md §13.1,
+/// eqs. (67)–(70)), written in a scene as a map tagged by `distribution`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Distribution {
+    /// `F(x) = 1 − exp(−(x/S)^m)` (eq. (67)), as YADE's JCFpm draws bond
+    /// sections: mean `S Γ(1 + 1/m)`.
+    Weibull {
+        /// Scale `S` \[N\], > 0.
+        scale: f64,
+        /// Weibull modulus `m` > 0; the larger, the narrower.
+        modulus: f64,
+    },
+    /// `ln x` normal, given by the mean `M` and the coefficient of
+    /// variation `c` of `x` (eq. (68)).
+    Lognormal {
+        /// Mean `M` \[N\], > 0.
+        mean: f64,
+        /// Coefficient of variation `c` > 0.
+        cov: f64,
+    },
+    /// Normal of mean `M` and standard deviation `s`, truncated at zero by
+    /// redrawing (eq. (69)), as PFC's parallel bond takes a mean and a
+    /// standard deviation.
+    Normal {
+        /// Mean `M` \[N\], > 0.
+        mean: f64,
+        /// Standard deviation `s` \[N\], ≥ 0.
+        std: f64,
+    },
+    /// Uniform on `[a, b]` (eq. (70)).
+    Uniform {
+        /// Lower bound `a` \[N\], ≥ 0.
+        min: f64,
+        /// Upper bound `b` \[N\], ≥ `a`.
+        max: f64,
+    },
+}
+
+impl Distribution {
+    /// The mean of the distribution (of the untruncated normal for
+    /// [`Distribution::Normal`]).
+    pub fn mean(&self) -> f64 {
+        match *self {
+            Distribution::Weibull { scale, modulus } => scale * libm::tgamma(1.0 + 1.0 / modulus),
+            Distribution::Lognormal { mean, .. } | Distribution::Normal { mean, .. } => mean,
+            Distribution::Uniform { min, max } => 0.5 * (min + max),
+        }
+    }
+
+    /// Check the parameters; `field` is the strength's scene path.
+    pub fn validate(&self, field: &str) -> Result<()> {
+        let fin = |k: &str, v: f64| finite(&format!("{field}.{k}"), v);
+        match *self {
+            Distribution::Weibull { scale, modulus } => {
+                positive(&format!("{field}.scale"), scale)?;
+                fin("modulus", modulus)?;
+                if modulus <= 0.0 {
+                    return Err(HbondError::invalid(
+                        format!("{field}.modulus"),
+                        modulus,
+                        "a Weibull modulus must be > 0",
+                    ));
+                }
+            }
+            Distribution::Lognormal { mean, cov } => {
+                positive(&format!("{field}.mean"), mean)?;
+                fin("cov", cov)?;
+                if cov <= 0.0 {
+                    return Err(HbondError::invalid(
+                        format!("{field}.cov"),
+                        cov,
+                        "a coefficient of variation must be > 0 (a fixed strength is a number)",
+                    ));
+                }
+            }
+            Distribution::Normal { mean, std } => {
+                positive(&format!("{field}.mean"), mean)?;
+                fin("std", std)?;
+                if std < 0.0 {
+                    return Err(HbondError::invalid(
+                        format!("{field}.std"),
+                        std,
+                        "a standard deviation must be ≥ 0",
+                    ));
+                }
+            }
+            Distribution::Uniform { min, max } => {
+                fin("min", min)?;
+                fin("max", max)?;
+                if min < 0.0 {
+                    return Err(HbondError::invalid(
+                        format!("{field}.min"),
+                        min,
+                        "a strength must be ≥ 0",
+                    ));
+                }
+                if min > max {
+                    return Err(HbondError::invalid(
+                        format!("{field}.min"),
+                        min,
+                        format!("must be ≤ max = {max}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One strength as a scene writes it: a number (`null` or `.inf`:
+/// infinite) or a distribution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum StrengthValue {
+    Fixed(f64),
+    Drawn(Distribution),
+}
+
+impl Serialize for StrengthValue {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            StrengthValue::Fixed(v) => inf_as_null::serialize(v, s),
+            StrengthValue::Drawn(d) => d.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for StrengthValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = StrengthValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, null (.inf) or a map {distribution: weibull | lognormal | normal | uniform, ...}")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<Self::Value, E> {
+                Ok(StrengthValue::Fixed(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<Self::Value, E> {
+                Ok(StrengthValue::Fixed(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<Self::Value, E> {
+                Ok(StrengthValue::Fixed(v as f64))
+            }
+            fn visit_none<E: serde::de::Error>(self) -> std::result::Result<Self::Value, E> {
+                Ok(StrengthValue::Fixed(f64::INFINITY))
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> std::result::Result<Self::Value, E> {
+                Ok(StrengthValue::Fixed(f64::INFINITY))
+            }
+            fn visit_some<D2: serde::Deserializer<'de>>(
+                self,
+                d: D2,
+            ) -> std::result::Result<Self::Value, D2::Error> {
+                d.deserialize_any(V)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
+                Distribution::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(StrengthValue::Drawn)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The scene form of [`Strength`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct StrengthWire {
+    compression: StrengthValue,
+    traction: StrengthValue,
+    shear: StrengthValue,
+}
+
+impl Default for StrengthWire {
+    fn default() -> Self {
+        Strength::default().into()
+    }
+}
+
+impl From<Strength> for StrengthWire {
+    fn from(s: Strength) -> Self {
+        let v = |x: f64, d: Option<Distribution>| match d {
+            Some(d) => StrengthValue::Drawn(d),
+            None => StrengthValue::Fixed(x),
+        };
+        StrengthWire {
+            compression: v(s.compression, s.scatter.compression),
+            traction: v(s.traction, s.scatter.traction),
+            shear: v(s.shear, s.scatter.shear),
+        }
+    }
+}
+
+impl From<StrengthWire> for Strength {
+    fn from(w: StrengthWire) -> Self {
+        let v = |x: StrengthValue| match x {
+            StrengthValue::Fixed(v) => (v, None),
+            StrengthValue::Drawn(d) => (d.mean(), Some(d)),
+        };
+        let (compression, c) = v(w.compression);
+        let (traction, t) = v(w.traction);
+        let (shear, s) = v(w.shear);
+        Strength {
+            compression,
+            traction,
+            shear,
+            scatter: Scatter {
+                compression: c,
+                traction: t,
+                shear: s,
+            },
+        }
+    }
 }
 
 impl Default for Strength {
@@ -49,6 +292,11 @@ impl Default for Strength {
             compression: 5.0e5,
             traction: 5.0e5,
             shear: 6.0e5,
+            scatter: Scatter {
+                compression: None,
+                traction: None,
+                shear: None,
+            },
         }
     }
 }
@@ -59,22 +307,62 @@ impl Strength {
         compression: f64::INFINITY,
         traction: f64::INFINITY,
         shear: f64::INFINITY,
+        scatter: Scatter {
+            compression: None,
+            traction: None,
+            shear: None,
+        },
     };
+
+    /// Fixed strengths `Rnc`, `Rnt`, `Rs` \[N\], without scatter.
+    pub const fn fixed(compression: f64, traction: f64, shear: f64) -> Strength {
+        Strength {
+            compression,
+            traction,
+            shear,
+            scatter: Scatter {
+                compression: None,
+                traction: None,
+                shear: None,
+            },
+        }
+    }
 }
 
-/// Infinite strengths are written as `.inf` would not survive JSON; they are
-/// serialized as `null` and read back from `null`, `.inf` or a number.
+/// How the three strengths of one bond are drawn (docs/theory.md §13.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Correlation {
+    /// Each strength from its own uniform quantile (default).
+    #[default]
+    Independent,
+    /// The three from one quantile: a bond that is weak is weak in every mode.
+    Same,
+}
+
+/// The failure criterion of a bond (docs/theory.md §4.1 and §13.4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Envelope {
+    /// The paper's three independent limits `Fn ≥ Rnc`, `Fn ≤ −Rnt`,
+    /// `|Ft| ≥ Rs` (eq. (17), default).
+    #[default]
+    Independent,
+    /// The coupled limit `(Fn/Rn)² + (Ft/Rs)² ≥ 1` with `Rn = Rnc` for
+    /// `Fn ≥ 0` and `Rn = Rnt` for `Fn < 0` (eq. (73)).
+    Elliptic,
+}
+
+/// Infinite strengths are written as `null` (`.inf` would not survive
+/// JSON); [`StrengthValue`] reads them back from `null`, `.inf` or a number.
 mod inf_as_null {
-    use serde::{Deserialize, Deserializer, Serializer};
+    use serde::Serializer;
     pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
         if v.is_infinite() && *v > 0.0 {
             s.serialize_none()
         } else {
             s.serialize_f64(*v)
         }
-    }
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
     }
 }
 
@@ -85,8 +373,40 @@ mod inf_as_null {
 pub struct Bond {
     /// Bond stiffness `knb`, `ktb` [N/m].
     pub stiffness: Stiffness,
-    /// Strengths `Rnc`, `Rnt`, `Rs` \[N\].
+    /// Strengths `Rnc`, `Rnt`, `Rs` \[N\], fixed or drawn.
     pub strength: Strength,
+    /// Whether the three drawn strengths of one bond are independent or
+    /// share one quantile (docs/theory.md §13.1).
+    #[serde(skip_serializing_if = "is_default")]
+    pub correlation: Correlation,
+    /// Probability in `[0, 1]` that a bond exists (default 1), drawn for
+    /// bond 1 and bond 2 of each cell. A missing bond is an unbonded
+    /// contact from the start (docs/theory.md §13.2).
+    #[serde(skip_serializing_if = "is_one")]
+    pub fraction: f64,
+    /// Seed of the draws (docs/theory.md §13.3).
+    #[serde(skip_serializing_if = "is_default")]
+    pub seed: u64,
+    /// The failure criterion: the paper's independent limits or the
+    /// elliptic envelope (docs/theory.md §13.4).
+    #[serde(skip_serializing_if = "is_default")]
+    pub envelope: Envelope,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
+impl Bond {
+    /// True when the bonds are drawn (a strength distribution or a
+    /// fraction below 1): each cell then carries its own strengths.
+    pub fn is_random(&self) -> bool {
+        !self.strength.scatter.is_none() || self.fraction != 1.0
+    }
 }
 
 impl Default for Bond {
@@ -99,6 +419,10 @@ impl Default for Bond {
                 tangential: 2.4e8,
             },
             strength: Strength::default(),
+            correlation: Correlation::Independent,
+            fraction: 1.0,
+            seed: 0,
+            envelope: Envelope::Independent,
         }
     }
 }
@@ -191,6 +515,14 @@ pub struct Fabric {
     pub anisotropy: Anisotropy,
     /// Cell-volume convention.
     pub cell_volume: CellVolume,
+    /// Cells `k` per orientation (default 1), each of weight `w/k` with
+    /// its own draws (docs/theory.md §13.3, eq. (72)).
+    #[serde(skip_serializing_if = "is_one_usize")]
+    pub cells_per_direction: usize,
+}
+
+fn is_one_usize(v: &usize) -> bool {
+    *v == 1
 }
 
 impl Default for Fabric {
@@ -201,6 +533,7 @@ impl Default for Fabric {
             directions: 360,
             anisotropy: Anisotropy::default(),
             cell_volume: CellVolume::Hexagon,
+            cells_per_direction: 1,
         }
     }
 }
@@ -941,6 +1274,23 @@ impl Material {
                     ));
                 }
             }
+            let sc = &b.strength.scatter;
+            for (k, d) in [
+                ("compression", sc.compression),
+                ("traction", sc.traction),
+                ("shear", sc.shear),
+            ] {
+                if let Some(d) = d {
+                    d.validate(&format!("material.bond.strength.{k}"))?;
+                }
+            }
+            if !(0.0..=1.0).contains(&b.fraction) {
+                return Err(HbondError::invalid(
+                    "material.bond.fraction",
+                    b.fraction,
+                    "a probability that a bond exists must lie in [0, 1]",
+                ));
+            }
         }
         Ok(())
     }
@@ -982,6 +1332,30 @@ impl Fabric {
                 "fabric.directions",
                 self.directions,
                 "at most 4194304 orientations",
+            ));
+        }
+        if self.cells_per_direction == 0 {
+            return Err(HbondError::invalid(
+                "fabric.cells_per_direction",
+                0,
+                "each orientation needs at least 1 cell",
+            ));
+        }
+        if self.cells_per_direction > 1 << 16 {
+            return Err(HbondError::invalid(
+                "fabric.cells_per_direction",
+                self.cells_per_direction,
+                "at most 65536 cells per orientation",
+            ));
+        }
+        if self.directions.saturating_mul(self.cells_per_direction) > 1 << 24 {
+            return Err(HbondError::invalid(
+                "fabric.cells_per_direction",
+                self.cells_per_direction,
+                format!(
+                    "directions × cells_per_direction = {} × {} exceeds 16777216 cells",
+                    self.directions, self.cells_per_direction
+                ),
             ));
         }
         finite("fabric.anisotropy.amplitude", self.anisotropy.amplitude)?;
@@ -1079,7 +1453,7 @@ pub fn validate_reachable(material: &Material, stages: &[Stage]) -> Result<()> {
     let tensionless = material
         .bond
         .as_ref()
-        .is_none_or(|b| b.strength.traction == 0.0);
+        .is_none_or(|b| b.strength.traction == 0.0 || b.fraction == 0.0);
     if !tensionless {
         return Ok(());
     }

@@ -560,6 +560,53 @@ impl Point {
     }
 }
 
+/// Refuse what the points' generic kernel (`points/kernel.rs`, the dual
+/// numbers of the consistent tangent) does not model: drawn strengths,
+/// missing bonds, replicas and the elliptic envelope (docs/theory.md §13)
+/// are [`Model`] options only.
+fn unsupported(material: &Material, fabric: &Fabric) -> Result<()> {
+    if let Some(b) = &material.bond {
+        let sc = &b.strength.scatter;
+        for (k, d) in [
+            ("compression", sc.compression),
+            ("traction", sc.traction),
+            ("shear", sc.shear),
+        ] {
+            if d.is_some() {
+                return Err(HbondError::invalid(
+                    format!("material.bond.strength.{k}"),
+                    "a distribution",
+                    "Points (the finite-element material points) take fixed strengths only; \
+                     strength scatter is a Model option (scale strengths per point with \
+                     set_strength_factors)",
+                ));
+            }
+        }
+        if b.fraction != 1.0 {
+            return Err(HbondError::invalid(
+                "material.bond.fraction",
+                b.fraction,
+                "Points take fully bonded cells only; a bonded fraction below 1 is a Model option",
+            ));
+        }
+        if b.envelope != crate::params::Envelope::Independent {
+            return Err(HbondError::invalid(
+                "material.bond.envelope",
+                "elliptic",
+                "Points take the independent limits only; the elliptic envelope is a Model option",
+            ));
+        }
+    }
+    if fabric.cells_per_direction != 1 {
+        return Err(HbondError::invalid(
+            "fabric.cells_per_direction",
+            fabric.cells_per_direction,
+            "Points take one cell per orientation; replicas are a Model option",
+        ));
+    }
+    Ok(())
+}
+
 impl Points {
     /// `n` points of a validated material, fabric and numerics, every one at
     /// zero stress with the initial cells of docs/theory.md eq. (5).
@@ -625,6 +672,7 @@ impl Points {
         orient: Orientations,
         v0: f64,
     ) -> Result<Points> {
+        unsupported(&material, &fabric)?;
         #[cfg(feature = "parallel")]
         let pool = match numerics.threads {
             0 | 1 => None,

@@ -75,6 +75,24 @@ pub struct FailureEvent {
 pub struct CellView {
     /// Orientation index.
     pub orientation_index: usize,
+    /// Replica `r` of the orientation (0 … `cells_per_direction − 1`).
+    pub replica: usize,
+    /// Whether bond 1 exists (docs/theory.md §13.2).
+    pub bonded1: bool,
+    /// Whether bond 2 exists.
+    pub bonded2: bool,
+    /// Drawn `Rnc` of bond 1 \[N\] (0 for a missing bond).
+    pub rnc1: f64,
+    /// Drawn `Rnt` of bond 1 \[N\].
+    pub rnt1: f64,
+    /// Drawn `Rs` of bond 1 \[N\].
+    pub rs1: f64,
+    /// Drawn `Rnc` of bond 2 \[N\].
+    pub rnc2: f64,
+    /// Drawn `Rnt` of bond 2 \[N\].
+    pub rnt2: f64,
+    /// Drawn `Rs` of bond 2 \[N\] (contact 2 carries no tangential force).
+    pub rs2: f64,
     /// Orientation `θ` \[deg\].
     pub orientation_deg: f64,
     /// `d1` \[m\].

@@ -44,7 +44,10 @@
 use crate::cells::CellArrays;
 use crate::error::HbondError;
 use crate::model::Matrix3;
-use crate::params::{Bond, Fabric, Material, Numerics, Stiffness, Strength};
+use crate::params::{
+    Anisotropy, Bond, CellVolume, Correlation, Distribution, Envelope, Fabric, Material, Numerics,
+    Scatter, Stiffness, Strength,
+};
 use crate::points::Points;
 use crate::record::FailureEvent;
 use crate::Model;
@@ -55,7 +58,7 @@ use thiserror::Error;
 pub const MAGIC: [u8; 8] = *b"HBONDSNP";
 
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u16 = 1;
+pub const FORMAT_VERSION: u16 = 2;
 
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 27;
@@ -215,9 +218,80 @@ fn decode<'a, T: Deserialize<'a>>(payload: &'a [u8]) -> Result<T, SnapshotError>
     Ok(v)
 }
 
-/// A bond: stiffness (normal, tangential) and strengths (compression,
-/// traction, shear).
-type BondRepr = ((f64, f64), (f64, f64, f64));
+/// A bond: stiffness (normal, tangential), strengths (compression,
+/// traction, shear) and the draws (docs/theory.md §13).
+type BondRepr = ((f64, f64), (f64, f64, f64), DrawsRepr);
+
+/// A distribution as (kind, first, second parameter): 0 Weibull (scale,
+/// modulus), 1 lognormal (mean, cov), 2 normal (mean, std), 3 uniform
+/// (min, max).
+type DistRepr = (u8, f64, f64);
+
+/// The drawn part of a bond: the three distributions, the correlation
+/// (0 independent, 1 same), the fraction, the seed and the envelope (0
+/// independent, 1 elliptic).
+type DrawsRepr = ([Option<DistRepr>; 3], u8, f64, u64, u8);
+
+fn dist_repr(d: Option<Distribution>) -> Option<DistRepr> {
+    d.map(|d| match d {
+        Distribution::Weibull { scale, modulus } => (0, scale, modulus),
+        Distribution::Lognormal { mean, cov } => (1, mean, cov),
+        Distribution::Normal { mean, std } => (2, mean, std),
+        Distribution::Uniform { min, max } => (3, min, max),
+    })
+}
+
+fn dist_of(r: Option<DistRepr>) -> Option<Distribution> {
+    r.map(|(k, a, b)| match k {
+        0 => Distribution::Weibull {
+            scale: a,
+            modulus: b,
+        },
+        1 => Distribution::Lognormal { mean: a, cov: b },
+        2 => Distribution::Normal { mean: a, std: b },
+        // An unknown kind is refused by validation (a uniform of NaN).
+        3 => Distribution::Uniform { min: a, max: b },
+        _ => Distribution::Uniform {
+            min: f64::NAN,
+            max: f64::NAN,
+        },
+    })
+}
+
+/// [`Fabric`] as the snapshot stores it: every field, always (its own serde
+/// form leaves defaults out of a scene).
+#[derive(Serialize, Deserialize)]
+struct FabricRepr {
+    opening_angle_deg: f64,
+    directions: u64,
+    anisotropy: Anisotropy,
+    cell_volume: CellVolume,
+    cells_per_direction: u64,
+}
+
+impl From<&Fabric> for FabricRepr {
+    fn from(f: &Fabric) -> Self {
+        FabricRepr {
+            opening_angle_deg: f.opening_angle_deg,
+            directions: f.directions as u64,
+            anisotropy: f.anisotropy,
+            cell_volume: f.cell_volume,
+            cells_per_direction: f.cells_per_direction as u64,
+        }
+    }
+}
+
+impl From<FabricRepr> for Fabric {
+    fn from(r: FabricRepr) -> Self {
+        Fabric {
+            opening_angle_deg: r.opening_angle_deg,
+            directions: usize::try_from(r.directions).unwrap_or(usize::MAX),
+            anisotropy: r.anisotropy,
+            cell_volume: r.cell_volume,
+            cells_per_direction: usize::try_from(r.cells_per_direction).unwrap_or(usize::MAX),
+        }
+    }
+}
 
 /// [`Material`] in a form a non-self-describing format round-trips (its own
 /// serde form writes an infinite strength as `null`, for JSON and YAML).
@@ -245,6 +319,23 @@ impl From<&Material> for MaterialRepr {
                         b.strength.traction,
                         b.strength.shear,
                     ),
+                    (
+                        [
+                            dist_repr(b.strength.scatter.compression),
+                            dist_repr(b.strength.scatter.traction),
+                            dist_repr(b.strength.scatter.shear),
+                        ],
+                        match b.correlation {
+                            Correlation::Independent => 0,
+                            Correlation::Same => 1,
+                        },
+                        b.fraction,
+                        b.seed,
+                        match b.envelope {
+                            Envelope::Independent => 0,
+                            Envelope::Elliptic => 1,
+                        },
+                    ),
                 )
             }),
         }
@@ -261,17 +352,37 @@ impl From<MaterialRepr> for Material {
             },
             friction_angle_deg: r.friction_angle_deg,
             rotation_constraint: r.rotation_constraint,
-            bond: r.bond.map(|((kn, kt), (c, t, s))| Bond {
-                stiffness: Stiffness {
-                    normal: kn,
-                    tangential: kt,
+            bond: r.bond.map(
+                |((kn, kt), (c, t, s), (d, corr, fraction, seed, env))| Bond {
+                    stiffness: Stiffness {
+                        normal: kn,
+                        tangential: kt,
+                    },
+                    strength: Strength {
+                        compression: c,
+                        traction: t,
+                        shear: s,
+                        scatter: Scatter {
+                            compression: dist_of(d[0]),
+                            traction: dist_of(d[1]),
+                            shear: dist_of(d[2]),
+                        },
+                    },
+                    correlation: if corr == 0 {
+                        Correlation::Independent
+                    } else {
+                        Correlation::Same
+                    },
+                    // An unknown fraction code is refused by validation.
+                    fraction: if corr > 1 { f64::NAN } else { fraction },
+                    seed,
+                    envelope: if env == 0 {
+                        Envelope::Independent
+                    } else {
+                        Envelope::Elliptic
+                    },
                 },
-                strength: Strength {
-                    compression: c,
-                    traction: t,
-                    shear: s,
-                },
-            }),
+            ),
         }
     }
 }
@@ -279,7 +390,7 @@ impl From<MaterialRepr> for Material {
 #[derive(Serialize, Deserialize)]
 struct ModelRepr {
     material: MaterialRepr,
-    fabric: Fabric,
+    fabric: FabricRepr,
     numerics: Numerics,
     mirrored: bool,
     cells: CellArrays,
@@ -302,7 +413,7 @@ struct PointRepr {
 #[derive(Serialize, Deserialize)]
 struct PointsRepr {
     material: MaterialRepr,
-    fabric: Fabric,
+    fabric: FabricRepr,
     numerics: Numerics,
     points: Vec<PointRepr>,
 }
@@ -356,7 +467,7 @@ impl Model {
         let (tangent, label) = self.snapshot_extra();
         let repr = ModelRepr {
             material: self.material().into(),
-            fabric: self.fabric().clone(),
+            fabric: self.fabric().into(),
             numerics: self.numerics().clone(),
             mirrored: self.orientations().mirrored,
             cells: self.cell_arrays().clone(),
@@ -382,7 +493,7 @@ impl Model {
         check_cells(&r.cells, n, "the model")?;
         Ok(Model::restore(
             r.material.into(),
-            r.fabric,
+            r.fabric.into(),
             r.numerics,
             r.mirrored,
             r.cells,
@@ -403,7 +514,7 @@ impl Points {
     pub fn to_bytes(&self) -> Vec<u8> {
         let repr = PointsRepr {
             material: (&self.material).into(),
-            fabric: self.fabric.clone(),
+            fabric: (&self.fabric).into(),
             numerics: self.numerics.clone(),
             points: self
                 .points
@@ -425,7 +536,7 @@ impl Points {
     /// wrong-version bytes give a [`SnapshotError`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Points, SnapshotError> {
         let r: PointsRepr = decode(unframe(bytes, b'P')?)?;
-        let mut base = Points::new(r.material.into(), r.fabric, r.numerics, 0)?;
+        let mut base = Points::new(r.material.into(), r.fabric.into(), r.numerics, 0)?;
         let n = base.cells_per_point();
         for (i, p) in r.points.into_iter().enumerate() {
             check_cells(&p.cells, n, &format!("point {i}"))?;

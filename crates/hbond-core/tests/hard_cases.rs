@@ -308,11 +308,8 @@ fn cyclic_reversals_dissipate_energy_and_do_not_drift() {
         rotation_constraint: false,
         ..material()
     };
-    elastic.bond.as_mut().unwrap().strength = Strength {
-        compression: f64::INFINITY,
-        traction: f64::INFINITY,
-        shear: f64::INFINITY,
-    };
+    elastic.bond.as_mut().unwrap().strength =
+        Strength::fixed(f64::INFINITY, f64::INFINITY, f64::INFINITY);
     let en = run_energy(elastic.clone(), Numerics::default(), &stages);
     let emax = en.rows.iter().map(|r| r[2]).fold(0.0, f64::max);
     for (k, r) in en.rows.iter().enumerate() {
@@ -484,11 +481,7 @@ fn extreme_stiffness_ratios_and_scales() {
 fn zero_strengths_break_at_once_and_equal_the_unbonded_specimen() {
     let n = 36;
     let mut zero = material();
-    zero.bond.as_mut().unwrap().strength = Strength {
-        compression: 0.0,
-        traction: 0.0,
-        shear: 0.0,
-    };
+    zero.bond.as_mut().unwrap().strength = Strength::fixed(0.0, 0.0, 0.0);
     let stages = [iso(1e5, 20), biaxial(100, 0.05)];
     let a = run_ok(zero, fabric(n), &stages);
     let b = run_ok(unbonded(), fabric(n), &stages);

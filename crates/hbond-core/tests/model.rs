@@ -124,11 +124,7 @@ fn negligible_bonds_equal_the_unbonded_specimen() {
     let stages = biaxial_test(200, 0.04);
     let mut weak = material();
     weak.bond = weak.bond.map(|mut b| {
-        b.strength = Strength {
-            compression: 1e-9,
-            traction: 1e-9,
-            shear: 1e-9,
-        };
+        b.strength = Strength::fixed(1e-9, 1e-9, 1e-9);
         b
     });
     let unbonded = Material {

@@ -98,11 +98,8 @@ fn material() -> impl Strategy<Value = Material> {
                         normal: knb,
                         tangential: knb * 10f64.powf(lt),
                     },
-                    strength: Strength {
-                        compression: rnc,
-                        traction: rnt,
-                        shear: rs,
-                    },
+                    strength: Strength::fixed(rnc, rnt, rs),
+                    ..Bond::default()
                 }
             }),
         })
@@ -129,6 +126,7 @@ fn fabric() -> impl Strategy<Value = Fabric> {
                 direction_deg: dir,
             },
             cell_volume: vol,
+            cells_per_direction: 1,
         })
 }
 

@@ -22,11 +22,8 @@ pub fn material() -> Material {
         rotation_constraint: true,
         bond: Some(Bond {
             stiffness,
-            strength: Strength {
-                compression: 5.0e5,
-                traction: 5.0e5,
-                shear: 6.0e5,
-            },
+            strength: Strength::fixed(5.0e5, 5.0e5, 6.0e5),
+            ..Bond::default()
         }),
     }
 }
@@ -61,6 +58,7 @@ pub fn fabric(n: usize) -> Fabric {
             direction_deg: 0.0,
         },
         cell_volume: CellVolume::Hexagon,
+        cells_per_direction: 1,
     }
 }
 
