@@ -65,6 +65,9 @@ impl Value<'_> {
 pub trait Column {
     /// Its kind.
     const KIND: Kind;
+    /// Whether a float value must be finite (an infinite [`Limit`] may be
+    /// written).
+    const FINITE: bool = true;
     /// Its value.
     fn value(&self) -> Value<'_>;
 }
@@ -87,6 +90,20 @@ impl Column for u8 {
     const KIND: Kind = Kind::Int;
     fn value(&self) -> Value<'_> {
         Value::Int(u64::from(*self))
+    }
+}
+
+/// A bond strength \[N\] in a row: `inf` for a bond that never fails in
+/// that mode, which a CSV writes as `inf` and reads back.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Limit(pub f64);
+
+impl Column for Limit {
+    const KIND: Kind = Kind::Float;
+    const FINITE: bool = false;
+    fn value(&self) -> Value<'_> {
+        Value::Float(self.0)
     }
 }
 
@@ -126,6 +143,8 @@ pub trait Row: Serialize + DeserializeOwned + Clone {
     const COLUMNS: &'static [&'static str];
     /// The kind of each column.
     const KINDS: &'static [Kind];
+    /// Whether each column's floats must be finite.
+    const FINITE: &'static [bool];
     /// The values, in the order of [`Row::COLUMNS`].
     fn values(&self) -> Vec<Value<'_>>;
     /// The global step of the row, for error messages.
@@ -141,7 +160,7 @@ pub trait Row: Serialize + DeserializeOwned + Clone {
         let mut out = Vec::with_capacity(values.len());
         for (k, v) in values.into_iter().enumerate() {
             if let Value::Float(x) = v {
-                if !x.is_finite() {
+                if !x.is_finite() && (Self::FINITE[k] || x.is_nan() || x < 0.0) {
                     return Err(OutputError::NonFinite {
                         file: Self::FILE,
                         column: Self::COLUMNS[k],
@@ -181,6 +200,7 @@ macro_rules! row {
             const FILE: &'static str = $file;
             const COLUMNS: &'static [&'static str] = &[$( stringify!($field) ),*];
             const KINDS: &'static [Kind] = &[$( <$ty as Column>::KIND ),*];
+            const FINITE: &'static [bool] = &[$( <$ty as Column>::FINITE ),*];
             fn values(&self) -> Vec<Value<'_>> {
                 vec![$( Column::value(&self.$field) ),*]
             }
@@ -284,6 +304,8 @@ row! {
         pub step: usize,
         /// The cell's actual orientation θ \[deg\].
         pub orientation_deg: f64,
+        /// The replica of the orientation (0 … `cells_per_direction − 1`).
+        pub replica: usize,
         /// Branch length of contact 1 \[m\].
         pub d1: f64,
         /// Branch length of contact 2 \[m\].
@@ -306,6 +328,23 @@ row! {
         pub eps_t: f64,
         /// Whether the cell has collapsed.
         pub collapsed: bool,
+        /// Whether bond 1 exists (docs/theory.md §13.2).
+        pub bonded1: bool,
+        /// Whether bond 2 exists.
+        pub bonded2: bool,
+        /// Drawn `Rnc` of bond 1 \[N\] (0 for a missing bond, `inf` for
+        /// a bond that never fails this way).
+        pub rnc1: Limit,
+        /// Drawn `Rnt` of bond 1 \[N\].
+        pub rnt1: Limit,
+        /// Drawn `Rs` of bond 1 \[N\].
+        pub rs1: Limit,
+        /// Drawn `Rnc` of bond 2 \[N\].
+        pub rnc2: Limit,
+        /// Drawn `Rnt` of bond 2 \[N\].
+        pub rnt2: Limit,
+        /// Drawn `Rs` of bond 2 \[N\] (contact 2 carries no tangential force).
+        pub rs2: Limit,
     }
 }
 
@@ -426,6 +465,7 @@ impl CellRow {
             stage: stage.to_string(),
             step,
             orientation_deg: c.orientation_deg,
+            replica: c.replica,
             d1: c.d1,
             d2: c.d2,
             alpha_deg: c.alpha_deg,
@@ -437,6 +477,14 @@ impl CellRow {
             eps_n: c.eps_n,
             eps_t: c.eps_t,
             collapsed: c.collapsed,
+            bonded1: c.bonded1,
+            bonded2: c.bonded2,
+            rnc1: Limit(c.rnc1),
+            rnt1: Limit(c.rnt1),
+            rs1: Limit(c.rs1),
+            rnc2: Limit(c.rnc2),
+            rnt2: Limit(c.rnt2),
+            rs2: Limit(c.rs2),
         }
     }
 }
@@ -528,7 +576,43 @@ mod tests {
             ]
         );
         assert_eq!(HistoryRow::COLUMNS.len(), HistoryRow::KINDS.len());
-        assert_eq!(CellRow::KINDS[9], Kind::Text);
+        assert_eq!(CellRow::KINDS[10], Kind::Text);
+        let tail = &CellRow::COLUMNS[CellRow::COLUMNS.len() - 8..];
+        assert_eq!(
+            tail,
+            ["bonded1", "bonded2", "rnc1", "rnt1", "rs1", "rnc2", "rnt2", "rs2"]
+        );
+        assert_eq!(CellRow::COLUMNS[3], "replica");
+    }
+
+    /// An unbreakable bond's strength is written as `inf` and read back;
+    /// a NaN strength, or any non-finite force, is still refused.
+    #[test]
+    fn an_infinite_strength_is_written_and_a_nan_refused() {
+        let m = hbond_core::Model::new(
+            hbond_core::params::Material::default(),
+            hbond_core::params::Fabric {
+                directions: 4,
+                ..Default::default()
+            },
+            hbond_core::params::Numerics::default(),
+        )
+        .unwrap();
+        let mut row = CellRow::new("s", 0, &m.cell(0));
+        row.rs2 = Limit(f64::INFINITY);
+        let rec = row.record().unwrap();
+        assert_eq!(rec[CellRow::COLUMNS.len() - 1], "inf");
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("cells.csv");
+        let text = format!("{}\n{}\n", CellRow::COLUMNS.join(","), rec.join(","));
+        std::fs::write(&p, text).unwrap();
+        let back = read::<CellRow>(&p).unwrap();
+        assert_eq!(back, vec![row.clone()]);
+        row.rnc1 = Limit(f64::NAN);
+        assert!(row.record().is_err());
+        row.rnc1 = Limit(1.0);
+        row.fn1 = f64::INFINITY;
+        assert!(row.record().is_err());
     }
 
     #[test]

@@ -110,7 +110,10 @@ impl Session<'_, '_> {
             let crows: Vec<CellRow> = self
                 .tracked
                 .iter()
-                .map(|&i| CellRow::new(name, row.step, &model.cell(i)))
+                .flat_map(|&i| {
+                    (0..model.fabric().cells_per_direction)
+                        .map(move |r| CellRow::new(name, row.step, &model.cell_replica(i, r)))
+                })
                 .collect();
             (Some(row), crows)
         } else {

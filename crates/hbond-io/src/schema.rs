@@ -48,14 +48,27 @@ pub const KEYS: &[Key] = &[
     k("material.bond", "mapping or null", "(the bond below)", "-", "The solid bond; `null` for an unbonded specimen."),
     k("material.bond.stiffness.normal", "float > 0", "", "N/m", "Bond normal stiffness `knb`, in series with the particles."),
     k("material.bond.stiffness.tangential", "float > 0", "", "N/m", "Bond tangential stiffness `ktb`."),
-    k("material.bond.strength.compression", "float >= 0 or null", "", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`; `null` or `.inf`: never."),
-    k("material.bond.strength.traction", "float >= 0 or null", "", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`; `null` or `.inf`: never."),
-    k("material.bond.strength.shear", "float >= 0 or null", "", "N", "Shear strength `Rs` (contact 1): the bond fails when the magnitude of `Ft` reaches `Rs`; `null` or `.inf`: never."),
+    k("material.bond.strength.compression", "float >= 0, null or a distribution", "", "N", "Compressive strength `Rnc`: the bond fails when `Fn >= Rnc`; `null` or `.inf`: never. A mapping with a `distribution` key instead draws each bond's strength (docs/theory.md §13.1, eqs. (67)–(70))."),
+    k("material.bond.strength.traction", "float >= 0, null or a distribution", "", "N", "Tensile strength `Rnt`, a magnitude: the bond fails when `Fn <= -Rnt`; `null` or `.inf`: never; or a distribution, as `compression`."),
+    k("material.bond.strength.shear", "float >= 0, null or a distribution", "", "N", "Shear strength `Rs` (contact 1): the bond fails when the magnitude of `Ft` reaches `Rs`; `null` or `.inf`: never; or a distribution, as `compression`."),
+    k("material.bond.strength.<mode>.distribution", "weibull, lognormal, normal or uniform", "required (a distribution)", "-", "The distribution of one strength (`<mode>` is `compression`, `traction` or `shear`): `{distribution: weibull, scale: S, modulus: m}` (eq. (67), mean `S Γ(1 + 1/m)`), `{distribution: lognormal, mean: M, cov: c}` (eq. (68)), `{distribution: normal, mean: M, std: s}`, truncated at zero by redrawing (eq. (69)), or `{distribution: uniform, min: a, max: b}` (eq. (70))."),
+    k("material.bond.strength.<mode>.scale", "float > 0", "required (weibull)", "N", "Weibull: the scale `S`."),
+    k("material.bond.strength.<mode>.modulus", "float > 0", "required (weibull)", "-", "Weibull: the modulus `m`; the larger, the narrower (`m → ∞` is a fixed strength `S`)."),
+    k("material.bond.strength.<mode>.mean", "float > 0", "required (lognormal, normal)", "N", "Lognormal, normal: the mean `M` (of the untruncated normal)."),
+    k("material.bond.strength.<mode>.cov", "float > 0", "required (lognormal)", "-", "Lognormal: the coefficient of variation `c` of the strength."),
+    k("material.bond.strength.<mode>.std", "float >= 0", "required (normal)", "N", "Normal: the standard deviation `s`."),
+    k("material.bond.strength.<mode>.min", "float >= 0", "required (uniform)", "N", "Uniform: the lower bound `a`."),
+    k("material.bond.strength.<mode>.max", "float >= min", "required (uniform)", "N", "Uniform: the upper bound `b`."),
+    k("material.bond.correlation", "independent or same", "independent", "-", "Drawn strengths of one bond: each from its own quantile, or the three from one quantile (a bond weak in one mode is weak in every mode; docs/theory.md §13.1)."),
+    k("material.bond.fraction", "float in [0, 1]", "1", "-", "Probability that a bond exists, drawn for bond 1 and bond 2 of each cell; a missing bond is an unbonded contact from the start (docs/theory.md §13.2, eq. (71))."),
+    k("material.bond.seed", "unsigned integer", "0", "-", "Seed of the draws; each draw is a pure function of the seed, the orientation, the replica and the bond (docs/theory.md §13.3)."),
+    k("material.bond.envelope", "independent or elliptic", "independent", "-", "Bond failure criterion: the paper's three independent limits, or the coupled `(Fn/Rn)² + (Ft/Rs)² >= 1` with `Rn = Rnc` for `Fn >= 0` and `Rnt` for `Fn < 0` (docs/theory.md §13.4, eqs. (73)–(76))."),
     k("fabric.opening_angle_deg", "float in (30, 90)", "", "deg", "Initial opening angle `α0` of the cells."),
     k("fabric.directions", "integer >= 2", "", "-", "Number `N` of cell orientations `θi = iπ/N`."),
     k("fabric.anisotropy.amplitude", "float in [0, 1)", "", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
     k("fabric.anisotropy.direction_deg", "float", "", "deg", "Direction `θa` of the most populated orientation."),
     k("fabric.cell_volume", "hexagon, box_in, box_out or polygon", "", "-", "Cell-volume convention (docs/theory.md §8): the 2011 H-model's hexagon l1 (l2 − 2r cos α), which is not the hexagon's area, the box through the grain centres, the box around the grains, or the true area of the hexagon through the centres (hbond's variant)."),
+    k("fabric.cells_per_direction", "integer >= 1", "1", "-", "Cells `k` per orientation, each of weight `w/k` with its own draws (docs/theory.md §13.3, eq. (72)); with drawn strengths, `k > 1` smooths the response in θ."),
     k("numerics.scheme", "event or plain", "", "-", "`event` locates every contact event inside an increment; `plain` tests the limits at its end."),
     k("numerics.stress_tolerance", "float in (0, 1)", "", "-", "Relative tolerance on the controlled stresses."),
     k("numerics.max_events_per_step", "integer in [1, 1000]", "", "-", "Cap on the events located in one cell in one increment."),
@@ -238,7 +251,9 @@ mod tests {
             text.contains("| `fabric.directions` | integer >= 2 | `360` |"),
             "{text}"
         );
-        assert!(text.contains("| `material.bond.strength.shear` | float >= 0 or null | `6e5` |"));
+        assert!(text.contains(
+            "| `material.bond.strength.shear` | float >= 0, null or a distribution | `6e5` |"
+        ));
     }
 
     /// Every stage key of every stage type is documented.
@@ -298,6 +313,8 @@ mod tests {
             "numerics.scheme",
             "numerics.kinematics",
             "numerics.symmetry",
+            "material.bond.correlation",
+            "material.bond.envelope",
         ] {
             let documented: Vec<String> = key(path)
                 .ty

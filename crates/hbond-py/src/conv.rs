@@ -186,8 +186,9 @@ pub(crate) fn table<'py, R: Row>(py: Python<'py>, rows: &[R]) -> PyResult<Bound<
 }
 
 /// Columns of [`cell_views`].
-pub(crate) const CELL_VIEW_COLUMNS: [&str; 15] = [
+pub(crate) const CELL_VIEW_COLUMNS: [&str; 24] = [
     "orientation_index",
+    "replica",
     "orientation_deg",
     "d1",
     "d2",
@@ -202,14 +203,24 @@ pub(crate) const CELL_VIEW_COLUMNS: [&str; 15] = [
     "collapsed",
     "failed1",
     "failed2",
+    "bonded1",
+    "bonded2",
+    "rnc1",
+    "rnt1",
+    "rs1",
+    "rnc2",
+    "rnt2",
+    "rs2",
 ];
 
-/// Every orientation of a model, one entry per column of [`CELL_VIEW_COLUMNS`].
+/// Every cell of a model (each orientation, each replica), one entry per
+/// column of [`CELL_VIEW_COLUMNS`].
 pub(crate) fn cell_views<'py>(py: Python<'py>, cells: &[CellView]) -> PyResult<Bound<'py, PyDict>> {
     let f = |g: &dyn Fn(&CellView) -> f64| floats(py, cells.iter().map(g));
     let mode = |m: &Option<FailureMode>| m.map(FailureMode::as_str);
     let arrays = vec![
         ints(py, cells.iter().map(|c| c.orientation_index)),
+        ints(py, cells.iter().map(|c| c.replica)),
         f(&|c| c.orientation_deg),
         f(&|c| c.d1),
         f(&|c| c.d2),
@@ -224,6 +235,14 @@ pub(crate) fn cell_views<'py>(py: Python<'py>, cells: &[CellView]) -> PyResult<B
         bools(py, cells.iter().map(|c| c.collapsed)),
         strings(py, cells.iter().map(|c| mode(&c.failed1)))?,
         strings(py, cells.iter().map(|c| mode(&c.failed2)))?,
+        bools(py, cells.iter().map(|c| c.bonded1)),
+        bools(py, cells.iter().map(|c| c.bonded2)),
+        f(&|c| c.rnc1),
+        f(&|c| c.rnt1),
+        f(&|c| c.rs1),
+        f(&|c| c.rnc2),
+        f(&|c| c.rnt2),
+        f(&|c| c.rs2),
     ];
     dict(py, &CELL_VIEW_COLUMNS, arrays)
 }

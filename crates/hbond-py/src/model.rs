@@ -285,7 +285,11 @@ impl PyModel {
     /// ``alpha_deg``, the forces ``fn1``, ``ft1``, ``fn2``, the contact states
     /// ``contact1``, ``contact2`` (``bonded``, ``broken``, ``sliding``,
     /// ``open``), the meso-strains ``eps_n``, ``eps_t``, ``collapsed``, and
-    /// the failure modes ``failed1``, ``failed2`` (``None`` while intact).
+    /// the failure modes ``failed1``, ``failed2`` (``None`` while intact),
+    /// and the drawn bonds: ``replica`` (0 … ``cells_per_direction − 1``;
+    /// every replica is listed), ``bonded1``, ``bonded2`` and the strengths
+    /// ``rnc1``, ``rnt1``, ``rs1``, ``rnc2``, ``rnt2``, ``rs2`` (0 for a
+    /// missing bond, ``inf`` for an unbreakable one).
     fn cells<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let cells = self.with(py, |st| st.inner.cells())?;
         conv::cell_views(py, &cells)

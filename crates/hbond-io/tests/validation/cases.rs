@@ -138,6 +138,90 @@ pub fn cases() -> Vec<Case> {
             Some(4),
             &["-500000 is invalid", "must be ≥ 0", ".inf or omitted"],
         ),
+        // Strength distributions, the bonded fraction and the replicas
+        // (docs/theory.md §13).
+        case(
+            "Weibull modulus 0",
+            with_stages(&format!(
+                "material:\n{BOND}    strength: {{compression: {{distribution: weibull, scale: 5.0e5, modulus: 0}}}}\n"
+            )),
+            "material.bond.strength.compression.modulus",
+            None,
+            &["0 is invalid", "Weibull modulus must be > 0"],
+        ),
+        case(
+            "negative Weibull modulus",
+            with_stages(&format!(
+                "material:\n{BOND}    strength: {{shear: {{distribution: weibull, scale: 5.0e5, modulus: -2}}}}\n"
+            )),
+            "material.bond.strength.shear.modulus",
+            None,
+            &["-2 is invalid", "> 0"],
+        ),
+        case(
+            "lognormal cov 0",
+            with_stages(&format!(
+                "material:\n{BOND}    strength: {{traction: {{distribution: lognormal, mean: 5.0e5, cov: 0}}}}\n"
+            )),
+            "material.bond.strength.traction.cov",
+            None,
+            &["0 is invalid", "coefficient of variation must be > 0"],
+        ),
+        case(
+            "normal std < 0",
+            with_stages(&format!(
+                "material:\n{BOND}    strength: {{traction: {{distribution: normal, mean: 5.0e5, std: -1}}}}\n"
+            )),
+            "material.bond.strength.traction.std",
+            None,
+            &["-1 is invalid", "standard deviation must be ≥ 0"],
+        ),
+        case(
+            "uniform min > max",
+            with_stages(&format!(
+                "material:\n{BOND}    strength: {{shear: {{distribution: uniform, min: 7.0e5, max: 5.0e5}}}}\n"
+            )),
+            "material.bond.strength.shear.min",
+            None,
+            &["700000 is invalid", "must be ≤ max = 500000"],
+        ),
+        case(
+            "unknown distribution",
+            with_stages(&format!(
+                "material:\n{BOND}    strength: {{shear: {{distribution: gamma, mean: 5.0e5}}}}\n"
+            )),
+            "material.bond.strength.shear.distribution",
+            Some(4),
+            &["unknown value `gamma`", "`weibull`, `lognormal`, `normal`, `uniform`"],
+        ),
+        case(
+            "fraction above 1",
+            with_stages(&format!("material:\n{BOND}    fraction: 1.5\n")),
+            "material.bond.fraction",
+            None,
+            &["1.5 is invalid", "[0, 1]"],
+        ),
+        case(
+            "negative fraction",
+            with_stages(&format!("material:\n{BOND}    fraction: -0.25\n")),
+            "material.bond.fraction",
+            None,
+            &["-0.25 is invalid", "[0, 1]"],
+        ),
+        case(
+            "no cell per direction",
+            with_stages("fabric:\n  cells_per_direction: 0\n"),
+            "fabric.cells_per_direction",
+            None,
+            &["0 is invalid", "at least 1 cell"],
+        ),
+        case(
+            "unknown envelope",
+            with_stages(&format!("material:\n{BOND}    envelope: round\n")),
+            "material.bond.envelope",
+            None,
+            &["round", "independent", "elliptic"],
+        ),
         // A friction angle outside (0°, 90°).
         case(
             "friction angle 90°",

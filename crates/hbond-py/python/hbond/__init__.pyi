@@ -153,7 +153,10 @@ class Model:
     def __copy__(self) -> "Model": ...
     def __deepcopy__(self, memo: Any) -> "Model": ...
     def cells(self) -> _Table:
-        """The state of every orientation."""
+        """The state of every cell: each orientation and each of its
+        ``cells_per_direction`` replicas (column ``replica``), with the drawn
+        bonds ``bonded1``, ``bonded2``, ``rnc1``, ``rnt1``, ``rs1``, ``rnc2``,
+        ``rnt2``, ``rs2`` (0 for a missing bond)."""
         ...
     @property
     def material(self) -> Dict[str, Any]:
