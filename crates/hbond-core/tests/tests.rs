@@ -5,7 +5,9 @@
 //! - [`hard_cases`]: the hard cases of the model, each a named test;
 //! - [`loading`]: the loading paths and their stage controls;
 //! - [`proptest_paths`]: property tests on random parameters and paths;
-//! - [`points`]: the batched material points of a finite-element code.
+//! - [`points`]: the batched material points of a finite-element code;
+//! - [`scatter`]: strength scatter, bonded fraction, replicas and the
+//!   elliptic envelope.
 //!
 //! [`util`] holds the scene builders and the invariant checker they share.
 //! Run one module with `cargo test --release -p hbond-core --test tests
@@ -19,3 +21,4 @@ mod loading;
 mod model;
 mod points;
 mod proptest_paths;
+mod scatter;

@@ -405,3 +405,55 @@ fn secondary_contact_engages_under_transverse_compression() {
     }
     assert!(engaged);
 }
+
+/// Every failure the kernel locates on the elliptic envelope has its force
+/// on the envelope to 1e-9 (docs/theory.md eq. (76)): the kernel logs the
+/// force at each located failure (in unit tests only), along biaxial and
+/// shear paths of drawn strengths, mixing the three modes.
+#[test]
+fn located_elliptic_failures_are_on_the_envelope() {
+    use crate::params::{Distribution, Envelope, Fabric, Numerics};
+    ELLIPTIC_LOG.with(|l| l.borrow_mut().clear());
+    let mut m = Material::default();
+    let b = m.bond.as_mut().unwrap();
+    b.envelope = Envelope::Elliptic;
+    b.strength.scatter.shear = Some(Distribution::Uniform {
+        min: 2.0e5,
+        max: 9.0e5,
+    });
+    b.strength.scatter.traction = Some(Distribution::Uniform {
+        min: 1.0e5,
+        max: 6.0e5,
+    });
+    let fabric = Fabric {
+        directions: 60,
+        cells_per_direction: 2,
+        ..Fabric::default()
+    };
+    let n = Numerics {
+        threads: 1,
+        ..Numerics::default()
+    };
+    let mut modes = [0usize; 3];
+    for de in [[1e-4, -5e-5, 0.0], [-1e-4, 2e-4, 0.0], [2e-5, 0.0, 1e-4]] {
+        let mut model = crate::Model::new(m.clone(), fabric.clone(), n.clone()).unwrap();
+        for _ in 0..200 {
+            if model.strain_increment(de).is_err() {
+                break;
+            }
+        }
+        for f in model.failures() {
+            modes[f.mode.index()] += 1;
+        }
+    }
+    let log = ELLIPTIC_LOG.with(|l| l.borrow().clone());
+    assert!(log.len() > 100, "{} located failures", log.len());
+    assert!(modes.iter().all(|&k| k > 0), "every mode: {modes:?}");
+    let mut worst = 0.0f64;
+    for [f, t, rnc, rnt, rs] in log {
+        let (a, b) = elliptic_terms(f, t, rnc, rnt, rs);
+        worst = worst.max((a + b - 1.0).abs());
+    }
+    eprintln!("largest |g − 1| at a located elliptic failure: {worst:.2e}");
+    assert!(worst < 1e-9, "{worst}");
+}
