@@ -148,6 +148,38 @@ def test_cells_per_orientation():
     assert set(c["contact1"]) == {"bonded"} and all(f is None for f in c["failed1"])
 
 
+def test_cells_list_every_replica_with_its_drawn_bonds():
+    """`Model.cells()` lists every cell, each replica included, with the
+    drawn strengths (docs/theory.md §13)."""
+    bond = dict(BONDED["material"]["bond"])
+    bond["strength"] = {
+        "compression": {"distribution": "weibull", "scale": 5.0e5, "modulus": 5.0},
+        "traction": {"distribution": "lognormal", "mean": 5.0e5, "cov": 0.3},
+        "shear": 6.0e5,
+    }
+    bond["fraction"] = 0.5
+    bond["seed"] = 3
+    material = dict(BONDED["material"], bond=bond)
+    m = hbond.Model(material=material, fabric={"directions": 30, "cells_per_direction": 4})
+    m.run_stage(ISOTROPIC)
+    c = m.cells()
+    assert len(c["replica"]) == 120
+    assert sorted(set(c["replica"].tolist())) == [0, 1, 2, 3]
+    assert c["bonded1"].dtype == bool and 0 < c["bonded1"].sum() < 120
+    missing = ~c["bonded1"]
+    assert (c["rnc1"][missing] == 0).all() and (c["rs1"][missing] == 0).all()
+    present = c["bonded1"]
+    assert (c["rs1"][present] == 6.0e5).all()
+    assert len(set(c["rnc1"][present].tolist())) == present.sum(), "drawn per cell"
+    assert all(s == "broken" for s in np.asarray(c["contact1"])[missing])
+    # Another seed draws other bonds; the same seed the same ones.
+    again = hbond.Model(material=material, fabric={"directions": 30, "cells_per_direction": 4})
+    assert again.cells()["rnc1"].tobytes() == hbond.Model(material=material, fabric={"directions": 30, "cells_per_direction": 4}).cells()["rnc1"].tobytes()
+    bond2 = dict(bond, seed=4)
+    other = hbond.Model(material=dict(material, bond=bond2), fabric={"directions": 30, "cells_per_direction": 4})
+    assert other.cells()["rnc1"].tobytes() != again.cells()["rnc1"].tobytes()
+
+
 def test_one_set_of_defaults_at_every_entry_point():
     """A key left out takes the paper's default, whichever entry point
     parses it: Model(), Model with a partial section, Scene, run."""

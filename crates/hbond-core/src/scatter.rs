@@ -129,14 +129,13 @@ pub fn normal_quantile(p: f64) -> f64 {
     } else {
         -tail((-2.0 * (-p).ln_1p()).sqrt())
     };
-    // One Halley step on Φ(x) − p (the upper tail through 1 − p, to keep
-    // its digits).
+    // One Halley step on e = Φ(x) − p, for x > 0 as (1 − p) − Q(x) with
+    // the upper tail Q = 1 − Φ, to keep its digits.
     let e = if x > 0.0 {
         (1.0 - p) - 0.5 * libm::erfc(x * std::f64::consts::FRAC_1_SQRT_2)
     } else {
         normal_cdf(x) - p
     };
-    let e = if x > 0.0 { -e } else { e };
     let u = e * (2.0 * std::f64::consts::PI).sqrt() * (0.5 * x * x).exp();
     x - u / (1.0 + 0.5 * x * u)
 }
