@@ -534,19 +534,19 @@ fn corrupted_snapshots_give_typed_errors() {
         Err(SnapshotError::BadMagic)
     ));
     let mut v = mb.clone();
-    v[9] = 2;
+    v[9] = 3;
     let e = Model::from_bytes(&v).unwrap_err();
     assert!(
         matches!(
             e,
             SnapshotError::UnsupportedVersion {
-                found: 2,
-                supported: 1
+                found: 3,
+                supported: 2
             }
         ),
         "{e}"
     );
-    assert!(e.to_string().contains("version 2"));
+    assert!(e.to_string().contains("version 3"));
     assert!(matches!(
         Model::from_bytes(&mb[..mb.len() - 1]),
         Err(SnapshotError::Truncated { .. })
