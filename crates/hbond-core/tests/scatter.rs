@@ -361,8 +361,8 @@ fn replicas_without_scatter_equal_one_cell() {
     let reps = m.replica_stress();
     assert_eq!(reps.len(), 8);
     for r in &reps {
-        for k in 0..2 {
-            approx::assert_relative_eq!(r[k], m.stress()[k], max_relative = 1e-12);
+        for (x, y) in r.iter().zip(m.stress()).take(2) {
+            approx::assert_relative_eq!(*x, y, max_relative = 1e-12);
         }
     }
 }
