@@ -170,7 +170,12 @@ def test_cells_list_every_replica_with_its_drawn_bonds():
     assert (c["rnc1"][missing] == 0).all() and (c["rs1"][missing] == 0).all()
     present = c["bonded1"]
     assert (c["rs1"][present] == 6.0e5).all()
-    assert len(set(c["rnc1"][present].tolist())) == present.sum(), "drawn per cell"
+    # Mirror images (θ and 180° − θ) draw alike (docs/theory.md §13.3); the
+    # orientations 0 … 15 of 30 each draw their own.
+    half = present & (c["orientation_index"] <= 15)
+    assert len(set(c["rnc1"][half].tolist())) == half.sum(), "drawn per cell"
+    mirror = c["orientation_index"] == 29
+    assert (c["rnc1"][mirror] == c["rnc1"][c["orientation_index"] == 1]).all()
     assert all(s == "broken" for s in np.asarray(c["contact1"])[missing])
     # Another seed draws other bonds; the same seed the same ones.
     again = hbond.Model(material=material, fabric={"directions": 30, "cells_per_direction": 4})

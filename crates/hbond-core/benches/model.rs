@@ -1,6 +1,6 @@
 //! Benchmarks: cell updates per second on one core, the whole
-//! default scene, scaling with directions and threads, and the mirror
-//! reduction.
+//! default scene, scaling with directions and threads, the mirror
+//! reduction, the per-cell strengths and the replicas per direction.
 //!
 //! `cargo bench -p hbond-core` runs them all; `cargo bench -p hbond-core -- updates`
 //! one group.
@@ -148,5 +148,112 @@ fn mirror(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, updates, default_scene, scaling, steps, mirror);
+/// The paper's material with every strength drawn from a degenerate
+/// distribution (each draw the paper's strength): the same states as
+/// [`Material::default`], through the kernel's per-cell strengths.
+fn per_cell_material() -> Material {
+    let mut m = Material::default();
+    let b = m.bond.as_mut().unwrap();
+    let fixed = |x: f64| Some(Distribution::Uniform { min: x, max: x });
+    b.strength.scatter = Scatter {
+        compression: fixed(5.0e5),
+        traction: fixed(5.0e5),
+        shear: fixed(6.0e5),
+    };
+    m
+}
+
+/// The cost of the per-cell strengths (docs/theory.md §13): one evaluation
+/// of the same biaxial state with the law's strengths and with per-cell
+/// strengths of the same values, one thread.
+fn per_cell_strengths(c: &mut Criterion) {
+    let mut g = c.benchmark_group("per_cell_strengths");
+    g.measurement_time(Duration::from_secs(3));
+    let stages = paper_stages(150, 0.015);
+    let n = 1440;
+    for (label, material) in [
+        ("uniform", Material::default()),
+        ("per_cell", per_cell_material()),
+    ] {
+        let f = Fabric {
+            directions: n,
+            ..Fabric::default()
+        };
+        let mut m = Model::for_stages(material, f, numerics(1, Symmetry::Off), &stages).unwrap();
+        driver::run(&mut m, &stages, &mut Recorder::default()).unwrap();
+        let de = [1e-4, -4e-5, 0.0];
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(label, |b| {
+            b.iter(|| black_box(m.evaluate(black_box(de), false)))
+        });
+    }
+    g.finish();
+}
+
+/// Replicas per direction: the paper's test to 2 % on 360 directions, one
+/// thread, with k = 1, 2, 4, 8 cells per direction (fixed strengths), and
+/// Weibull m = 5 strengths at k = 4. Throughput is in cells, so a cost
+/// linear in k shows as a constant throughput.
+fn replicas(c: &mut Criterion) {
+    let mut g = c.benchmark_group("replicas");
+    g.sample_size(10).measurement_time(Duration::from_secs(3));
+    let stages = paper_stages(200, 0.02);
+    let weibull = {
+        let mut m = Material::default();
+        let b = m.bond.as_mut().unwrap();
+        let w = |r: f64| {
+            Some(Distribution::Weibull {
+                scale: r / 0.918_168_742_399_760_4,
+                modulus: 5.0,
+            })
+        };
+        b.strength.scatter = Scatter {
+            compression: w(5.0e5),
+            traction: w(5.0e5),
+            shear: w(6.0e5),
+        };
+        m
+    };
+    let cases = [
+        ("fixed", 1usize, Material::default()),
+        ("fixed", 2, Material::default()),
+        ("fixed", 4, Material::default()),
+        ("fixed", 8, Material::default()),
+        ("weibull_m5", 4, weibull),
+    ];
+    for (label, k, material) in cases {
+        let f = Fabric {
+            directions: 360,
+            cells_per_direction: k,
+            ..Fabric::default()
+        };
+        g.throughput(Throughput::Elements((181 * k) as u64));
+        g.bench_with_input(BenchmarkId::new(label, k), &k, |b, _| {
+            b.iter(|| {
+                let mut m = Model::for_stages(
+                    material.clone(),
+                    f.clone(),
+                    numerics(1, Symmetry::Auto),
+                    &stages,
+                )
+                .unwrap();
+                let mut rec = Recorder::default();
+                driver::run(&mut m, &stages, &mut rec).unwrap();
+                black_box(rec.history.last().unwrap().q)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    updates,
+    default_scene,
+    scaling,
+    steps,
+    mirror,
+    per_cell_strengths,
+    replicas
+);
 criterion_main!(benches);

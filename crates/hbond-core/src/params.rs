@@ -377,28 +377,16 @@ pub struct Bond {
     pub strength: Strength,
     /// Whether the three drawn strengths of one bond are independent or
     /// share one quantile (docs/theory.md §13.1).
-    #[serde(skip_serializing_if = "is_default")]
     pub correlation: Correlation,
     /// Probability in `[0, 1]` that a bond exists (default 1), drawn for
     /// bond 1 and bond 2 of each cell. A missing bond is an unbonded
     /// contact from the start (docs/theory.md §13.2).
-    #[serde(skip_serializing_if = "is_one")]
     pub fraction: f64,
     /// Seed of the draws (docs/theory.md §13.3).
-    #[serde(skip_serializing_if = "is_default")]
     pub seed: u64,
     /// The failure criterion: the paper's independent limits or the
     /// elliptic envelope (docs/theory.md §13.4).
-    #[serde(skip_serializing_if = "is_default")]
     pub envelope: Envelope,
-}
-
-fn is_default<T: Default + PartialEq>(v: &T) -> bool {
-    *v == T::default()
-}
-
-fn is_one(v: &f64) -> bool {
-    *v == 1.0
 }
 
 impl Bond {
@@ -517,12 +505,7 @@ pub struct Fabric {
     pub cell_volume: CellVolume,
     /// Cells `k` per orientation (default 1), each of weight `w/k` with
     /// its own draws (docs/theory.md §13.3, eq. (72)).
-    #[serde(skip_serializing_if = "is_one_usize")]
     pub cells_per_direction: usize,
-}
-
-fn is_one_usize(v: &usize) -> bool {
-    *v == 1
 }
 
 impl Default for Fabric {
