@@ -185,7 +185,9 @@ impl Loading {
             .collect();
         let step0 = history.get(base).map_or(0, |r| r.step);
         let mut tracked: Vec<TrackedCell> = Vec::new();
-        for c in cells.iter().filter(|c| c.step >= step0) {
+        // With replicas (`fabric.cells_per_direction`), a tracked
+        // orientation is drawn by its first replica.
+        for c in cells.iter().filter(|c| c.step >= step0 && c.replica == 0) {
             let Some(&e1) = by_step.get(&c.step) else {
                 continue;
             };
