@@ -640,3 +640,31 @@ fn the_elliptic_envelope_fails_no_later_than_the_independent_limits() {
     );
     assert!(ell.failures.len() > 50);
 }
+
+/// With scatter, the replica sets differ, their mean is the model's
+/// stress, and the even/odd error estimate stays finite: what a standard
+/// error over the replicas needs (docs/theory.md §13.3).
+#[test]
+fn replica_stresses_average_to_the_model_stress() {
+    let stages = biaxial_test(60, 0.008);
+    let f = Fabric {
+        cells_per_direction: 6,
+        ..fabric(60)
+    };
+    let (m, rec) = run(scattered(5), f, Numerics::default(), &stages);
+    let reps = m.replica_stress();
+    assert_eq!(reps.len(), 6);
+    for k in 0..2 {
+        let mean = reps.iter().map(|r| r[k]).sum::<f64>() / 6.0;
+        approx::assert_relative_eq!(mean, m.stress()[k], max_relative = 1e-12);
+    }
+    let q: Vec<f64> = reps.iter().map(|r| r[0] - r[1]).collect();
+    let spread =
+        q.iter().cloned().fold(f64::MIN, f64::max) - q.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(
+        spread > 1e-3 * m.stress()[0].abs(),
+        "the replicas differ: {q:?}"
+    );
+    let last = rec.history.last().unwrap();
+    assert!(last.q_error.is_finite() && last.q_error > 0.0);
+}
