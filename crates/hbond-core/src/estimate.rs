@@ -197,6 +197,23 @@ pub fn replica_stress(
         .collect()
 }
 
+/// The standard error of `q` and `p` over the replica sets of
+/// [`replica_stress`] (docs/theory.md eq. (72a)): with `x_r` the value of
+/// set `r` and `x̄` their mean, `√(Σ (x_r − x̄)² / (k (k − 1)))`. Zero for
+/// fewer than two sets.
+pub fn replica_error(sets: &[[f64; 3]]) -> (f64, f64) {
+    let k = sets.len();
+    if k < 2 {
+        return (0.0, 0.0);
+    }
+    let se = |f: &dyn Fn(&[f64; 3]) -> f64| {
+        let mean = sets.iter().map(f).sum::<f64>() / k as f64;
+        let ss: f64 = sets.iter().map(|s| (f(s) - mean).powi(2)).sum();
+        (ss / (k * (k - 1)) as f64).sqrt()
+    };
+    (se(&|s| s[0] - s[1]), se(&|s| 0.5 * (s[0] + s[1])))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -204,6 +221,19 @@ mod tests {
 
     /// A dip below 0.3 of the recent largest estimate is marked; a flat or
     /// rising estimate, zero included, is not; a reset forgets the past.
+    /// The standard error of two or four sets, by hand.
+    #[test]
+    fn replica_error_is_the_standard_error_of_the_mean() {
+        assert_eq!(replica_error(&[[1.0, 0.0, 0.0]]), (0.0, 0.0));
+        // q = 3 and 1: mean 2, Σ(x − x̄)² = 2, se = √(2 / 2) = 1; p = 2 and 1.
+        let (q, p) = replica_error(&[[3.0, 0.0, 0.0], [1.0, 0.0, 0.0]]);
+        approx::assert_relative_eq!(q, 1.0);
+        approx::assert_relative_eq!(p, 0.5);
+        // q = 1, 2, 3, 4: Σ(x − x̄)² = 5, se = √(5 / 12).
+        let sets: Vec<[f64; 3]> = (1..=4).map(|x| [x as f64, 0.0, 0.0]).collect();
+        approx::assert_relative_eq!(replica_error(&sets).0, (5.0f64 / 12.0).sqrt());
+    }
+
     #[test]
     fn reliability_marks_the_dips() {
         let mut r = Reliability::default();

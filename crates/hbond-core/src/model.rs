@@ -592,6 +592,7 @@ impl Model {
         }
         let (s, e) = (self.stress, self.strain);
         let (q_error, p_error) = self.stress_error();
+        let (q_replica_se, p_replica_se) = self.replica_error();
         StepRecord {
             stage,
             step,
@@ -609,7 +610,20 @@ impl Model {
             second_order_work: 0.0,
             q_error,
             p_error,
+            q_replica_se,
+            p_replica_se,
         }
+    }
+
+    /// The standard error `(s_q, s_p)` \[Pa\] of the committed `q` and `p`
+    /// over the replica sets (docs/theory.md eq. (72a)): the spread of the
+    /// `k` independent draws of the specimen, over `√k`. Zero without
+    /// replicas (`fabric.cells_per_direction = 1`), at no cost then.
+    pub fn replica_error(&self) -> (f64, f64) {
+        if self.orient.replicas < 2 {
+            return (0.0, 0.0);
+        }
+        crate::estimate::replica_error(&self.replica_stress())
     }
 
     /// The estimated discretization error `(e_q, e_p)` \[Pa\] of the

@@ -49,6 +49,13 @@ pub struct StepRecord {
     /// The estimated discretization error of `p` \[Pa\] (eq. (63)).
     #[serde(default)]
     pub p_error: f64,
+    /// The standard error of `q` over the `k` replica sets \[Pa\]
+    /// (docs/theory.md eq. (72a)); 0 without replicas.
+    #[serde(default)]
+    pub q_replica_se: f64,
+    /// The standard error of `p` over the replica sets \[Pa\] (eq. (72a)).
+    #[serde(default)]
+    pub p_replica_se: f64,
 }
 
 /// One bond failure (docs/theory.md §4.4).

@@ -255,6 +255,12 @@ row! {
         /// steps of the stage, as the two halves cross (docs/theory.md
         /// §11, eq. (63a)).
         pub q_error_reliable: bool,
+        /// The standard error of `q` over the `k` replica sets \[Pa\]
+        /// (`fabric.cells_per_direction`, docs/theory.md eq. (72a)); 0
+        /// without replicas.
+        pub q_replica_se: f64,
+        /// The standard error of `p` over the replica sets \[Pa\].
+        pub p_replica_se: f64,
         /// Volumetric strain `εv = ε11 + ε22` (contraction positive).
         pub eps_v: f64,
         /// Weighted broken bonds over all bonds (paper eq. 13).
@@ -416,6 +422,8 @@ impl HistoryRow {
             q_error: r.q_error,
             p_error: r.p_error,
             q_error_reliable: true,
+            q_replica_se: r.q_replica_se,
+            p_replica_se: r.p_replica_se,
             eps_v: r.eps_v,
             bond_failure_ratio: r.bond_failure_ratio,
             failed_compression: r.failed[0],

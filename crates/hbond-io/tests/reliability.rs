@@ -60,3 +60,69 @@ fn the_marked_steps_are_the_dips_of_the_estimate() {
         rate(0)
     );
 }
+
+/// The history of the default scene at `directions`, shortened to 2 % of
+/// axial strain in 200 steps, with Weibull strengths of modulus 5 (the
+/// paper's means) and `k` replicas per direction.
+fn scattered(directions: usize, k: usize) -> Vec<HistoryRow> {
+    use hbond_core::params::{Distribution, Stage};
+    let mut s = default_scene();
+    s.fabric.directions = directions;
+    s.fabric.cells_per_direction = k;
+    s.output.track_orientations_deg.clear();
+    let g = 0.918_168_742_399_760_6; // Γ(1 + 1/5)
+    let weibull = |mean: f64| {
+        Some(Distribution::Weibull {
+            scale: mean / g,
+            modulus: 5.0,
+        })
+    };
+    let b = s.material.bond.as_mut().expect("bonded");
+    b.strength.scatter.compression = weibull(5.0e5);
+    b.strength.scatter.traction = weibull(5.0e5);
+    b.strength.scatter.shear = weibull(6.0e5);
+    if let Stage::Biaxial {
+        steps,
+        axial_strain,
+        ..
+    } = &mut s.stages[1]
+    {
+        (*steps, *axial_strain) = (200, 0.02);
+    }
+    let (r, outcome) = run_scene(
+        &s,
+        RunOptions {
+            keep_rows: true,
+            ..RunOptions::default()
+        },
+    );
+    outcome.expect("runs");
+    r.expect("a result").history
+}
+
+/// With replicas the history gives the standard error over them (eq.
+/// (72a)): zero on the elastic part and without replicas, positive once
+/// bonds fail, and falling as `1/√k` (k = 4 against 16, the mean over the
+/// loading within a factor 2 of the ratio 2).
+#[test]
+fn the_replica_standard_error_falls_as_one_over_root_k() {
+    let one = history(90).0;
+    assert!(one
+        .iter()
+        .all(|r| r.q_replica_se == 0.0 && r.p_replica_se == 0.0));
+    let mean = |h: &[HistoryRow]| {
+        let first = h.iter().position(|r| r.bond_failure_ratio > 0.0).unwrap();
+        assert!(h[..first]
+            .iter()
+            .all(|r| r.q_replica_se < 1e-6 * r.p.abs().max(1.0)));
+        assert!(h[first + 5..].iter().all(|r| r.q_replica_se > 0.0));
+        h[first..].iter().map(|r| r.q_replica_se).sum::<f64>() / (h.len() - first) as f64
+    };
+    let (k4, k16) = (mean(&scattered(90, 4)), mean(&scattered(90, 16)));
+    let ratio = k4 / k16;
+    eprintln!("mean q_replica_se: k = 4: {k4:.1} Pa, k = 16: {k16:.1} Pa, ratio {ratio:.2}");
+    assert!(
+        (1.0..=4.0).contains(&ratio),
+        "se(k = 4) / se(k = 16) = {ratio}"
+    );
+}

@@ -183,6 +183,14 @@ impl PyModel {
         self.with(py, |st| st.inner.stress_error())
     }
 
+    /// The standard error of the current ``(q, p)`` [Pa] over the replica
+    /// sets of ``fabric.cells_per_direction`` (docs/theory.md eq. (72a)),
+    /// the ``q_replica_se`` and ``p_replica_se`` columns of ``history.csv``;
+    /// ``(0, 0)`` without replicas.
+    fn replica_error(&self, py: Python<'_>) -> PyResult<(f64, f64)> {
+        self.with(py, |st| st.inner.replica_error())
+    }
+
     /// The current volume ``V0 det(I - strain)``.
     #[getter]
     fn volume(&self, py: Python<'_>) -> PyResult<f64> {

@@ -133,6 +133,9 @@ class Model:
     def stress_error(self) -> tuple[float, float]:
         """The estimated discretization error ``(q_error, p_error)`` [Pa] of the current stress."""
         ...
+    def replica_error(self) -> tuple[float, float]:
+        """The standard error ``(q_replica_se, p_replica_se)`` [Pa] over the replica sets; ``(0, 0)`` without replicas."""
+        ...
     def probe(self, directions: int = 36, size: float = 1e-5, control: str = "strain") -> _Table:
         """Probe the response in ``directions`` directions of the (11, 22) plane.
 
