@@ -488,9 +488,12 @@ fn ctrl_c_stops_after_the_step_and_leaves_a_valid_history() {
     let r = rows(&h);
     assert!(r.len() >= 19);
     assert!(h.ends_with('\n'), "the last row is complete");
+    use hbond_io::rows::{Kind, Row};
     for row in &r {
-        for k in 2..17 {
-            assert!(row[k].parse::<f64>().unwrap().is_finite(), "{row:?}");
+        for (k, kind) in hbond_io::rows::HistoryRow::KINDS.iter().enumerate() {
+            if matches!(kind, Kind::Float | Kind::Int) {
+                assert!(row[k].parse::<f64>().unwrap().is_finite(), "{row:?}");
+            }
         }
     }
     let steps: Vec<usize> = r.iter().map(|x| x[1].parse().unwrap()).collect();
