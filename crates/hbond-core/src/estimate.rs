@@ -249,7 +249,10 @@ mod tests {
         r.reset();
         assert!(r.push(1.0, 1.0));
         // Round-off: a dip of an estimate 1e-10 of the stress is not marked.
+        r.reset();
         assert!(r.push(1e-4, 1e6) && r.push(1e-6, 1e6));
+        // Above round-off the same dip is.
+        assert!(!r.push(1e-6, 1e2));
     }
 
     #[test]
