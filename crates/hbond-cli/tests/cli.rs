@@ -1,7 +1,7 @@
 //! The commands of the `hbond` binary: each test runs the real executable
 //! in a fresh temporary directory ([`Sandbox`]).
 
-use crate::util::{header, rows, text, Sandbox};
+use crate::util::{column, header, rows, text, Sandbox};
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant};
@@ -61,9 +61,10 @@ fn default_scene_runs_and_writes_the_four_files_with_their_columns() {
     // 100 + 1000 steps and the initial state.
     assert_eq!(rows(&s.read("out/history.csv")).len(), 1101);
     // Bond failures in all three modes.
+    let mode = column::<hbond_io::rows::FailureRow>("mode");
     let modes: Vec<String> = rows(&s.read("out/failures.csv"))
         .iter()
-        .map(|r| r[4].to_string())
+        .map(|r| r[mode].to_string())
         .collect();
     for m in ["compression", "traction", "shear"] {
         assert!(modes.iter().any(|x| x == m), "no {m} failure");

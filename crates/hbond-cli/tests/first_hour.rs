@@ -177,6 +177,7 @@ fn the_first_failure_line_is_the_first_in_the_loading() {
     );
     s.ok(&["run", "cycle.yaml", "-o", "out", "--quiet", "--plot"]);
     let f = rows(&s.read("out/failures.csv"));
+    let eps11 = crate::util::column::<hbond_io::rows::FailureRow>("eps11");
     let first_step = f
         .iter()
         .map(|r| r[1].parse::<usize>().unwrap())
@@ -184,12 +185,12 @@ fn the_first_failure_line_is_the_first_in_the_loading() {
         .unwrap();
     let min_e: f64 = f
         .iter()
-        .map(|r| r[5].parse::<f64>().unwrap())
+        .map(|r| r[eps11].parse::<f64>().unwrap())
         .fold(f64::INFINITY, f64::min);
     let first_e: f64 = f
         .iter()
         .filter(|r| r[1].parse::<usize>().unwrap() == first_step)
-        .map(|r| r[5].parse::<f64>().unwrap())
+        .map(|r| r[eps11].parse::<f64>().unwrap())
         .fold(f64::INFINITY, f64::min);
     assert!(
         min_e < first_e,

@@ -86,3 +86,11 @@ pub fn rows(csv_text: &str) -> Vec<csv::StringRecord> {
         })
         .collect()
 }
+
+/// The position of the column `name` in the files of row type `R`.
+pub fn column<R: hbond_io::rows::Row>(name: &str) -> usize {
+    R::COLUMNS
+        .iter()
+        .position(|c| *c == name)
+        .unwrap_or_else(|| panic!("no column `{name}` in {}", R::FILE))
+}

@@ -455,6 +455,7 @@ impl Model {
                 continue;
             }
             let idx = self.orient.index[slot];
+            let replica = self.orient.replica[slot];
             let partner = Orientations::partner_of(n, idx);
             for (k, frac) in f.iter().enumerate() {
                 if *frac < 0.0 {
@@ -477,6 +478,7 @@ impl Model {
                         step: self.label.1,
                         orientation_index: i,
                         orientation_deg: self.orient.theta_deg(i),
+                        replica,
                         contact: k as u8 + 1,
                         mode,
                         strain,
@@ -505,6 +507,7 @@ impl Model {
             frac(a)
                 .total_cmp(&frac(b))
                 .then(a.orientation_index.cmp(&b.orientation_index))
+                .then(a.replica.cmp(&b.replica))
                 .then(a.contact.cmp(&b.contact))
         });
     }

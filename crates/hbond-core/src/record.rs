@@ -69,6 +69,10 @@ pub struct FailureEvent {
     pub orientation_index: usize,
     /// Orientation `θ_i` \[deg\].
     pub orientation_deg: f64,
+    /// The replica of the cell at its orientation (`fabric.cells_per_direction`,
+    /// docs/theory.md §13.3); 0 without replicas.
+    #[serde(default)]
+    pub replica: usize,
     /// Contact 1 or 2.
     pub contact: u8,
     /// How the bond failed.

@@ -668,3 +668,27 @@ fn replica_stresses_average_to_the_model_stress() {
     let last = rec.history.last().unwrap();
     assert!(last.q_error.is_finite() && last.q_error > 0.0);
 }
+
+/// With replicas, each failure names the replica whose bond failed: that
+/// cell's bond is failed in that mode, and the failures spread over every
+/// replica.
+#[test]
+fn failures_name_their_replica() {
+    let k = 4;
+    let f = Fabric {
+        directions: 36,
+        cells_per_direction: k,
+        ..Fabric::default()
+    };
+    let (m, rec) = run(scattered(3), f, Numerics::default(), &test_path());
+    assert!(rec.failures.len() > 20, "{} failures", rec.failures.len());
+    let mut seen = vec![false; k];
+    for e in &rec.failures {
+        assert!(e.replica < k, "{e:?}");
+        seen[e.replica] = true;
+        let c = m.cell_replica(e.orientation_index, e.replica);
+        let failed = if e.contact == 1 { c.failed1 } else { c.failed2 };
+        assert_eq!(failed, Some(e.mode), "{e:?}");
+    }
+    assert!(seen.iter().all(|&s| s), "replicas with failures: {seen:?}");
+}

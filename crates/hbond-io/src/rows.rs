@@ -293,6 +293,9 @@ row! {
         pub step: usize,
         /// Orientation θ of the cell \[deg\].
         pub orientation_deg: f64,
+        /// The cell's replica at its orientation (`fabric.cells_per_direction`);
+        /// 0 without replicas.
+        pub replica: usize,
         /// 1 (the four inclined contacts) or 2 (the two axial contacts).
         pub contact: u8,
         /// How the bond failed.
@@ -463,6 +466,7 @@ impl FailureRow {
             stage: stage.to_string(),
             step: f.step,
             orientation_deg: f.orientation_deg,
+            replica: f.replica,
             contact: f.contact,
             mode: f.mode,
             eps11: f.strain[0],
@@ -648,6 +652,7 @@ mod tests {
             stage: "shear".into(),
             step: 3,
             orientation_deg: 0.1 + 0.2,
+            replica: 7,
             contact: 2,
             mode: FailureMode::Shear,
             eps11: 1e-300,
@@ -672,6 +677,7 @@ mod tests {
                 step: 7,
                 orientation_index: 0,
                 orientation_deg: 30.0,
+                replica: 0,
                 contact: 1,
                 mode: FailureMode::Traction,
                 strain: [0.0; 3],

@@ -132,6 +132,7 @@ fn cell_and_failure_writers_name_the_cell() {
         step: 12,
         orientation_index: 9,
         orientation_deg: 45.0,
+        replica: 0,
         contact: 1,
         mode: FailureMode::Shear,
         strain: [1e-3, f64::NAN, 0.0],
