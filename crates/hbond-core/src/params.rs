@@ -110,7 +110,9 @@ impl Distribution {
     /// [`Distribution::Normal`]).
     pub fn mean(&self) -> f64 {
         match *self {
-            Distribution::Weibull { scale, modulus } => scale * libm::tgamma(1.0 + 1.0 / modulus),
+            Distribution::Weibull { scale, modulus } => {
+                scale * statrs::function::gamma::gamma(1.0 + 1.0 / modulus)
+            }
             Distribution::Lognormal { mean, .. } | Distribution::Normal { mean, .. } => mean,
             Distribution::Uniform { min, max } => 0.5 * (min + max),
         }

@@ -253,7 +253,7 @@ fn a_huge_weibull_modulus_gives_the_deterministic_run() {
     let m = 1.0e6;
     let weibull = |r: f64| {
         Some(Distribution::Weibull {
-            scale: r / libm::tgamma(1.0 + 1.0 / m),
+            scale: r / statrs::function::gamma::gamma(1.0 + 1.0 / m),
             modulus: m,
         })
     };
@@ -372,7 +372,7 @@ fn replicas_without_scatter_equal_one_cell() {
 fn scattered(seed: u64) -> Material {
     let w = |r: f64| {
         Some(Distribution::Weibull {
-            scale: r / libm::tgamma(1.2),
+            scale: r / statrs::function::gamma::gamma(1.2),
             modulus: 5.0,
         })
     };
