@@ -40,8 +40,6 @@
 //!   [`HBOND_ERR_BUSY`] to the later one instead of a data race.
 #![allow(non_camel_case_types)]
 
-use hbond_core::driver::{Driver, Recorder};
-use hbond_core::params::Stage;
 use hbond_core::{FailureKind, HbondError, Model, Points};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -317,21 +315,13 @@ fn build(text: &str, n: usize, pressure: f64) -> Result<Points, Error> {
         .map_err(|e| Error::new(HBOND_ERR_PARSE, "yaml", format!("is not valid: {e}")))?;
     let mut m = Model::new(s.material, s.fabric, s.numerics)
         .map_err(|e| Error::new(HBOND_ERR_PARSE, "yaml", format!("is not valid: {e}")))?;
-    if pressure > 0.0 {
-        let stage = Stage::Isotropic {
-            name: Some("consolidation".into()),
-            steps: HBOND_CONSOLIDATION_STEPS,
-            pressure,
-        };
-        Driver::new(&mut m)
-            .run_stage(0, &stage, &mut Recorder::default())
-            .map_err(|e| {
-                Error::invalid(
-                    "pressure",
-                    format!("= {pressure:e} Pa: the consolidation to it failed: {e}"),
-                )
-            })?;
-    }
+    m.consolidate(pressure, HBOND_CONSOLIDATION_STEPS)
+        .map_err(|e| {
+            Error::invalid(
+                "pressure",
+                format!("= {pressure:e} Pa: the consolidation to it failed: {e}"),
+            )
+        })?;
     // Refuse a count whose cells could not even be addressed; the memory
     // of a merely large `n` is the caller's to judge, as with malloc.
     let cells = Points::from_model(&m, 0)

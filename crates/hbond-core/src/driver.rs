@@ -954,6 +954,25 @@ fn solve_block(d: &Matrix3, n: usize, b: &[f64]) -> Option<Vec<f64>> {
     Some(x.iter().copied().collect())
 }
 
+impl Model {
+    /// Consolidate isotropically to `pressure` \[Pa\] in `steps` equal
+    /// steps (the `isotropic` stage, named `consolidation`): how
+    /// `hbond.MaterialPoints` and the C interface start their points. A
+    /// pressure of 0 does nothing.
+    pub fn consolidate(&mut self, pressure: f64, steps: usize) -> Result<()> {
+        if pressure == 0.0 {
+            return Ok(());
+        }
+        let stage = Stage::Isotropic {
+            name: Some("consolidation".into()),
+            steps,
+            pressure,
+        };
+        stage.validate("consolidation")?;
+        Driver::new(self).run_stage(0, &stage, &mut Recorder::default())
+    }
+}
+
 /// Run `stages` on a model built for them, reporting to `obs`.
 pub fn run(model: &mut Model, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
     Driver::new(model).run(stages, obs)

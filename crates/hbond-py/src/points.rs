@@ -4,8 +4,6 @@
 use crate::conv;
 use crate::errors::{core_error, detached, hbond_error, HbondError};
 use crate::model::sections;
-use hbond_core::driver::{Driver, Recorder};
-use hbond_core::params::Stage;
 use hbond_core::{Model, PointFailure, Points};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -131,15 +129,7 @@ impl PyMaterialPoints {
         let s = crate::errors::guarded(|| sections(material, fabric, numerics))?;
         let points = detached(py, move || -> hbond_core::Result<Points> {
             let mut m = Model::new(s.material, s.fabric, s.numerics)?;
-            if pressure > 0.0 {
-                let stage = Stage::Isotropic {
-                    name: Some("consolidation".into()),
-                    steps,
-                    pressure,
-                };
-                stage.validate("steps")?;
-                Driver::new(&mut m).run_stage(0, &stage, &mut Recorder::default())?;
-            }
+            m.consolidate(pressure, steps)?;
             Points::from_model(&m, n)
         })?
         .map_err(|e| core_error(&e))?;
