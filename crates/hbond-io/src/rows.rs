@@ -586,6 +586,7 @@ mod tests {
                 "stage",
                 "step",
                 "orientation_deg",
+                "replica",
                 "contact",
                 "mode",
                 "eps11",
@@ -639,7 +640,7 @@ mod tests {
         let p = dir.path().join("failures.csv");
         std::fs::write(
             &p,
-            "stage,step,orientation_deg,contact,mode,eps11,eps22,eps12\ns,1,0,1,bending,0,0,0\n",
+            "stage,step,orientation_deg,replica,contact,mode,eps11,eps22,eps12\ns,1,0,0,1,bending,0,0,0\n",
         )
         .unwrap();
         let e = read::<FailureRow>(&p).unwrap_err();
