@@ -3,7 +3,9 @@
 //! tangent, the mirror reduction, thread-count determinism and the same
 //! results with and without the `parallel` feature.
 
-use crate::util::{biaxial_test, check_state, fabric, material, Tolerance};
+use crate::util::{
+    biaxial_test, check_state, fabric, largest_failure_strain_difference, material, Tolerance,
+};
 use hbond_core::driver::{self, Observer, Recorder};
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
@@ -38,18 +40,7 @@ fn failure_strains_converge_with_event_location() {
         "{} failures",
         coarse.failures.len()
     );
-    assert_eq!(coarse.failures.len(), fine.failures.len());
-    let key = |f: &FailureEvent| (f.orientation_index, f.contact);
-    let mut worst = 0.0f64;
-    for c in &coarse.failures {
-        let f = fine
-            .failures
-            .iter()
-            .find(|f| key(f) == key(c))
-            .expect("same bond fails");
-        assert_eq!(c.mode, f.mode);
-        worst = worst.max((c.strain[0] - f.strain[0]).abs());
-    }
+    let worst = largest_failure_strain_difference(&coarse.failures, &fine.failures);
     eprintln!("largest failure-strain difference, 100 vs 10000 steps: {worst:.3e}");
     assert!(worst < 1e-6, "{worst}");
 }

@@ -7,7 +7,6 @@ use crate::util::*;
 use hbond_core::cell::{elliptic_crossing, elliptic_terms};
 use hbond_core::driver::{self, Recorder};
 use hbond_core::params::*;
-use hbond_core::record::FailureEvent;
 use hbond_core::scatter::{draw_bond, key_uniform};
 use hbond_core::{Model, Points};
 use proptest::prelude::*;
@@ -606,18 +605,7 @@ fn elliptic_failure_strains_converge_with_event_location() {
     let (_, coarse) = run(m.clone(), fabric(90), Numerics::default(), &stages(100));
     let (_, fine) = run(m, fabric(90), Numerics::default(), &stages(10000));
     assert!(coarse.failures.len() > 50, "{}", coarse.failures.len());
-    assert_eq!(coarse.failures.len(), fine.failures.len());
-    let key = |f: &FailureEvent| (f.orientation_index, f.contact);
-    let mut worst = 0.0f64;
-    for c in &coarse.failures {
-        let f = fine
-            .failures
-            .iter()
-            .find(|f| key(f) == key(c))
-            .expect("same bond fails");
-        assert_eq!(c.mode, f.mode);
-        worst = worst.max((c.strain[0] - f.strain[0]).abs());
-    }
+    let worst = largest_failure_strain_difference(&coarse.failures, &fine.failures);
     eprintln!("elliptic: largest failure-strain difference, 100 vs 10000 steps: {worst:.3e}");
     assert!(worst < 2e-6, "{worst}");
 }

@@ -105,3 +105,24 @@ pub fn unbonded() -> Material {
         ..material()
     }
 }
+
+/// The largest difference of ε11 at failure between two runs of one path
+/// at different step counts, bond by bond: both must break the same bonds
+/// (orientation, replica, contact) in the same modes.
+pub fn largest_failure_strain_difference(
+    coarse: &[hbond_core::record::FailureEvent],
+    fine: &[hbond_core::record::FailureEvent],
+) -> f64 {
+    assert_eq!(coarse.len(), fine.len(), "the same number of failures");
+    let key = |f: &hbond_core::record::FailureEvent| (f.orientation_index, f.replica, f.contact);
+    let mut worst = 0.0f64;
+    for c in coarse {
+        let f = fine
+            .iter()
+            .find(|f| key(f) == key(c))
+            .expect("same bond fails");
+        assert_eq!(c.mode, f.mode);
+        worst = worst.max((c.strain[0] - f.strain[0]).abs());
+    }
+    worst
+}
