@@ -818,7 +818,12 @@ impl Points {
                 if threads == 1 || nt == 1 {
                     sequential(points, de, s_out, t_out, sh, tangent, false);
                 } else if n >= 2 * nt {
-                    let min = n.div_ceil(8 * nt).max(1);
+                    // 64 pieces per thread: the points' costs differ (a
+                    // sliding cell costs several passes, a collapsed one
+                    // almost none), and with 8 pieces per thread the last
+                    // pieces left one thread idle (1.82× on 2 threads
+                    // against 1.97× with 64, `cargo bench --bench points`).
+                    let min = n.div_ceil(64 * nt).max(1);
                     points
                         .par_iter_mut()
                         .zip(de.par_iter())
