@@ -12,11 +12,15 @@ the initial state is in equilibrium. Small strain.
 Each load step is solved by a global Newton iteration on the force residual
 with the consistent tangent of ``MaterialPoints.integrate``; the step is
 cut when Newton does not converge or a material point fails (its
-``step_factor``). The material's convention is kept: compression positive,
+``step_factor``). A brittle cascade that no displacement balances at once
+is relaxed: the jump is located, committed and the step solved again. With
+``--fast`` (or ``relaxations=1``) a step gets one relaxation, and a step still
+unbalanced after it is committed with its residual in ``response.csv``
+(docs/fem.md, "Cost"). The material's convention is kept: compression positive,
 components ``[11, 22, 12]`` with axis 1 vertical (the axial direction, as in
 the ``biaxial`` stage) and axis 2 horizontal.
 
-    python examples/fem/biaxial.py --nx 20 --ny 40 --out fem-out
+    python examples/fem/biaxial.py --nx 20 --ny 40 --fast --out fem-out
 
 writes ``response.csv``, PNG figures and one progress line per step. Needs
 the wheel's ``fem`` extra: ``pip install scikit-fem matplotlib``.
@@ -71,6 +75,10 @@ class StepResult:
     cuts: int
     relaxations: int = 0
     residuals: List[float] = field(default_factory=list)
+    #: Relative residual of the committed state at the end of the step: below
+    #: the tolerance when the step is balanced, the out-of-balance force left
+    #: to the next step when a relaxation budget ran out.
+    residual: float = 0.0
 
 
 # The material and opening angle this example and docs/fem.md were made
@@ -116,12 +124,25 @@ class Biaxial:
         max_iterations: int = 30,
         max_cuts: int = 10,
         bisections: int = 12,
+        relaxations: Optional[int] = None,
+        early_cascade: Optional[bool] = None,
     ) -> None:
         self.nx, self.ny, self.width, self.height = nx, ny, width, height
         self.pressure = pressure
         self.tol, self.max_iterations, self.max_cuts = tol, max_iterations, max_cuts
         self.accepted = 0  # unbalanced iterates committed in cascades
         self.bisections = bisections  # to locate a jump between two iterates
+        # Relaxations allowed per load step (None: as many as the cascade
+        # needs, up to 256, so that every step ends balanced). With a budget,
+        # Newton also stops at the first sign of a cascade, and a step whose
+        # budget ran out commits its best iterate unbalanced: docs/fem.md.
+        self.relaxations = relaxations
+        # Stop Newton at the first sign of a cascade, to relax it at once,
+        # rather than after 8 iterations without progress (default: with a
+        # budget only; on the 6×12 mesh of the localization test it made
+        # the band less distinct, docs/fem.md).
+        self.early_cascade = relaxations is not None if early_cascade is None else early_cascade
+        self.unbalanced = 0  # load steps that ended unbalanced (residual above tol)
         mesh = skfem.MeshQuad.init_tensor(np.linspace(0.0, width, nx + 1), np.linspace(0.0, height, ny + 1))
         # intorder 3: 2×2 Gauss points on a quad.
         basis = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementQuad1()), intorder=3)
@@ -256,6 +277,10 @@ class Biaxial:
         du = base
         history: List[float] = []
         iterates: List[np.ndarray] = []
+        events: List[int] = []
+        budget = self.relaxations is not None
+        early = self.early_cascade
+        alphas = (1.0, 0.5, 0.25) if budget else (1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125)
         res = math.inf
         best = (math.inf, None)
         for it in range(1, self.max_iterations + 1):
@@ -265,7 +290,7 @@ class Biaxial:
             # on which a plain Newton iteration can cycle), or when it makes a
             # material point fail.
             failure, chosen = None, None
-            for alpha in (1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125):
+            for alpha in alphas:
                 trial = du + alpha * correction
                 try:
                     stress, d = self.points.integrate(self.strain_of(trial), tangent=True)
@@ -278,16 +303,17 @@ class Biaxial:
                 r = f_int - self.fext
                 res_t = np.linalg.norm(r[self.free]) / self.reference(f_int)
                 if chosen is None or res_t < chosen[0]:
-                    chosen = (res_t, trial, stress, d, f_int, r)
+                    chosen = (res_t, trial, stress, d, f_int, r, int(np.sum(self.points.trial_events)) if early else 0)
                 if res_t <= (1.0 - 0.1 * alpha) * res or res_t <= self.tol:
                     break
             if chosen is None:
                 raise failure  # type: ignore[misc]
-            res, du, stress, d, f_int, r = chosen
+            res, du, stress, d, f_int, r, ev = chosen
             if chosen[1] is not trial:
                 # The best trial was not the last integrated: integrate it again.
                 stress, d = self.points.integrate(self.strain_of(du), tangent=True)
             history.append(res)
+            events.append(ev)
             iterates = (iterates + [du.copy()])[-2:]
             if res < best[0]:
                 best = (res, du.copy())
@@ -297,6 +323,10 @@ class Biaxial:
                 break
             # No progress in 8 iterations: Newton is cycling.
             if it > 8 and min(history[-8:]) > best[0]:
+                break
+            # A cascade is recognised at once: the events changed at each of
+            # the last two iterations and the residual did not halve.
+            if early and it >= 3 and res > 0.5 * history[-2] and events[-1] != events[-2] != events[-3]:
                 break
             k = self.stiffness(d)
             correction = np.zeros(self.ndofs)
@@ -385,11 +415,24 @@ class Biaxial:
                 du, its, history, stress, f_int = self.newton(dd)
             except NotConverged as e:
                 iterations += len(e.history)
-                if len(e.iterates) == 2 and self.relax(dd, e.iterates):
+                budget = self.relaxations is not None
+                spent = budget and relaxations >= self.relaxations
+                if not spent and len(e.iterates) == 2 and self.relax(dd, e.iterates):
                     relaxations += 1
                     if relaxations > 256:
                         raise NotConverged(f"a cascade of more than 256 relaxations (platen at {self.delta:.6e})")
                     balanced = False
+                    continue
+                if budget and e.best[1] is not None:
+                    # The budget is spent (or the jump could not be located):
+                    # commit the best iterate, unbalanced, and end the step;
+                    # the next step balances the residual with its new load.
+                    relaxations += 1
+                    self.commit(e.best[1], dd)
+                    history = e.history
+                    balanced = True
+                    if dd > 0.0:
+                        dd_try = min(nominal, 2.0 * dd)
                     continue
                 if dd <= nominal / 16 and e.best[1] is not None:
                     # Cutting does not help: a cascade of events that no
@@ -406,7 +449,10 @@ class Biaxial:
             except hbond.HbondError as e:
                 if e.point is None:
                     raise
-                factor = min(0.5, e.step_factor)
+                # The point's proposed factor, but at most a cut by 10: a
+                # factor of 1e-6 (a wild Newton iterate that inverts a point)
+                # says little about the load step.
+                factor = max(0.1, min(0.5, e.step_factor))
             else:
                 self.points.update()
                 de = self.strain_of(du)
@@ -415,6 +461,10 @@ class Biaxial:
                 self.delta += dd
                 if dd > 0.0:
                     self.last_du, self.last_dd = du, dd
+                    # After a cut, the step grows back (doubling) to its
+                    # nominal size: one cut to 1e-7 of the step once made
+                    # the rest of the step take millions of sub-steps.
+                    dd_try = min(nominal, 2.0 * dd)
                 self.f_int = f_int
                 iterations += its
                 balanced = True
@@ -427,6 +477,11 @@ class Biaxial:
         return iterations, cuts, relaxations, history
 
     # ------------------------------------------------------------ outputs
+
+    def residual(self) -> float:
+        """The relative residual of the committed state (the step's measure of equilibrium)."""
+        r = self.f_int - self.fext
+        return float(np.linalg.norm(r[self.free]) / self.reference(self.f_int))
 
     def axial_stress(self) -> float:
         """The mean axial stress on the top platen [Pa], compression positive."""
@@ -464,8 +519,11 @@ class Biaxial:
                 cuts=cuts,
                 relaxations=relaxations,
                 residuals=history,
+                residual=self.residual(),
             )
             rows.append(row)
+            if row.residual > self.tol:
+                self.unbalanced += 1
             if row.axial_stress >= max(r.axial_stress for r in rows):
                 self.gamma_at_peak = self.gamma.copy()
             if progress:
@@ -473,6 +531,7 @@ class Biaxial:
                     f"step {k:4d}/{steps}  axial strain {100 * row.axial_strain:6.3f} %  "
                     f"axial stress {row.axial_stress / 1e3:9.2f} kPa  eps_v {100 * row.volumetric_strain:+7.3f} %  "
                     f"bond failure {row.bond_failure_ratio:5.3f}  Newton {its:3d}  cuts {cuts}  relaxations {relaxations}  "
+                    f"residual {row.residual:7.1e}  "
                     f"gamma max/median {self.gamma.max() / max(np.median(self.gamma), 1e-300):6.2f}  "
                     f"{time.perf_counter() - t0:7.1f} s",
                     flush=True,
@@ -485,14 +544,17 @@ class Biaxial:
             plot_response(out / "axial_stress.png", rows)
         return rows
 
-    def band(self, fraction: float = 0.5, since_peak: bool = False) -> Dict[str, float]:
+    def band(self, fraction: float = 0.5, since_peak: bool = False, where: Optional[np.ndarray] = None) -> Dict[str, float]:
         """The shear band: the Gauss points whose accumulated shear strain is
         at least ``fraction`` of the largest, fitted by a line (principal axis,
-        weighted by the strain). Returns its inclination to the horizontal
-        [deg], the ratio largest/median, the spread across the line and the
-        band width (both in element sizes)."""
+        weighted by the strain), among the points of the mask ``where`` if
+        given. Returns its inclination to the horizontal [deg], the ratio
+        largest/median, the spread across the line and the band width (both
+        in element sizes)."""
         g = self.gamma - self.gamma_at_peak if since_peak else self.gamma
         sel = g >= fraction * g.max()
+        if where is not None:
+            sel &= where
         x = self.xq[0].ravel()[sel]
         y = self.xq[1].ravel()[sel]
         w = g[sel]
@@ -514,9 +576,29 @@ class Biaxial:
             "rms_distance_elements": float(math.sqrt(np.average(dist**2, weights=w)) / h),
         }
 
+    def branches(self, fraction: float = 0.5, since_peak: bool = True) -> Dict[str, Dict[str, float]]:
+        """The band as two branches: the Gauss points of :meth:`band` split
+        at the abscissa of the largest strain, each side fitted by its own
+        line. A wedge (two conjugate branches meeting under a platen) has one
+        inclination per branch, which one line through both cannot give.
+        Sides with fewer than 5 points, or whose points lie on one line of
+        Gauss points (a column: no inclination to fit), are left out."""
+        g = self.gamma - self.gamma_at_peak if since_peak else self.gamma
+        x0 = self.xq[0].ravel()[int(np.argmax(g))]
+        x = self.xq[0].ravel()
+        out: Dict[str, Dict[str, float]] = {}
+        for side, keep in (("left", x <= x0), ("right", x >= x0)):
+            if np.count_nonzero(keep & (g >= fraction * g.max())) >= 5:
+                b = self.band(fraction, since_peak, where=keep)
+                if b["aspect"] < 1e3:
+                    out[side] = b
+        return out
+
     def figures(self, out: pathlib.Path, step: int) -> None:
         out.mkdir(parents=True, exist_ok=True)
         self.bands[step] = {"accumulated": self.band(), "since_peak": self.band(since_peak=True)}
+        for side, b in self.branches().items():
+            self.bands[step][f"since_peak_{side}_branch"] = b
         np.savez_compressed(
             out / f"fields_step{step:04d}.npz",
             x=self.xq[0].ravel(),
@@ -546,11 +628,11 @@ def write_csv(path: pathlib.Path, rows: Sequence[StepResult]) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(
-            ["step", "axial_strain", "axial_stress", "volumetric_strain", "bond_failure_ratio", "newton_iterations", "step_cuts", "relaxations"]
+            ["step", "axial_strain", "axial_stress", "volumetric_strain", "bond_failure_ratio", "newton_iterations", "step_cuts", "relaxations", "residual"]
         )
         for r in rows:
             w.writerow(
-                [r.step, repr(r.axial_strain), repr(r.axial_stress), repr(r.volumetric_strain), repr(r.bond_failure_ratio), r.iterations, r.cuts, r.relaxations]
+                [r.step, repr(r.axial_strain), repr(r.axial_stress), repr(r.volumetric_strain), repr(r.bond_failure_ratio), r.iterations, r.cuts, r.relaxations, repr(r.residual)]
             )
 
 
@@ -612,11 +694,44 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--imperfection", type=float, default=0.9, help="strength factor of the weak element (1: none)")
     ap.add_argument("--weak-at", type=float, nargs=2, default=(0.05, 0.3), metavar=("X", "Y"), help="the weak element, as fractions of width and height")
     ap.add_argument("--tol", type=float, default=1e-8, help="relative residual tolerance")
+    ap.add_argument(
+        "--relaxations",
+        type=int,
+        default=None,
+        help="relaxations allowed per load step; past them the step is committed unbalanced "
+        "(default: as many as the cascade needs, every step balanced; docs/fem.md)",
+    )
+    ap.add_argument("--bisections", type=int, default=12, help="bisections to locate a brittle jump between two iterates")
+    ap.add_argument("--max-iterations", type=int, default=30, help="Newton iterations per solve")
+    ap.add_argument(
+        "--fast",
+        action="store_true",
+        help="the fast setting of docs/fem.md: --relaxations 1 --bisections 4 --max-iterations 8 "
+        "(cascading steps end unbalanced, their residual in response.csv)",
+    )
     ap.add_argument("--figures", type=int, nargs="*", default=None, help="steps with figures (default: a few)")
     ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("fem-out"))
     a = ap.parse_args(argv)
     imperfection = None if a.imperfection == 1.0 else (a.weak_at[0], a.weak_at[1], a.imperfection)
-    spec = Biaxial(nx=a.nx, ny=a.ny, directions=a.directions, pressure=a.pressure, imperfection=imperfection, tol=a.tol)
+    if a.fast:
+        a.relaxations, a.bisections, a.max_iterations = 1, 4, 8
+    if a.relaxations is not None and a.relaxations < 0:
+        ap.error(f"--relaxations {a.relaxations}: must be 0 or more")
+    if a.bisections < 1:
+        ap.error(f"--bisections {a.bisections}: must be 1 or more")
+    if a.max_iterations < 1:
+        ap.error(f"--max-iterations {a.max_iterations}: must be 1 or more")
+    spec = Biaxial(
+        nx=a.nx,
+        ny=a.ny,
+        directions=a.directions,
+        pressure=a.pressure,
+        imperfection=imperfection,
+        tol=a.tol,
+        relaxations=a.relaxations,
+        bisections=a.bisections,
+        max_iterations=a.max_iterations,
+    )
     figs = a.figures if a.figures is not None else sorted({a.steps // 2, 3 * a.steps // 4, a.steps})
     print(f"{spec.ne} elements × 4 Gauss points = {spec.n} material points × {a.directions} directions", flush=True)
     spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
@@ -627,7 +742,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 f"horizontal, max/median {b['max_over_median']:.1f}, aspect {b['aspect']:.1f}, "
                 f"width {b['width_elements']:.1f} elements ({b['width']:.3f} m)"
             )
-    print(f"done in {spec.wall_time:.1f} s, {spec.accepted} unbalanced commits in cascades")
+    print(
+        f"done in {spec.wall_time:.1f} s, {spec.accepted} unbalanced commits in cascades, "
+        f"{spec.unbalanced} steps ended unbalanced (relaxation budget spent; column residual)"
+    )
     return 0
 
 

@@ -88,3 +88,31 @@ def test_an_imperfection_localizes_the_strain_after_the_peak(tmp_path):
     assert (tmp_path / "response.csv").read_text().startswith("step,axial_strain,axial_stress")
     for name in ["axial_stress.png", "shear_strain_step0050.png", "bond_failure_step0050.png"]:
         assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_a_relaxation_budget_ends_cascading_steps_unbalanced_and_says_so(tmp_path):
+    # The same specimen balanced at every step and with one relaxation per
+    # load step (the fast setting of docs/fem.md): identical up to the first
+    # cascade, then every step either balanced (residual ≤ tol) or counted
+    # as unbalanced with its residual in response.csv.
+    kw = dict(nx=4, ny=8, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, imperfection=(0.05, 0.3, 0.9))
+    exact = fem.Biaxial(**kw)
+    rows_exact = exact.run(0.008, 40, progress=False)
+    fast = fem.Biaxial(**kw, relaxations=1, bisections=4, max_iterations=8)
+    rows_fast = fast.run(0.008, 40, out=tmp_path, figure_steps=[], progress=False)
+    first = min(next(i for i, r in enumerate(rows) if r.relaxations > 0) for rows in (rows_exact, rows_fast))
+    assert first > 10
+    for a, b in zip(rows_exact[:first], rows_fast[:first]):
+        assert a.axial_stress == b.axial_stress and a.iterations == b.iterations
+    assert exact.unbalanced == 0
+    assert all(r.residual <= 1e-8 for r in rows_exact)
+    assert all(r.relaxations <= 2 for r in rows_fast)
+    unbalanced = [r for r in rows_fast if r.residual > 1e-8]
+    assert len(unbalanced) == fast.unbalanced > 0
+    assert all(np.isfinite(r.residual) and r.residual < 0.2 for r in rows_fast)
+    # The peak: the same brittle peak within 5 %.
+    pe = max(r.axial_stress for r in rows_exact)
+    pf = max(r.axial_stress for r in rows_fast)
+    assert abs(pf - pe) / pe < 0.05, (pf, pe)
+    header = (tmp_path / "response.csv").read_text().splitlines()[0]
+    assert header.endswith(",relaxations,residual"), header
