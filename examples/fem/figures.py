@@ -53,6 +53,15 @@ def main() -> int:
         spec = biaxial.Biaxial(nx=int(nx), ny=int(ny), directions=a.directions, consolidation_steps=100)
         f = np.load(d / f"fields_step{int(step):04d}.npz")
         spec.u = f["u"]
+        spec.gamma, spec.gamma_at_peak = f["gamma"], f["gamma_at_peak"]
+        fits = {"one line": spec.band(since_peak=True), **{f"{k} branch": v for k, v in spec.branches().items()}}
+        for name, b in fits.items():
+            print(
+                f"{label}, step {step}, since the peak, {name}: {b['inclination_deg']:.1f}° to the horizontal, "
+                f"largest/median {b['max_over_median']:.1f}, aspect {b['aspect']:.1f}, "
+                f"rms distance to the line {b['rms_distance_elements']:.2f} elements ({b['rms_distance_elements'] * spec.width / spec.nx:.3f} m)"
+            )
+        print(f"{label}, step {step}, accumulated: largest/median {spec.band()['max_over_median']:.1f}")
         tag = label.replace("×", "x").replace(" ", "")
         ev = spec.element_values
         biaxial.plot_field(a.out / f"{tag}_shear_strain.png", spec, ev(f["gamma"]), f"{label}: accumulated shear strain\nstep {step}")
@@ -65,7 +74,8 @@ def main() -> int:
         biaxial.plot_field(a.out / f"{tag}_bond_failure.png", spec, ev(f["failure_ratio"]), f"{label}: bond failure ratio\nstep {step}")
     assert last is not None
     steps = len(last["step"])
-    m = hbond.Model(fabric={"directions": a.directions})
+    # The example's own material and opening angle (not the defaults).
+    m = hbond.Model(material=biaxial.MATERIAL, fabric={"directions": a.directions, "opening_angle_deg": biaxial.OPENING_ANGLE_DEG})
     m.run_stage({"type": "isotropic", "pressure": 1e5, "steps": 100})
     h = m.run_stage({"type": "biaxial", "lateral_stress": 1e5, "axial_strain": float(last["axial_strain"][-1]), "steps": steps})
     ax.plot(100 * h["eps11_stage"], h["sig11"] / 1e3, "k--", lw=1, label="one material point")
