@@ -51,15 +51,21 @@ WORK = np.array([1.0, 1.0, 2.0])
 class NotConverged(Exception):
     """The global Newton iteration did not converge; ``iterates`` holds its
     last two displacement increments (the two sides of a brittle jump when
-    it oscillates)."""
+    it oscillates) and ``events`` their numbers of events."""
 
     def __init__(
-        self, message: str, iterates: Sequence[np.ndarray] = (), history: Sequence[float] = (), best: tuple = (math.inf, None)
+        self,
+        message: str,
+        iterates: Sequence[np.ndarray] = (),
+        history: Sequence[float] = (),
+        best: tuple = (math.inf, None),
+        events: Sequence[int] = (),
     ) -> None:
         super().__init__(message)
         self.iterates = list(iterates)
         self.history = list(history)
         self.best = best
+        self.events = list(events)
 
 
 @dataclass
@@ -303,7 +309,7 @@ class Biaxial:
                 r = f_int - self.fext
                 res_t = np.linalg.norm(r[self.free]) / self.reference(f_int)
                 if chosen is None or res_t < chosen[0]:
-                    chosen = (res_t, trial, stress, d, f_int, r, int(np.sum(self.points.trial_events)) if early else 0)
+                    chosen = (res_t, trial, stress, d, f_int, r, int(np.sum(self.points.trial_events)))
                 if res_t <= (1.0 - 0.1 * alpha) * res or res_t <= self.tol:
                     break
             if chosen is None:
@@ -337,6 +343,7 @@ class Biaxial:
             iterates,
             history,
             best,
+            events[-2:],
         )
 
     def events(self, du: np.ndarray) -> int:
@@ -346,7 +353,7 @@ class Biaxial:
         self.points.revert()
         return n
 
-    def relax(self, dd: float, iterates: Sequence[np.ndarray]) -> bool:
+    def relax(self, dd: float, iterates: Sequence[np.ndarray], events: Sequence[int] = ()) -> bool:
         """A brittle jump (docs/theory.md §9.5): no displacement balances the
         forces, and Newton oscillates between the two sides of the jump.
         As the mixed-control driver does, locate the jump between the two
@@ -354,9 +361,10 @@ class Biaxial:
         it, unbalanced, and let the next solve restore the equilibrium at
         that platen displacement (a relaxation, which may set off more
         failures: a cascade). ``False`` when both sides have the same events:
-        the step is then cut instead."""
+        the step is then cut instead. ``events`` are those of the two
+        iterates when Newton counted them already."""
         a, b = iterates[0], iterates[1]
-        ea, eb = self.events(a), self.events(b)
+        ea, eb = events if len(events) == 2 else (self.events(a), self.events(b))
         if ea == eb:
             return False
         if ea > eb:
@@ -417,7 +425,7 @@ class Biaxial:
                 iterations += len(e.history)
                 budget = self.relaxations is not None
                 spent = budget and relaxations >= self.relaxations
-                if not spent and len(e.iterates) == 2 and self.relax(dd, e.iterates):
+                if not spent and len(e.iterates) == 2 and self.relax(dd, e.iterates, e.events):
                     relaxations += 1
                     if relaxations > 256:
                         raise NotConverged(f"a cascade of more than 256 relaxations (platen at {self.delta:.6e})")
