@@ -116,3 +116,18 @@ def test_a_relaxation_budget_ends_cascading_steps_unbalanced_and_says_so(tmp_pat
     assert abs(pf - pe) / pe < 0.05, (pf, pe)
     header = (tmp_path / "response.csv").read_text().splitlines()[0]
     assert header.endswith(",relaxations,residual"), header
+
+
+def test_the_speed_against_accuracy_script_runs(tmp_path, capsys):
+    # examples/fem/cascade.py, which makes the table of docs/fem.md "Cost",
+    # on a tiny specimen: a balanced run and a budget run, one row each.
+    spec = importlib.util.spec_from_file_location("fem_cascade", ROOT / "examples" / "fem" / "cascade.py")
+    cascade = importlib.util.module_from_spec(spec)
+    sys.modules["fem_cascade"] = cascade
+    spec.loader.exec_module(cascade)
+    args = ["--nx", "2", "--ny", "4", "--directions", "12", "--strain", "0.008", "--steps", "16", "--budgets", "1"]
+    assert cascade.main(args + ["--out", str(tmp_path)]) == 0
+    table = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ")]
+    assert len(table) == 4, table  # header, rule, two runs
+    assert table[2].startswith("| as needed (balanced) |") and table[3].startswith("| 1 |")
+    assert (tmp_path / "axial_stress_budgets.png").stat().st_size > 1000
