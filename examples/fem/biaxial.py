@@ -709,20 +709,25 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         help="relaxations allowed per load step; past them the step is committed unbalanced "
         "(default: as many as the cascade needs, every step balanced; docs/fem.md)",
     )
-    ap.add_argument("--bisections", type=int, default=12, help="bisections to locate a brittle jump between two iterates")
-    ap.add_argument("--max-iterations", type=int, default=30, help="Newton iterations per solve")
+    ap.add_argument(
+        "--bisections", type=int, default=None, help="bisections to locate a brittle jump between two iterates (default 12; 4 with --fast)"
+    )
+    ap.add_argument("--max-iterations", type=int, default=None, help="Newton iterations per solve (default 30; 8 with --fast)")
     ap.add_argument(
         "--fast",
         action="store_true",
-        help="the fast setting of docs/fem.md: --relaxations 1 --bisections 4 --max-iterations 8 "
-        "(cascading steps end unbalanced, their residual in response.csv)",
+        help="the fast setting of docs/fem.md: --relaxations 1 --bisections 4 --max-iterations 8, "
+        "each unless given (cascading steps end unbalanced, their residual in response.csv)",
     )
     ap.add_argument("--figures", type=int, nargs="*", default=None, help="steps with figures (default: a few)")
     ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("fem-out"))
     a = ap.parse_args(argv)
     imperfection = None if a.imperfection == 1.0 else (a.weak_at[0], a.weak_at[1], a.imperfection)
-    if a.fast:
-        a.relaxations, a.bisections, a.max_iterations = 1, 4, 8
+    # --fast fills in what was not given explicitly.
+    fast = {"relaxations": 1, "bisections": 4, "max_iterations": 8} if a.fast else {"bisections": 12, "max_iterations": 30}
+    for key, value in fast.items():
+        if getattr(a, key) is None:
+            setattr(a, key, value)
     if a.relaxations is not None and a.relaxations < 0:
         ap.error(f"--relaxations {a.relaxations}: must be 0 or more")
     if a.bisections < 1:
