@@ -38,7 +38,25 @@
 //! lengths with `δα = 0` (§6.1, eq. (32)); its stress, with the secondary
 //! contacts, is eq. (39) (§6.3, §7.3).
 
+//!
+//! # One kernel, two number types
+//!
+//! The kernel is written once, generic over [`Num`]: `Cell<f64>` (the
+//! default, [`Cell`]) advances a cell, and `Cell<Dual>` advances it and
+//! differentiates the whole increment with respect to `(δl1, δl2)`, which
+//! gives the consistent tangent of docs/theory.md §9.7 (eq. (58)). The
+//! derivative follows every located event (eq. (49)): the fraction `s` at
+//! which a limit is crossed depends on the increment, and so do the lengths,
+//! angle and forces interpolated there; a force snapped to a strength is a
+//! constant. The values of `Cell<Dual>` are those of `Cell<f64>` bit for bit.
+//!
+//! Where each concern lives: this module holds one cell's mechanics;
+//! [`crate::cells`] stores the cells as structure-of-arrays and advances
+//! them chunk by chunk (eqs. (6)–(8), (40), (58)–(59)), for [`crate::Model`]
+//! and [`crate::Points`] alike; [`crate::num`] holds the number types.
+
 use crate::contact::{ContactLaw, ContactState, FailureMode, Slip};
+use crate::num::Num;
 use crate::params::{Envelope, Scheme};
 
 /// The strengths of one cell's two bonds \[N\] (docs/theory.md §4.1 and
@@ -70,6 +88,22 @@ impl Limits {
             rs1: law.rs,
             rnc2: law.rnc,
             rnt2: law.rnt,
+        }
+    }
+
+    /// Every strength times `f` (a material point's strength factor); `f = 1`
+    /// returns the limits unchanged.
+    #[inline(always)]
+    pub fn scaled(self, f: f64) -> Limits {
+        if f == 1.0 {
+            return self;
+        }
+        Limits {
+            rnc1: self.rnc1 * f,
+            rnt1: self.rnt1 * f,
+            rs1: self.rs1 * f,
+            rnc2: self.rnc2 * f,
+            rnt2: self.rnt2 * f,
         }
     }
 }
@@ -108,49 +142,68 @@ pub fn elliptic_mode(fnv: f64, ft: f64, rnc: f64, rnt: f64, rs: f64) -> FailureM
 /// in the cancellation-free form. A start on or beyond the envelope that
 /// moves outward fails at once.
 pub fn elliptic_crossing(a: (f64, f64), b: (f64, f64), rnc: f64, rnt: f64, rs: f64) -> f64 {
+    crossing(a, b, rnc, rnt, rs)
+}
+
+/// [`elliptic_crossing`] over the kernel's number type: with [`crate::num::Dual`]
+/// the fraction carries its derivative.
+#[inline]
+fn crossing<T: Num>(a: (T, T), b: (T, T), rnc: f64, rnt: f64, rs: f64) -> T {
     let (dn, dt) = (b.0 - a.0, b.1 - a.1);
-    let split = if (a.0 < 0.0) != (b.0 < 0.0) && dn != 0.0 {
-        (-a.0 / dn).clamp(0.0, 1.0)
+    let split = if (a.0.v() < 0.0) != (b.0.v() < 0.0) && dn.v() != 0.0 {
+        clamp01(-a.0 / dn)
     } else {
-        1.0
+        T::c(1.0)
     };
     let inv2 = |r: f64| 1.0 / (r * r);
-    for (sa, sb) in [(0.0, split), (split, 1.0)] {
-        if sb < sa || (sa > 0.0 && sb <= sa) {
+    for (sa, sb) in [(T::c(0.0), split), (split, T::c(1.0))] {
+        if sb.v() < sa.v() || (sa.v() > 0.0 && sb.v() <= sa.v()) {
             continue;
         }
         let fa = a.0 + sa * dn;
         let ta = a.1 + sa * dt;
-        let fm = a.0 + 0.5 * (sa + sb) * dn;
+        let fm = a.0.v() + 0.5 * (sa.v() + sb.v()) * dn.v();
         let rn = if fm >= 0.0 { rnc } else { rnt };
         // A zero strength fails as soon as its force is not zero.
-        if (rn == 0.0 && fm != 0.0) || (rs == 0.0 && (ta != 0.0 || dt != 0.0)) {
+        if (rn == 0.0 && fm != 0.0) || (rs == 0.0 && (ta.v() != 0.0 || dt.v() != 0.0)) {
             return sa;
         }
         let (in2, is2) = (inv2(rn), inv2(rs));
         let qa = dn * dn * in2 + dt * dt * is2;
-        let qb = 2.0 * (fa * dn * in2 + ta * dt * is2);
+        let qb = (fa * dn * in2 + ta * dt * is2) * 2.0;
         let qc = fa * fa * in2 + ta * ta * is2 - 1.0;
-        if qc >= 0.0 {
-            if qb > 0.0 {
+        if qc.v() >= 0.0 {
+            if qb.v() > 0.0 {
                 return sa;
             }
             continue;
         }
-        if qa <= 0.0 {
+        if qa.v() <= 0.0 {
             continue;
         }
-        let root = (qb * qb - 4.0 * qa * qc).sqrt();
-        let t = if qb >= 0.0 {
-            -2.0 * qc / (qb + root)
+        let root = (qb * qb - qa * 4.0 * qc).sqrt();
+        let t = if qb.v() >= 0.0 {
+            -qc * 2.0 / (qb + root)
         } else {
-            (root - qb) / (2.0 * qa)
+            (root - qb) / (qa * 2.0)
         };
-        if t <= sb - sa {
-            return (sa + t).clamp(0.0, 1.0);
+        if t.v() <= (sb - sa).v() {
+            return clamp01(sa + t);
         }
     }
-    f64::INFINITY
+    T::c(f64::INFINITY)
+}
+
+/// `f64::clamp(x, 0, 1)` on the value; the derivative of a clamped value is 0.
+#[inline(always)]
+fn clamp01<T: Num>(s: T) -> T {
+    if s.v() < 0.0 {
+        T::c(0.0)
+    } else if s.v() > 1.0 {
+        T::c(1.0)
+    } else {
+        s
+    }
 }
 
 #[cfg(test)]
@@ -161,31 +214,32 @@ thread_local! {
         const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// The state of one cell. Plain data: the structure-of-arrays
-/// [`crate::cells::CellArrays`] stores each field in its own array, and the
-/// kernel loads one cell into this struct, advances it and stores it back.
+/// The state of one cell, over the number type `T` (module docs). Plain
+/// data: the structure-of-arrays [`crate::cells::CellArrays`] stores each
+/// field in its own array, and the kernel loads one cell into this struct,
+/// advances it and stores it back.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cell {
+pub struct Cell<T = f64> {
     /// Branch length of contact 1 \[m\].
-    pub d1: f64,
+    pub d1: T,
     /// Branch length of contact 2 \[m\].
-    pub d2: f64,
+    pub d2: T,
     /// Opening angle `α` \[rad\].
-    pub alpha: f64,
+    pub alpha: T,
     /// `sin α`, kept with `α` (the kernel's hot path avoids recomputing it).
-    pub sa: f64,
+    pub sa: T,
     /// `cos α`.
-    pub ca: f64,
+    pub ca: T,
     /// Normal force of contact 1 \[N\], compression positive.
-    pub fn1: f64,
+    pub fn1: T,
     /// Tangential force of contact 1 \[N\].
-    pub ft1: f64,
+    pub ft1: T,
     /// Normal force of contact 2 \[N\].
-    pub fn2: f64,
+    pub fn2: T,
     /// Zero-force length of contact 1 when Broken or Open \[m\].
-    pub d0_1: f64,
+    pub d0_1: T,
     /// Zero-force length of contact 2 when Broken or Open \[m\].
-    pub d0_2: f64,
+    pub d0_2: T,
     /// State of contact 1.
     pub c1: ContactState,
     /// State of contact 2 (never sliding).
@@ -211,13 +265,13 @@ pub const EQUILIBRIUM_TOL: f64 = 1e-12;
 
 /// Solution `(δd1, δd2, δα)` of the 3×3 system.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Increment {
+pub struct Increment<T = f64> {
     /// `δd1`.
-    pub dd1: f64,
+    pub dd1: T,
     /// `δd2`.
-    pub dd2: f64,
+    pub dd2: T,
     /// `δα`.
-    pub da: f64,
+    pub da: T,
 }
 
 /// The form of row 3 of the cell system.
@@ -235,23 +289,47 @@ enum Event {
     Lose(u8),
 }
 
-/// Fraction `s ∈ [0, 1]` at which `a0 + s (a1 − a0)` reaches `thr` going up.
+/// Fraction `s ∈ [0, 1]` at which `a0 + s (a1 − a0)` reaches `thr` going
+/// up (docs/theory.md eq. (49)), with its derivative; infinity when it
+/// does not.
 #[inline(always)]
-fn up(a0: f64, a1: f64, thr: f64) -> f64 {
-    if a1 >= thr && a0 <= thr && a1 > a0 {
-        ((thr - a0) / (a1 - a0)).clamp(0.0, 1.0)
+fn up<T: Num>(a0: T, a1: T, thr: f64) -> T {
+    let (x0, x1) = (a0.v(), a1.v());
+    if x1 >= thr && x0 <= thr && x1 > x0 {
+        clamp01((T::c(thr) - a0) / (a1 - a0))
     } else {
-        f64::INFINITY
+        T::c(f64::INFINITY)
     }
 }
 
 /// Fraction at which `a0 + s (a1 − a0)` reaches `thr` going down.
 #[inline(always)]
-fn down(a0: f64, a1: f64, thr: f64) -> f64 {
+fn down<T: Num>(a0: T, a1: T, thr: f64) -> T {
     up(-a0, -a1, -thr)
 }
 
-impl Cell {
+/// [`up`] on values: the fraction recorded for a failure found at the end
+/// of a pass (its derivative is not used).
+#[inline(always)]
+fn upf(a0: f64, a1: f64, thr: f64) -> f64 {
+    up(a0, a1, thr)
+}
+
+#[inline(always)]
+fn downf(a0: f64, a1: f64, thr: f64) -> f64 {
+    up(-a0, -a1, -thr)
+}
+
+/// The form of row 3 for a cell whose contact 1 is in state `c1`.
+#[inline(always)]
+fn form_of(c1: ContactState) -> Form {
+    match c1 {
+        ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => Form::Slide(slip.xi()),
+        _ => Form::Stick,
+    }
+}
+
+impl Cell<f64> {
     /// The initial cell: `d1 = d2 = 2r`, `α = α0`, no force (docs/theory.md eq. (5)).
     pub fn initial(law: &ContactLaw, alpha0: f64) -> Cell {
         let two_r = 2.0 * law.radius;
@@ -279,9 +357,99 @@ impl Cell {
         }
     }
 
+    /// Local tangent `∂((σV)nn, (σV)tt)/∂(l1, l2)` of the current state,
+    /// with the secondary contacts (docs/theory.md §9.7, eqs. (60)–(61)).
+    /// Rows: nn, tt; columns: l1, l2.
+    pub fn local_tangent(&self, law: &ContactLaw) -> [[f64; 2]; 2] {
+        let mut m = [[0.0; 2]; 2];
+        if !self.collapsed {
+            let form = form_of(self.c1);
+            let (kn1, kt1, kn2) = self.stiffness(law);
+            let (s, c) = (self.sa, self.ca);
+            for (j, (dl1, dl2)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
+                let Some(x) = self.solve(law, form, dl1, dl2, false) else {
+                    continue;
+                };
+                let dfn1 = -kn1 * x.dd1;
+                let dfn2 = -kn2 * x.dd2;
+                let dft1 = match form {
+                    Form::Stick => kt1 * self.d1 * x.da,
+                    Form::Slide(xi) => xi * law.mu * dfn1,
+                };
+                let (f1, t1) = (self.fn1, self.ft1);
+                let cc = c * c - s * s;
+                m[0][j] = 4.0 * x.dd1 * (f1 * c * c + t1 * s * c)
+                    + 4.0
+                        * self.d1
+                        * (dfn1 * c * c + dft1 * s * c + (-2.0 * f1 * s * c + t1 * cc) * x.da)
+                    + 2.0 * dfn2 * self.d2
+                    + 2.0 * self.fn2 * x.dd2;
+                m[1][j] = 4.0 * x.dd1 * (f1 * s * s - t1 * s * c)
+                    + 4.0
+                        * self.d1
+                        * (dfn1 * s * s - dft1 * s * c + (2.0 * f1 * s * c - t1 * cc) * x.da);
+            }
+        }
+        let two_r = 2.0 * law.radius;
+        let (l1, l2) = (self.l1(), self.l2());
+        if l1 < two_r {
+            m[0][0] += law.kn_broken * (two_r - 2.0 * l1);
+        }
+        if l2 < two_r {
+            m[1][1] += 2.0 * law.kn_broken * (two_r - 2.0 * l2);
+        }
+        m
+    }
+}
+
+impl<T: Num> Cell<T> {
+    /// The cell `c` over the number type `T`, every derivative zero.
+    #[inline(always)]
+    pub fn lift(c: &Cell) -> Self {
+        Cell {
+            d1: T::c(c.d1),
+            d2: T::c(c.d2),
+            alpha: T::c(c.alpha),
+            sa: T::c(c.sa),
+            ca: T::c(c.ca),
+            fn1: T::c(c.fn1),
+            ft1: T::c(c.ft1),
+            fn2: T::c(c.fn2),
+            d0_1: T::c(c.d0_1),
+            d0_2: T::c(c.d0_2),
+            c1: c.c1,
+            c2: c.c2,
+            collapsed: c.collapsed,
+            failed1: c.failed1,
+            failed2: c.failed2,
+        }
+    }
+
+    /// The values, as a [`Cell`].
+    #[inline(always)]
+    pub fn value(&self) -> Cell {
+        Cell {
+            d1: self.d1.v(),
+            d2: self.d2.v(),
+            alpha: self.alpha.v(),
+            sa: self.sa.v(),
+            ca: self.ca.v(),
+            fn1: self.fn1.v(),
+            ft1: self.ft1.v(),
+            fn2: self.fn2.v(),
+            d0_1: self.d0_1.v(),
+            d0_2: self.d0_2.v(),
+            c1: self.c1,
+            c2: self.c2,
+            collapsed: self.collapsed,
+            failed1: self.failed1,
+            failed2: self.failed2,
+        }
+    }
+
     /// Set `α` and its sine and cosine.
     #[inline(always)]
-    pub fn set_alpha(&mut self, a: f64) {
+    pub fn set_alpha(&mut self, a: T) {
         self.alpha = a;
         (self.sa, self.ca) = a.sin_cos();
     }
@@ -290,66 +458,65 @@ impl Cell {
     /// formulas (a Taylor series for small `δ`: exact to rounding for
     /// `|δ| < 1e-2`, and no call to `sin_cos` in the hot path).
     #[inline(always)]
-    pub fn turn_alpha(&mut self, d: f64) {
-        if d.abs() < 1e-2 {
-            let d2 = d * d;
-            let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-            let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
-            let (s, c) = (self.sa, self.ca);
-            self.sa = s * cd + c * sd;
-            self.ca = c * cd - s * sd;
-            self.alpha += d;
+    pub fn turn_alpha(&mut self, d: T) {
+        if d.v().abs() < 1e-2 {
+            (self.sa, self.ca) = T::turn(self.sa, self.ca, d);
+            self.alpha = self.alpha + d;
         } else {
             self.set_alpha(self.alpha + d);
         }
     }
 
     /// Cell length along `n`: `l1 = d2 + 2 d1 cos α` (docs/theory.md eq. (4)).
-    #[inline]
-    pub fn l1(&self) -> f64 {
-        self.d2 + 2.0 * self.d1 * self.ca
+    #[inline(always)]
+    pub fn l1(&self) -> T {
+        self.d2 + self.d1 * 2.0 * self.ca
     }
 
     /// Cell length along `t`: `l2 = 2 d1 sin α` (docs/theory.md eq. (4)).
-    #[inline]
-    pub fn l2(&self) -> f64 {
-        2.0 * self.d1 * self.sa
+    #[inline(always)]
+    pub fn l2(&self) -> T {
+        self.d1 * 2.0 * self.sa
     }
 
     /// Equilibrium residual `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)`
     /// (docs/theory.md eq. (22)).
-    #[inline]
-    pub fn residual(&self, law: &ContactLaw) -> f64 {
+    #[inline(always)]
+    pub fn residual(&self, law: &ContactLaw) -> T {
         if self.collapsed {
-            return 0.0;
+            return T::c(0.0);
         }
         let (s, c) = (self.sa, self.ca);
         self.fn2 - self.fn1 * c - self.ft1 * (s + law.g)
     }
 
     /// The largest force magnitude of the cell, the scale of its residual.
-    #[inline]
+    #[inline(always)]
     pub fn force_scale(&self) -> f64 {
-        self.fn1.abs().max(self.ft1.abs()).max(self.fn2.abs())
+        self.fn1
+            .v()
+            .abs()
+            .max(self.ft1.v().abs())
+            .max(self.fn2.v().abs())
     }
 
     /// Meso-stress times volume in the cell frame, `((σV)nn, (σV)tt)`, with
     /// the secondary contacts (docs/theory.md eqs. (35), (39)).
-    #[inline]
-    pub fn sigma_v(&self, law: &ContactLaw) -> (f64, f64) {
-        let (mut nn, mut tt) = (0.0, 0.0);
+    #[inline(always)]
+    pub fn sigma_v(&self, law: &ContactLaw) -> (T, T) {
+        let (mut nn, mut tt) = (T::c(0.0), T::c(0.0));
         if !self.collapsed {
             let (s, c) = (self.sa, self.ca);
-            nn = 4.0 * self.d1 * (self.fn1 * c * c + self.ft1 * s * c) + 2.0 * self.fn2 * self.d2;
-            tt = 4.0 * self.d1 * (self.fn1 * s * s - self.ft1 * s * c);
+            nn = self.d1 * 4.0 * (self.fn1 * c * c + self.ft1 * s * c) + self.fn2 * 2.0 * self.d2;
+            tt = self.d1 * 4.0 * (self.fn1 * s * s - self.ft1 * s * c);
         }
         let two_r = 2.0 * law.radius;
         let (l1, l2) = (self.l1(), self.l2());
-        if l1 < two_r {
-            nn += law.kn_broken * (two_r - l1) * l1;
+        if l1.v() < two_r {
+            nn = nn + (T::c(two_r) - l1) * law.kn_broken * l1;
         }
-        if l2 < two_r {
-            tt += 2.0 * law.kn_broken * (two_r - l2) * l2;
+        if l2.v() < two_r {
+            tt = tt + (T::c(two_r) - l2) * (2.0 * law.kn_broken) * l2;
         }
         (nn, tt)
     }
@@ -369,44 +536,44 @@ impl Cell {
         &self,
         law: &ContactLaw,
         form: Form,
-        dl1: f64,
-        dl2: f64,
+        dl1: T,
+        dl2: T,
         corrected: bool,
-    ) -> Option<Increment> {
+    ) -> Option<Increment<T>> {
         let (kn1, kt1, kn2) = self.stiffness(law);
         let (s, c) = (self.sa, self.ca);
         let sg = s + law.g;
         let (a31, a33, mut b3) = match form {
             Form::Stick => (
-                kn1 * c,
-                self.fn1 * s - self.ft1 * c - kt1 * self.d1 * sg,
-                0.0,
+                c * kn1,
+                self.fn1 * s - self.ft1 * c - self.d1 * kt1 * sg,
+                T::c(0.0),
             ),
             Form::Slide(xi) => {
-                let extra = sg * (xi * law.mu * self.fn1 - self.ft1);
+                let extra = sg * (self.fn1 * (xi * law.mu) - self.ft1);
                 (
-                    kn1 * (c + xi * law.mu * sg),
+                    (c + sg * (xi * law.mu)) * kn1,
                     self.fn1 * s - self.ft1 * c,
                     extra,
                 )
             }
         };
         if !corrected {
-            b3 = 0.0;
+            b3 = T::c(0.0);
         } else {
-            b3 -= self.residual(law);
+            b3 = b3 - self.residual(law);
         }
         // Rows 1–2 give δd1 = p1 + q1 δα and δd2 = p2 + q2 δα.
-        let inv_s = 1.0 / s;
-        let p1 = 0.5 * dl2 * inv_s;
+        let inv_s = T::c(1.0) / s;
+        let p1 = dl2 * 0.5 * inv_s;
         let q1 = -self.d1 * c * inv_s;
-        let p2 = dl1 - 2.0 * c * p1;
-        let q2 = 2.0 * self.d1 * inv_s;
-        let den = a31 * q1 - kn2 * q2 + a33;
-        if den == 0.0 || !den.is_finite() {
+        let p2 = dl1 - c * 2.0 * p1;
+        let q2 = self.d1 * 2.0 * inv_s;
+        let den = a31 * q1 - q2 * kn2 + a33;
+        if den.v() == 0.0 || !den.v().is_finite() {
             return None;
         }
-        let da = (b3 - a31 * p1 + kn2 * p2) / den;
+        let da = (b3 - a31 * p1 + p2 * kn2) / den;
         Some(Increment {
             dd1: p1 + q1 * da,
             dd2: p2 + q2 * da,
@@ -421,10 +588,10 @@ impl Cell {
     fn choose_and_solve(
         &mut self,
         law: &ContactLaw,
-        dl1: f64,
-        dl2: f64,
+        dl1: T,
+        dl2: T,
         restick: bool,
-    ) -> Option<(Form, Increment)> {
+    ) -> Option<(Form, Increment<T>)> {
         if let ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) = self.c1 {
             let xi = slip.xi();
             if !restick {
@@ -434,7 +601,7 @@ impl Cell {
                 ));
             }
             let stick = self.solve(law, Form::Stick, dl1, dl2, true)?;
-            let dft = law.kt_broken * self.d1 * stick.da;
+            let dft = law.kt_broken * self.d1.v() * stick.da.v();
             if xi * dft < 0.0 {
                 self.c1 = ContactState::Broken(Slip::Stick);
                 return Some((Form::Stick, stick));
@@ -448,13 +615,13 @@ impl Cell {
 
     /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass (docs/theory.md eq. (13)).
     #[inline(always)]
-    fn trial_forces(&self, law: &ContactLaw, form: Form, x: &Increment) -> (f64, f64, f64) {
+    fn trial_forces(&self, law: &ContactLaw, form: Form, x: &Increment<T>) -> (T, T, T) {
         let (kn1, kt1, kn2) = self.stiffness(law);
-        let fn1 = self.fn1 - kn1 * x.dd1;
-        let fn2 = self.fn2 - kn2 * x.dd2;
+        let fn1 = self.fn1 - x.dd1 * kn1;
+        let fn2 = self.fn2 - x.dd2 * kn2;
         let ft1 = match form {
-            Form::Stick => self.ft1 + kt1 * self.d1 * x.da,
-            Form::Slide(xi) => xi * law.mu * fn1,
+            Form::Stick => self.ft1 + self.d1 * kt1 * x.da,
+            Form::Slide(xi) => fn1 * (xi * law.mu),
         };
         (fn1, ft1, fn2)
     }
@@ -467,27 +634,27 @@ impl Cell {
         law: &ContactLaw,
         lim: &Limits,
         form: Form,
-        t: (f64, f64, f64),
-    ) -> Option<(f64, Event)> {
+        t: (T, T, T),
+    ) -> Option<(T, Event)> {
         let (fn1t, ft1t, fn2t) = t;
-        let mut best = (f64::INFINITY, Event::Lose(1));
-        let mut consider = |s: f64, e: Event| {
-            if s < best.0 {
+        let mut best = (T::c(f64::INFINITY), Event::Lose(1));
+        let mut consider = |s: T, e: Event| {
+            if s.v() < best.0.v() {
                 best = (s, e);
             }
         };
         match self.c1 {
             ContactState::Bonded if law.envelope == Envelope::Elliptic => {
-                let s = elliptic_crossing(
+                let s = crossing(
                     (self.fn1, self.ft1),
                     (fn1t, ft1t),
                     lim.rnc1,
                     lim.rnt1,
                     lim.rs1,
                 );
-                if s <= 1.0 {
-                    let fnv = self.fn1 + s * (fn1t - self.fn1);
-                    let ft = self.ft1 + s * (ft1t - self.ft1);
+                if s.v() <= 1.0 {
+                    let fnv = self.fn1.v() + s.v() * (fn1t.v() - self.fn1.v());
+                    let ft = self.ft1.v() + s.v() * (ft1t.v() - self.ft1.v());
                     let mode = elliptic_mode(fnv, ft, lim.rnc1, lim.rnt1, lim.rs1);
                     consider(s, Event::Fail(1, mode));
                 }
@@ -515,11 +682,11 @@ impl Cell {
                 if form == Form::Stick {
                     let mu = law.mu;
                     consider(
-                        up(self.ft1 - mu * self.fn1, ft1t - mu * fn1t, 0.0),
+                        up(self.ft1 - self.fn1 * mu, ft1t - fn1t * mu, 0.0),
                         Event::Coulomb(1.0),
                     );
                     consider(
-                        up(-self.ft1 - mu * self.fn1, -ft1t - mu * fn1t, 0.0),
+                        up(-self.ft1 - self.fn1 * mu, -ft1t - fn1t * mu, 0.0),
                         Event::Coulomb(-1.0),
                     );
                 }
@@ -540,7 +707,7 @@ impl Cell {
             ContactState::Broken(_) => consider(down(self.fn2, fn2t, 0.0), Event::Lose(2)),
             ContactState::Open => {}
         }
-        if best.0 <= 1.0 {
+        if best.0.v() <= 1.0 {
             Some(best)
         } else {
             None
@@ -551,9 +718,9 @@ impl Cell {
     #[inline]
     fn collapse(&mut self) {
         self.collapsed = true;
-        self.fn1 = 0.0;
-        self.ft1 = 0.0;
-        self.fn2 = 0.0;
+        self.fn1 = T::c(0.0);
+        self.ft1 = T::c(0.0);
+        self.fn2 = T::c(0.0);
         if self.c1.is_sliding() {
             self.c1 = ContactState::Broken(Slip::Stick);
         }
@@ -562,10 +729,10 @@ impl Cell {
     /// Cap `Ft1` at the Coulomb limit after contact 1 became Broken (docs/theory.md eq. (19)).
     #[inline]
     fn coulomb_cap(&mut self, law: &ContactLaw) {
-        let limit = law.mu * self.fn1;
-        if self.ft1.abs() > limit {
-            let xi = if self.ft1 > 0.0 { 1.0 } else { -1.0 };
-            self.ft1 = xi * limit;
+        let limit = self.fn1 * law.mu;
+        if self.ft1.v().abs() > limit.v() {
+            let xi = if self.ft1.v() > 0.0 { 1.0 } else { -1.0 };
+            self.ft1 = limit * xi;
             self.c1 = ContactState::Broken(if xi > 0.0 {
                 Slip::Positive
             } else {
@@ -587,10 +754,8 @@ impl Cell {
                 let snap = snap && !elliptic1;
                 #[cfg(test)]
                 if elliptic1 {
-                    ELLIPTIC_LOG.with(|l| {
-                        l.borrow_mut()
-                            .push([self.fn1, self.ft1, lim.rnc1, lim.rnt1, lim.rs1])
-                    });
+                    let f = [self.fn1.v(), self.ft1.v(), lim.rnc1, lim.rnt1, lim.rs1];
+                    ELLIPTIC_LOG.with(|l| l.borrow_mut().push(f));
                 }
                 let rnc = if k == 1 { lim.rnc1 } else { lim.rnc2 };
                 let (fnk, d, d0, state, failed) = if k == 1 {
@@ -614,7 +779,7 @@ impl Cell {
                 match mode {
                     FailureMode::Compression => {
                         if snap {
-                            *fnk = rnc;
+                            *fnk = T::c(rnc);
                         }
                         *d0 = d + *fnk / law.kn_broken;
                         *state = ContactState::Broken(Slip::Stick);
@@ -623,20 +788,24 @@ impl Cell {
                         }
                     }
                     FailureMode::Traction => {
-                        *d0 = 2.0 * law.radius;
+                        *d0 = T::c(2.0 * law.radius);
                         *state = ContactState::Open;
                         self.collapse();
                     }
                     FailureMode::Shear => {
                         if snap {
-                            self.ft1 = if self.ft1 >= 0.0 { lim.rs1 } else { -lim.rs1 };
+                            self.ft1 = if self.ft1.v() >= 0.0 {
+                                T::c(lim.rs1)
+                            } else {
+                                T::c(-lim.rs1)
+                            };
                         }
-                        if self.fn1 > 0.0 {
+                        if self.fn1.v() > 0.0 {
                             self.d0_1 = self.d1 + self.fn1 / law.kn_broken;
                             self.c1 = ContactState::Broken(Slip::Stick);
                             self.coulomb_cap(law);
                         } else {
-                            self.d0_1 = 2.0 * law.radius;
+                            self.d0_1 = T::c(2.0 * law.radius);
                             self.c1 = ContactState::Open;
                             self.collapse();
                         }
@@ -645,7 +814,7 @@ impl Cell {
                 Some(k)
             }
             Event::Coulomb(xi) => {
-                self.ft1 = xi * law.mu * self.fn1;
+                self.ft1 = self.fn1 * (xi * law.mu);
                 self.c1 = ContactState::Broken(if xi > 0.0 {
                     Slip::Positive
                 } else {
@@ -682,52 +851,53 @@ impl Cell {
             if self.collapsed {
                 return;
             }
+            let (fn1, ft1, fn2) = (self.fn1.v(), self.ft1.v(), self.fn2.v());
             let elliptic = law.envelope == Envelope::Elliptic;
             let outside = |f: f64, t: f64| {
                 let (n, s) = elliptic_terms(f, t, lim.rnc1, lim.rnt1, lim.rs1);
                 n + s >= 1.0
             };
             let ev = match self.c1 {
-                ContactState::Bonded if elliptic && outside(self.fn1, self.ft1) => {
+                ContactState::Bonded if elliptic && outside(fn1, ft1) => {
                     let s = elliptic_crossing(
                         (before.0, before.1),
-                        (self.fn1, self.ft1),
+                        (fn1, ft1),
                         lim.rnc1,
                         lim.rnt1,
                         lim.rs1,
                     );
-                    let mode = elliptic_mode(self.fn1, self.ft1, lim.rnc1, lim.rnt1, lim.rs1);
+                    let mode = elliptic_mode(fn1, ft1, lim.rnc1, lim.rnt1, lim.rs1);
                     Some((s, Event::Fail(1, mode)))
                 }
                 ContactState::Bonded if elliptic => None,
-                ContactState::Bonded if self.fn1 >= lim.rnc1 => Some((
-                    up(before.0, self.fn1, lim.rnc1),
+                ContactState::Bonded if fn1 >= lim.rnc1 => Some((
+                    upf(before.0, fn1, lim.rnc1),
                     Event::Fail(1, FailureMode::Compression),
                 )),
-                ContactState::Bonded if self.fn1 <= -lim.rnt1 => Some((
-                    down(before.0, self.fn1, -lim.rnt1),
+                ContactState::Bonded if fn1 <= -lim.rnt1 => Some((
+                    downf(before.0, fn1, -lim.rnt1),
                     Event::Fail(1, FailureMode::Traction),
                 )),
-                ContactState::Bonded if self.ft1.abs() >= lim.rs1 => {
-                    let s = up(before.1.abs(), self.ft1.abs(), lim.rs1);
+                ContactState::Bonded if ft1.abs() >= lim.rs1 => {
+                    let s = upf(before.1.abs(), ft1.abs(), lim.rs1);
                     Some((s, Event::Fail(1, FailureMode::Shear)))
                 }
-                ContactState::Broken(_) if self.fn1 < 0.0 => Some((1.0, Event::Lose(1))),
-                ContactState::Broken(Slip::Stick) if self.ft1.abs() > law.mu * self.fn1 => {
-                    Some((1.0, Event::Coulomb(if self.ft1 > 0.0 { 1.0 } else { -1.0 })))
+                ContactState::Broken(_) if fn1 < 0.0 => Some((1.0, Event::Lose(1))),
+                ContactState::Broken(Slip::Stick) if ft1.abs() > law.mu * fn1 => {
+                    Some((1.0, Event::Coulomb(if ft1 > 0.0 { 1.0 } else { -1.0 })))
                 }
                 _ => None,
             };
             let ev = ev.or(match self.c2 {
-                ContactState::Bonded if self.fn2 >= lim.rnc2 => Some((
-                    up(before.2, self.fn2, lim.rnc2),
+                ContactState::Bonded if fn2 >= lim.rnc2 => Some((
+                    upf(before.2, fn2, lim.rnc2),
                     Event::Fail(2, FailureMode::Compression),
                 )),
-                ContactState::Bonded if self.fn2 <= -lim.rnt2 => Some((
-                    down(before.2, self.fn2, -lim.rnt2),
+                ContactState::Bonded if fn2 <= -lim.rnt2 => Some((
+                    downf(before.2, fn2, -lim.rnt2),
                     Event::Fail(2, FailureMode::Traction),
                 )),
-                ContactState::Broken(_) if self.fn2 < 0.0 => Some((1.0, Event::Lose(2))),
+                ContactState::Broken(_) if fn2 < 0.0 => Some((1.0, Event::Lose(2))),
                 _ => None,
             });
             let Some((s, ev)) = ev else { return };
@@ -741,18 +911,18 @@ impl Cell {
     /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with
     /// `δα = 0` (docs/theory.md eq. (32)).
     #[inline(always)]
-    fn collapsed_increment(&self, dl1: f64, dl2: f64) -> (f64, f64) {
+    fn collapsed_increment(&self, dl1: T, dl2: T) -> (T, T) {
         let (s, c) = (self.sa, self.ca);
-        let dd1 = 0.5 * dl2 / s;
-        (dd1, dl1 - 2.0 * c * dd1)
+        let dd1 = dl2 * 0.5 / s;
+        (dd1, dl1 - c * 2.0 * dd1)
     }
 
     /// Zero-force length used by the re-contact test: `2r` for a Bonded
     /// contact (docs/theory.md eq. (33)).
     #[inline(always)]
-    fn closing_length(law: &ContactLaw, state: ContactState, d0: f64) -> f64 {
+    fn closing_length(law: &ContactLaw, state: ContactState, d0: T) -> T {
         if state == ContactState::Bonded {
-            2.0 * law.radius
+            T::c(2.0 * law.radius)
         } else {
             d0
         }
@@ -760,28 +930,28 @@ impl Cell {
 
     /// Fraction of the pass at which both contacts are closed, if they are.
     #[inline(always)]
-    fn recontact_fraction(&self, law: &ContactLaw, dd1: f64, dd2: f64) -> Option<f64> {
-        let mut a = 0.0f64;
-        let mut b = 1.0f64;
+    fn recontact_fraction(&self, law: &ContactLaw, dd1: T, dd2: T) -> Option<T> {
+        let mut a = T::c(0.0);
+        let mut b = T::c(1.0);
         for (d, dd, d0) in [
             (self.d1, dd1, Self::closing_length(law, self.c1, self.d0_1)),
             (self.d2, dd2, Self::closing_length(law, self.c2, self.d0_2)),
         ] {
-            if dd == 0.0 {
-                if d > d0 {
+            if dd.v() == 0.0 {
+                if d.v() > d0.v() {
                     return None;
                 }
             } else {
                 let sk = (d0 - d) / dd;
-                if dd < 0.0 {
+                if dd.v() < 0.0 {
                     a = a.max(sk);
                 } else {
                     b = b.min(sk);
                 }
             }
         }
-        if a <= b && a <= 1.0 && b >= 0.0 {
-            Some(a.max(0.0))
+        if a.v() <= b.v() && a.v() <= 1.0 && b.v() >= 0.0 {
+            Some(a.max(T::c(0.0)))
         } else {
             None
         }
@@ -798,16 +968,16 @@ impl Cell {
         if self.c2 == ContactState::Open {
             self.c2 = ContactState::Broken(Slip::Stick);
         }
-        self.fn1 = 0.0;
-        self.ft1 = 0.0;
-        self.fn2 = 0.0;
+        self.fn1 = T::c(0.0);
+        self.ft1 = T::c(0.0);
+        self.fn2 = T::c(0.0);
         self.d0_1 = self.d1;
         self.d0_2 = self.d2;
     }
 
     /// Advance the cell by the length increments `(δl1, δl2)` (docs/theory.md
-    /// §9.1). Returns
-    /// the fractions of the increment at which its bonds failed.
+    /// §9.1). Returns the fractions of the increment at which its bonds
+    /// failed.
     ///
     /// After the increment, the equilibrium is restored at fixed `(l1, l2)`
     /// by up to `law.corrections` Newton passes on `R` (each the same
@@ -816,29 +986,32 @@ impl Cell {
     /// With `corrections = 0` this is exactly the one-shot scheme of
     /// docs/theory.md §5.2 (eq. (23)), whose residual is corrected by the next
     /// increment instead.
-    pub fn advance(&mut self, law: &ContactLaw, dl1: f64, dl2: f64) -> Failures {
+    pub fn advance(&mut self, law: &ContactLaw, dl1: T, dl2: T) -> Failures {
         self.advance_with(law, &Limits::uniform(law), dl1, dl2)
     }
 
     /// [`Cell::advance`] with the cell's own bond strengths `lim`
     /// (docs/theory.md §13).
     #[inline(always)]
-    pub fn advance_with(&mut self, law: &ContactLaw, lim: &Limits, dl1: f64, dl2: f64) -> Failures {
+    pub fn advance_with(&mut self, law: &ContactLaw, lim: &Limits, dl1: T, dl2: T) -> Failures {
         let mut fails = NO_FAILURES;
         self.passes(law, lim, dl1, dl2, &mut fails, false);
         for _ in 0..law.corrections {
-            if self.collapsed || self.residual(law).abs() <= EQUILIBRIUM_TOL * self.force_scale() {
+            if self.collapsed
+                || self.residual(law).v().abs() <= EQUILIBRIUM_TOL * self.force_scale()
+            {
                 break;
             }
             let (kept, kept_fails) = (*self, fails);
             if !self.correct(law, lim) {
-                self.passes(law, lim, 0.0, 0.0, &mut fails, true);
+                self.passes(law, lim, T::c(0.0), T::c(0.0), &mut fails, true);
             }
             // Near a limit point of a sliding cell (the slide-form system
             // close to singular) Newton at fixed `(l1, l2)` can diverge: one
             // correction turned α by radians and d1 negative, and the next
             // ones "converged" on that inside-out cell. Such a correction is
-            // undone, and the residual left to the next increment (docs/theory.md §5.2, §10.1).
+            // undone, and the residual left to the next increment
+            // (docs/theory.md §5.2, §10.1).
             if !self.admissible() {
                 (*self, fails) = (kept, kept_fails);
                 break;
@@ -851,10 +1024,10 @@ impl Cell {
     #[inline]
     fn admissible(&self) -> bool {
         self.collapsed
-            || (self.d1 > 0.0
-                && self.d2 > 0.0
-                && self.alpha > 0.0
-                && self.alpha < std::f64::consts::PI)
+            || (self.d1.v() > 0.0
+                && self.d2.v() > 0.0
+                && self.alpha.v() > 0.0
+                && self.alpha.v() < std::f64::consts::PI)
     }
 
     /// One equilibrium correction at fixed `(l1, l2)` when it crosses no
@@ -862,21 +1035,16 @@ impl Cell {
     /// general event loop (docs/theory.md eq. (30)).
     #[inline(always)]
     fn correct(&mut self, law: &ContactLaw, lim: &Limits) -> bool {
-        let form = match self.c1 {
-            ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => {
-                Form::Slide(slip.xi())
-            }
-            _ => Form::Stick,
-        };
-        let Some(x) = self.solve(law, form, 0.0, 0.0, true) else {
+        let form = form_of(self.c1);
+        let Some(x) = self.solve(law, form, T::c(0.0), T::c(0.0), true) else {
             return false;
         };
         let trial = self.trial_forces(law, form, &x);
         if self.first_event(law, lim, form, trial).is_some() {
             return false;
         }
-        self.d1 += x.dd1;
-        self.d2 += x.dd2;
+        self.d1 = self.d1 + x.dd1;
+        self.d2 = self.d2 + x.dd2;
         self.turn_alpha(x.da);
         (self.fn1, self.ft1, self.fn2) = trial;
         true
@@ -888,12 +1056,12 @@ impl Cell {
         &mut self,
         law: &ContactLaw,
         lim: &Limits,
-        dl1: f64,
-        dl2: f64,
+        dl1: T,
+        dl2: T,
         fails: &mut Failures,
         correction: bool,
     ) {
-        let mut done = 0.0; // fraction of the increment consumed
+        let mut done = T::c(0.0); // fraction of the increment consumed
         let mut collapsed_here = false;
         let event_scheme = law.scheme == Scheme::Event;
         let mut pass = 0usize;
@@ -901,40 +1069,42 @@ impl Cell {
         loop {
             let last = !event_scheme || pass >= law.max_events;
             pass += 1;
-            let span = 1.0 - done;
+            let span = T::c(1.0) - done;
             let (pl1, pl2) = (span * dl1, span * dl2);
             if self.collapsed {
                 let (dd1, dd2) = self.collapsed_increment(pl1, pl2);
                 // A collapsed cell follows the lengths without resistance, and
                 // can be squeezed until d ≤ 0: it re-forms only as a hexagon.
-                let hexagon = |s: f64| self.d1 + s * dd1 > 0.0 && self.d2 + s * dd2 > 0.0;
+                let hexagon = |c: &Self, s: &T| {
+                    c.d1.v() + s.v() * dd1.v() > 0.0 && c.d2.v() + s.v() * dd2.v() > 0.0
+                };
                 if law.recontact && !last {
                     if let Some(s) = self
                         .recontact_fraction(law, dd1, dd2)
-                        .filter(|&s| hexagon(s))
+                        .filter(|s| hexagon(self, s))
                     {
                         // A cell that collapsed in this increment may not re-form
                         // at the very instant it collapsed (no chattering).
-                        if s > 0.0 || !collapsed_here {
-                            self.d1 += s * dd1;
-                            self.d2 += s * dd2;
+                        if s.v() > 0.0 || !collapsed_here {
+                            self.d1 = self.d1 + s * dd1;
+                            self.d2 = self.d2 + s * dd2;
                             self.reform();
-                            if s >= 1.0 {
+                            if s.v() >= 1.0 {
                                 return;
                             }
-                            done += s * span;
+                            done = done + s * span;
                             continue;
                         }
                     }
                 }
-                self.d1 += dd1;
-                self.d2 += dd2;
+                self.d1 = self.d1 + dd1;
+                self.d2 = self.d2 + dd2;
                 if law.recontact
                     && last
                     && !collapsed_here
-                    && self.d1 > 0.0
-                    && self.d2 > 0.0
-                    && self.recontact_fraction(law, 0.0, 0.0).is_some()
+                    && self.d1.v() > 0.0
+                    && self.d2.v() > 0.0
+                    && self.recontact_fraction(law, T::c(0.0), T::c(0.0)).is_some()
                 {
                     self.reform();
                 }
@@ -946,20 +1116,20 @@ impl Cell {
             // turns the cell inside out (d ≤ 0, or α outside (0, π)): the
             // linearised step has no meaning, and the cell is treated as the
             // mechanism it nearly is. (A correction is undone instead, in
-            // `advance`.)
+            // `advance_with`.)
             let inside_out = !correction
                 && solved.as_ref().is_some_and(|(_, x)| {
-                    let a = self.alpha + x.da;
-                    self.d1 + x.dd1 <= 0.0
-                        || self.d2 + x.dd2 <= 0.0
+                    let a = self.alpha.v() + x.da.v();
+                    self.d1.v() + x.dd1.v() <= 0.0
+                        || self.d2.v() + x.dd2.v() <= 0.0
                         || a <= 0.0
                         || a >= std::f64::consts::PI
                 });
             let Some((form, x)) = solved.filter(|_| !inside_out) else {
                 // A singular cell system is a mechanism: the cell vanishes.
                 let (dd1, dd2) = self.collapsed_increment(pl1, pl2);
-                self.d1 += dd1;
-                self.d2 += dd2;
+                self.d1 = self.d1 + dd1;
+                self.d2 = self.d2 + dd2;
                 self.collapse();
                 return;
             };
@@ -971,87 +1141,43 @@ impl Cell {
             if !last {
                 if let Some((s, ev)) = self.first_event(law, lim, form, trial) {
                     at_end = true;
-                    if s < 1.0 {
-                        self.d1 += s * x.dd1;
-                        self.d2 += s * x.dd2;
+                    if s.v() < 1.0 {
+                        self.d1 = self.d1 + s * x.dd1;
+                        self.d2 = self.d2 + s * x.dd2;
                         self.turn_alpha(s * x.da);
-                        self.fn1 += s * (trial.0 - before.0);
+                        self.fn1 = self.fn1 + s * (trial.0 - before.0);
                         self.ft1 = match form {
                             Form::Stick => self.ft1 + s * (trial.1 - before.1),
-                            Form::Slide(xi) => xi * law.mu * self.fn1,
+                            Form::Slide(xi) => self.fn1 * (xi * law.mu),
                         };
-                        self.fn2 += s * (trial.2 - before.2);
+                        self.fn2 = self.fn2 + s * (trial.2 - before.2);
                         let was_collapsed = self.collapsed;
                         if let Some(k) = self.apply(law, lim, ev, true) {
-                            fails[k as usize - 1] = at(done + s * span);
+                            fails[k as usize - 1] = at(done.v() + s.v() * span.v());
                         }
                         collapsed_here |= self.collapsed && !was_collapsed;
-                        done += s * span;
+                        done = done + s * span;
                         continue;
                     }
                 }
             }
-            self.d1 += x.dd1;
-            self.d2 += x.dd2;
+            self.d1 = self.d1 + x.dd1;
+            self.d2 = self.d2 + x.dd2;
             self.turn_alpha(x.da);
             self.fn1 = trial.0;
             self.ft1 = trial.1;
             self.fn2 = trial.2;
             if at_end {
-                let (d, sp) = if correction { (1.0, 0.0) } else { (done, span) };
-                self.settle(law, lim, before, d, sp, fails);
+                let (d, sp) = if correction {
+                    (1.0, 0.0)
+                } else {
+                    (done.v(), span.v())
+                };
+                let b = (before.0.v(), before.1.v(), before.2.v());
+                self.settle(law, lim, b, d, sp, fails);
             }
             return;
         }
-    }
-
-    /// Local tangent `∂((σV)nn, (σV)tt)/∂(l1, l2)` of the current state,
-    /// with the secondary contacts (docs/theory.md §9.7, eqs. (60)–(61)).
-    /// Rows: nn, tt; columns: l1, l2.
-    pub fn local_tangent(&self, law: &ContactLaw) -> [[f64; 2]; 2] {
-        let mut m = [[0.0; 2]; 2];
-        if !self.collapsed {
-            let form = match self.c1 {
-                ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => {
-                    Form::Slide(slip.xi())
-                }
-                _ => Form::Stick,
-            };
-            let (kn1, kt1, kn2) = self.stiffness(law);
-            let (s, c) = (self.sa, self.ca);
-            for (j, (dl1, dl2)) in [(1.0, 0.0), (0.0, 1.0)].into_iter().enumerate() {
-                let Some(x) = self.solve(law, form, dl1, dl2, false) else {
-                    continue;
-                };
-                let dfn1 = -kn1 * x.dd1;
-                let dfn2 = -kn2 * x.dd2;
-                let dft1 = match form {
-                    Form::Stick => kt1 * self.d1 * x.da,
-                    Form::Slide(xi) => xi * law.mu * dfn1,
-                };
-                let (f1, t1) = (self.fn1, self.ft1);
-                let cc = c * c - s * s;
-                m[0][j] = 4.0 * x.dd1 * (f1 * c * c + t1 * s * c)
-                    + 4.0
-                        * self.d1
-                        * (dfn1 * c * c + dft1 * s * c + (-2.0 * f1 * s * c + t1 * cc) * x.da)
-                    + 2.0 * dfn2 * self.d2
-                    + 2.0 * self.fn2 * x.dd2;
-                m[1][j] = 4.0 * x.dd1 * (f1 * s * s - t1 * s * c)
-                    + 4.0
-                        * self.d1
-                        * (dfn1 * s * s - dft1 * s * c + (2.0 * f1 * s * c - t1 * cc) * x.da);
-            }
-        }
-        let two_r = 2.0 * law.radius;
-        let (l1, l2) = (self.l1(), self.l2());
-        if l1 < two_r {
-            m[0][0] += law.kn_broken * (two_r - 2.0 * l1);
-        }
-        if l2 < two_r {
-            m[1][1] += 2.0 * law.kn_broken * (two_r - 2.0 * l2);
-        }
-        m
     }
 }
 

@@ -17,6 +17,7 @@
 use crate::cell::{Cell, Failures, Limits, NO_FAILURES};
 use crate::contact::{ContactLaw, ContactState, FailureMode};
 use crate::fabric::Orientations;
+use crate::num::Dual;
 use crate::params::Kinematics;
 use serde::{Deserialize, Serialize};
 
@@ -57,6 +58,11 @@ macro_rules! soa {
                 (0..n)
                     .map(|_| $chunk { $($f: $f.next().expect("equal lengths"),)* })
                     .collect()
+            }
+
+            /// Every array as one chunk.
+            pub(crate) fn as_chunk(&mut self) -> $chunk<'_> {
+                $chunk { $($f: &mut self.$f,)* }
             }
         }
     };
@@ -204,8 +210,9 @@ impl Window<'_> {
 }
 
 impl CellChunk<'_> {
+    /// Store cell `c` and its failures at `j`.
     #[inline(always)]
-    fn set(&mut self, j: usize, c: &Cell, f: Failures) {
+    pub(crate) fn set(&mut self, j: usize, c: &Cell, f: Failures) {
         self.d1[j] = c.d1;
         self.d2[j] = c.d2;
         self.alpha[j] = c.alpha;
@@ -239,7 +246,7 @@ pub struct Sums {
 }
 
 impl Sums {
-    fn add(&mut self, o: &Sums) {
+    pub(crate) fn add(&mut self, o: &Sums) {
         for k in 0..3 {
             self.sigma_v[k] += o.sigma_v[k];
             for j in 0..3 {
@@ -270,105 +277,191 @@ pub fn length_increments(
     }
 }
 
-/// Add the contribution of one cell, weight `w`, orientation `(c, s)`
-/// (docs/theory.md eqs. (40), (59)).
+/// Add one cell's `(σV)` in its frame, weight `w`, orientation `(c, s)`, to
+/// the sums (eq. (40)); with `t = (M, g1, g2)`, its tangent too (eq. (59)):
+/// `M = ∂((σV)nn, (σV)tt)/∂(δl1, δl2)`, and `∂δl1/∂Δε = g1 (cc, ss, 2cs)`,
+/// `∂δl2/∂Δε = g2 (ss, cc, −2cs)`.
 #[inline(always)]
 fn accumulate(
     sums: &mut Sums,
-    law: &ContactLaw,
-    cell: &Cell,
+    (nn, tt): (f64, f64),
     w: f64,
     c: f64,
     s: f64,
-    tangent: bool,
+    t: Option<([[f64; 2]; 2], f64, f64)>,
 ) {
-    let (nn, tt) = cell.sigma_v(law);
     let (cc, ss, cs) = (c * c, s * s, c * s);
     sums.sigma_v[0] += w * (nn * cc + tt * ss);
     sums.sigma_v[1] += w * (nn * ss + tt * cc);
     sums.sigma_v[2] += w * ((nn - tt) * cs);
-    if tangent {
-        let m = cell.local_tangent(law);
-        let (l1, l2) = (cell.l1(), cell.l2());
-        // ∂(l1, l2)/∂ε: δl1 = −l1 (cc, ss, 2cs)·δε, δl2 = −l2 (ss, cc, −2cs)·δε.
-        let kn = [-l1 * cc, -l1 * ss, -2.0 * l1 * cs];
-        let kt = [-l2 * ss, -l2 * cc, 2.0 * l2 * cs];
-        for j in 0..3 {
-            let dnn = m[0][0] * kn[j] + m[0][1] * kt[j];
-            let dtt = m[1][0] * kn[j] + m[1][1] * kt[j];
-            sums.tangent[0][j] += w * (dnn * cc + dtt * ss);
-            sums.tangent[1][j] += w * (dnn * ss + dtt * cc);
-            sums.tangent[2][j] += w * ((dnn - dtt) * cs);
-        }
+    let Some((m, g1, g2)) = t else { return };
+    let kn = [g1 * cc, g1 * ss, 2.0 * g1 * cs];
+    let kt = [g2 * ss, g2 * cc, -2.0 * g2 * cs];
+    for j in 0..3 {
+        let dnn = m[0][0] * kn[j] + m[0][1] * kt[j];
+        let dtt = m[1][0] * kn[j] + m[1][1] * kt[j];
+        sums.tangent[0][j] += w * (dnn * cc + dtt * ss);
+        sums.tangent[1][j] += w * (dnn * ss + dtt * cc);
+        sums.tangent[2][j] += w * ((dnn - dtt) * cs);
     }
 }
 
-/// Advance every cell from `begin` by the strain increment `de` into `out`,
-/// and sum the results.
-#[allow(clippy::too_many_arguments)]
-pub fn update(
-    law: &ContactLaw,
-    kin: Kinematics,
-    orient: &Orientations,
-    begin: &CellArrays,
-    out: &mut CellArrays,
-    de: &[f64; 3],
-    tangent: bool,
-    parallel: bool,
-) -> Sums {
-    update_with(law, None, kin, orient, begin, out, de, tangent, parallel)
+/// The tangent an update computes alongside the stress.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Tangent {
+    /// The stress only.
+    None,
+    /// The tangent of the trial state, eqs. (59)–(61) at the end of the step
+    /// ([`crate::Model::evaluate`]).
+    Trial,
+    /// The consistent tangent `∂σ1/∂Δε` at fixed begin-of-step state, by
+    /// forward-mode differentiation through the whole increment (eq. (58),
+    /// [`crate::Points::integrate`]).
+    Consistent,
 }
 
-/// [`update`] with each cell's own bond strengths (`limits[slot]`,
-/// docs/theory.md §13); `None`: the law's strengths for every cell.
-#[allow(clippy::too_many_arguments)]
-pub fn update_with(
-    law: &ContactLaw,
-    limits: Option<&[Limits]>,
-    kin: Kinematics,
-    orient: &Orientations,
+/// What every cell of one update shares.
+#[derive(Clone, Copy)]
+pub(crate) struct Update<'a> {
+    /// The contact law (for a material point, its strengths scaled).
+    pub(crate) law: &'a ContactLaw,
+    /// Each simulated cell's own bond strengths (docs/theory.md §13), or the
+    /// law's for every cell.
+    pub(crate) limits: Option<&'a [Limits]>,
+    /// The factor on `limits` (a material point's strength factor).
+    pub(crate) factor: f64,
+    /// The kinematics of eqs. (6)–(8).
+    pub(crate) kin: Kinematics,
+    /// The simulated orientations.
+    pub(crate) orient: &'a Orientations,
+    /// The strain increment `[Δε11, Δε22, Δε12]`.
+    pub(crate) de: [f64; 3],
+    /// The tangent asked for.
+    pub(crate) tangent: Tangent,
+}
+
+/// Advance the cells `start..start + len` of `begin` by the update's strain
+/// increment into `out` at `off..off + len`, and sum them in order: the
+/// stress by eq. (40), the tangent by eq. (59) (module docs). The one loop
+/// over cells of [`crate::Model`] and [`crate::Points`].
+#[inline(always)]
+pub(crate) fn advance_range(
+    u: &Update<'_>,
+    begin: &CellArrays,
+    out: &mut CellChunk<'_>,
+    off: usize,
+    start: usize,
+    len: usize,
+) -> Sums {
+    let mut sums = Sums::default();
+    let law = u.law;
+    let b = begin.window(start, len);
+    let lims = u.limits.map(|l| &l[start..start + len]);
+    let uniform = Limits::uniform(law);
+    let o = u.orient;
+    let (cos, sin, weight) = (
+        &o.cos[start..start + len],
+        &o.sin[start..start + len],
+        &o.weight[start..start + len],
+    );
+    for j in 0..len {
+        let cell0 = b.get(j);
+        let (c, s, w) = (cos[j], sin[j], weight[j]);
+        let (l1, l2) = (cell0.l1(), cell0.l2());
+        let (dl1, dl2) = length_increments(u.kin, l1, l2, c, s, &u.de);
+        let lim = match lims {
+            Some(l) => l[j].scaled(u.factor),
+            None => uniform,
+        };
+        let (cell, f, m) = if u.tangent == Tangent::Consistent {
+            let mut g = Cell::<Dual>::lift(&cell0);
+            let f = g.advance_with(law, &lim, Dual::var(dl1, 0), Dual::var(dl2, 1));
+            let (nn, tt) = g.sigma_v(law);
+            (g.value(), f, [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]])
+        } else {
+            let mut cell = cell0;
+            let f = cell.advance_with(law, &lim, dl1, dl2);
+            (cell, f, [[0.0; 2]; 2])
+        };
+        if f[0] >= 0.0 || f[1] >= 0.0 {
+            sums.failures += 1;
+        }
+        if cell.collapsed && !cell0.collapsed {
+            sums.collapses += 1;
+        }
+        // `M = ∂(σV)/∂(δl1, δl2)` and the factors `g` of `∂(δl1, δl2)/∂Δε`.
+        let t = match u.tangent {
+            Tangent::None => None,
+            // Eq. (59) at the end state.
+            Tangent::Trial => Some((cell.local_tangent(law), -cell.l1(), -cell.l2())),
+            // The derivative of eq. (7) (lengths at the start) or eq. (8).
+            Tangent::Consistent => Some(match u.kin {
+                Kinematics::Euler => (m, -l1, -l2),
+                Kinematics::Exponential => {
+                    let de = &u.de;
+                    let en = de[0] * c * c + de[1] * s * s + 2.0 * de[2] * c * s;
+                    let et = de[0] * s * s + de[1] * c * c - 2.0 * de[2] * c * s;
+                    (m, -l1 * (-en).exp(), -l2 * (-et).exp())
+                }
+            }),
+        };
+        accumulate(&mut sums, cell.sigma_v(law), w, c, s, t);
+        out.set(off + j, &cell, f);
+    }
+    sums
+}
+
+/// Advance every cell from `begin` by the update into `out`, chunk by chunk
+/// (in parallel with `parallel`), and sum the chunks in order.
+pub(crate) fn update(
+    u: &Update<'_>,
     begin: &CellArrays,
     out: &mut CellArrays,
-    de: &[f64; 3],
-    tangent: bool,
     parallel: bool,
 ) -> Sums {
-    let uniform = Limits::uniform(law);
     let work = |(k, mut ch): (usize, CellChunk<'_>)| -> Sums {
-        let mut sums = Sums::default();
-        let start = k * CHUNK;
         let len = ch.d1.len();
-        let b = begin.window(start, len);
-        let lims = limits.map(|l| &l[start..start + len]);
-        let (cos, sin, weight) = (
-            &orient.cos[start..start + len],
-            &orient.sin[start..start + len],
-            &orient.weight[start..start + len],
-        );
-        for j in 0..len {
-            let mut cell = b.get(j);
-            let was_collapsed = cell.collapsed;
-            let (c, s) = (cos[j], sin[j]);
-            let (dl1, dl2) = length_increments(kin, cell.l1(), cell.l2(), c, s, de);
-            let lim = match lims {
-                Some(l) => l[j],
-                None => uniform,
-            };
-            let f = cell.advance_with(law, &lim, dl1, dl2);
-            if f[0] >= 0.0 || f[1] >= 0.0 {
-                sums.failures += 1;
-            }
-            if cell.collapsed && !was_collapsed {
-                sums.collapses += 1;
-            }
-            accumulate(&mut sums, law, &cell, weight[j], c, s, tangent);
-            ch.set(j, &cell, f);
-        }
-        sums
+        advance_range(u, begin, &mut ch, 0, k * CHUNK, len)
     };
     let chunks = out.chunks_mut(CHUNK);
     let partial: Vec<Sums> =
         run_chunks(chunks, work, parallel && begin.len() >= PARALLEL_THRESHOLD);
+    let mut total = Sums::default();
+    for p in &partial {
+        total.add(p);
+    }
+    total
+}
+
+/// The sums of the current state of `cells`, without advancing, with the
+/// tangent of the state (eq. (59)) when asked for, in the chunks and order
+/// of [`update`].
+pub fn evaluate(
+    law: &ContactLaw,
+    orient: &Orientations,
+    cells: &CellArrays,
+    tangent: bool,
+    parallel: bool,
+) -> Sums {
+    let work = |k: usize| -> Sums {
+        let mut sums = Sums::default();
+        let start = k * CHUNK;
+        let len = CHUNK.min(cells.len() - start);
+        let w = cells.window(start, len);
+        for j in 0..len {
+            let cell = w.get(j);
+            let (c, s, wt) = (
+                orient.cos[start + j],
+                orient.sin[start + j],
+                orient.weight[start + j],
+            );
+            let t = tangent.then(|| (cell.local_tangent(law), -cell.l1(), -cell.l2()));
+            accumulate(&mut sums, cell.sigma_v(law), wt, c, s, t);
+        }
+        sums
+    };
+    let n = cells.len().div_ceil(CHUNK);
+    let partial = map_indices(n, work, parallel && cells.len() >= PARALLEL_THRESHOLD);
     let mut total = Sums::default();
     for p in &partial {
         total.add(p);
@@ -396,47 +489,6 @@ pub fn max_residual(law: &ContactLaw, cells: &CellArrays) -> f64 {
                 m.max(r)
             }
         })
-}
-
-/// Sums of the current state, without advancing (the tangent of `cells`),
-/// in the same chunks and order as [`update`].
-pub fn evaluate(
-    law: &ContactLaw,
-    orient: &Orientations,
-    cells: &CellArrays,
-    tangent: bool,
-    parallel: bool,
-) -> Sums {
-    let work = |k: usize| -> Sums {
-        let mut sums = Sums::default();
-        let start = k * CHUNK;
-        let len = CHUNK.min(cells.len() - start);
-        let w = cells.window(start, len);
-        let (cos, sin, weight) = (
-            &orient.cos[start..start + len],
-            &orient.sin[start..start + len],
-            &orient.weight[start..start + len],
-        );
-        for j in 0..len {
-            accumulate(
-                &mut sums,
-                law,
-                &w.get(j),
-                weight[j],
-                cos[j],
-                sin[j],
-                tangent,
-            );
-        }
-        sums
-    };
-    let n = cells.len().div_ceil(CHUNK);
-    let partial = map_indices(n, work, parallel && cells.len() >= PARALLEL_THRESHOLD);
-    let mut total = Sums::default();
-    for p in &partial {
-        total.add(p);
-    }
-    total
 }
 
 #[cfg(feature = "parallel")]

@@ -62,6 +62,7 @@ pub mod error;
 pub mod estimate;
 pub mod fabric;
 pub mod model;
+pub mod num;
 pub mod params;
 pub mod points;
 pub mod record;

@@ -154,28 +154,18 @@ impl Model {
             ));
         }
         let mut state = CellArrays::filled(orient.len(), c0);
-        let draws = match &material.bond {
-            Some(b) if b.is_random() => {
-                let keys: Vec<u64> = orient
-                    .index
-                    .iter()
-                    .map(|&i| Orientations::draw_key(&fabric, i))
-                    .collect();
-                let reps: Vec<u64> = orient.replica.iter().map(|&r| r as u64).collect();
-                let d = Draws::new(b, &keys, &reps);
-                let broken = ContactState::Broken(crate::contact::Slip::Stick);
-                for slot in 0..state.len() {
-                    if !d.bonded1[slot] {
-                        state.c1[slot] = broken;
-                    }
-                    if !d.bonded2[slot] {
-                        state.c2[slot] = broken;
-                    }
+        let draws = Draws::for_orientations(&material, &fabric, &orient).map(|d| {
+            let broken = ContactState::Broken(crate::contact::Slip::Stick);
+            for slot in 0..state.len() {
+                if !d.bonded1[slot] {
+                    state.c1[slot] = broken;
                 }
-                Some(Arc::new(d))
+                if !d.bonded2[slot] {
+                    state.c2[slot] = broken;
+                }
             }
-            _ => None,
-        };
+            Arc::new(d)
+        });
         #[cfg(feature = "parallel")]
         let pool = match numerics.threads {
             0 | 1 => None,
@@ -353,11 +343,20 @@ impl Model {
         let kin = self.numerics.kinematics;
         let (orient, state, trial) = (&self.orient, &self.state, &mut self.trial);
         let limits = self.draws.as_deref().map(|d| d.limits.as_slice());
-        let mut run = move || {
-            cells::update_with(
-                &law, limits, kin, orient, state, trial, &de, tangent, parallel,
-            )
+        let u = cells::Update {
+            law: &law,
+            limits,
+            factor: 1.0,
+            kin,
+            orient,
+            de,
+            tangent: if tangent {
+                cells::Tangent::Trial
+            } else {
+                cells::Tangent::None
+            },
         };
+        let mut run = move || cells::update(&u, state, trial, parallel);
         #[cfg(feature = "parallel")]
         let sums = match &self.pool {
             Some(pool) => pool.install(run),

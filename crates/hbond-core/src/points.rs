@@ -12,6 +12,12 @@
 //! each call advances the trial cells from the committed ones, exactly as
 //! [`crate::Model::evaluate`] does, and never accumulates.
 //!
+//! The points run the one cell kernel of [`crate::cell`] through the one
+//! loop over cells of [`crate::cells`], as [`crate::Model`] does, so they
+//! take every option of the model: drawn strengths and partial bonding
+//! (docs/theory.md §13, each point scaling its drawn strengths by its
+//! strength factor), the elliptic envelope (§13.4) and replicas.
+//!
 //! # The stress
 //!
 //! Each point's stress is the homogenized stress of docs/theory.md §7.4,
@@ -87,18 +93,15 @@
 //! # Ok::<(), hbond_core::HbondError>(())
 //! ```
 
-mod kernel;
-
-use crate::cell::{Cell, Failures};
-use crate::cells::{self, CellArrays, CellChunk, Sums, CHUNK};
+use crate::cell::Cell;
+use crate::cells::{self, CellArrays, Sums, Tangent, Update, CHUNK};
 use crate::contact::ContactLaw;
 use crate::error::{sci, HbondError, Result};
 use crate::fabric::{cell_volume, Orientations};
 use crate::model::{strain_admissible, Matrix3};
 use crate::params::{Fabric, Kinematics, Material, Numerics};
+use crate::scatter::Draws;
 use crate::Model;
-use kernel::{Dual, GCell};
-#[cfg(feature = "parallel")]
 use std::sync::Arc;
 use thiserror::Error;
 
@@ -181,6 +184,9 @@ pub struct Points {
     pub(crate) law: ContactLaw,
     pub(crate) orient: Orientations,
     pub(crate) v0: f64,
+    /// The drawn bonds of every cell (docs/theory.md §13), shared by the
+    /// points (each scales them by its strength factor).
+    draws: Option<Arc<Draws>>,
     pub(crate) points: Vec<Point>,
     stress_out: Vec<[f64; 3]>,
     tangent_out: Vec<Matrix3>,
@@ -222,141 +228,66 @@ fn law_of(material: &Material, numerics: &Numerics) -> ContactLaw {
     )
 }
 
-fn add_sums(total: &mut Sums, o: &Sums) {
-    for k in 0..3 {
-        total.sigma_v[k] += o.sigma_v[k];
-        for j in 0..3 {
-            total.tangent[k][j] += o.tangent[k][j];
-        }
-    }
-    total.failures += o.failures;
-    total.collapses += o.collapses;
-}
-
-/// Store cell `c` at `i` of `out`.
-#[inline(always)]
-fn store(out: &mut CellChunk<'_>, i: usize, c: &Cell, f: Failures) {
-    out.d1[i] = c.d1;
-    out.d2[i] = c.d2;
-    out.alpha[i] = c.alpha;
-    out.sa[i] = c.sa;
-    out.ca[i] = c.ca;
-    out.fn1[i] = c.fn1;
-    out.ft1[i] = c.ft1;
-    out.fn2[i] = c.fn2;
-    out.d0_1[i] = c.d0_1;
-    out.d0_2[i] = c.d0_2;
-    out.c1[i] = c.c1;
-    out.c2[i] = c.c2;
-    out.collapsed[i] = c.collapsed;
-    out.failed1[i] = c.failed1;
-    out.failed2[i] = c.failed2;
-    out.fails[i] = f;
-}
-
-/// Every array of `a` as one chunk.
-fn whole(a: &mut CellArrays) -> CellChunk<'_> {
-    CellChunk {
-        d1: &mut a.d1,
-        d2: &mut a.d2,
-        alpha: &mut a.alpha,
-        sa: &mut a.sa,
-        ca: &mut a.ca,
-        fn1: &mut a.fn1,
-        ft1: &mut a.ft1,
-        fn2: &mut a.fn2,
-        d0_1: &mut a.d0_1,
-        d0_2: &mut a.d0_2,
-        c1: &mut a.c1,
-        c2: &mut a.c2,
-        collapsed: &mut a.collapsed,
-        failed1: &mut a.failed1,
-        failed2: &mut a.failed2,
-        fails: &mut a.fails,
-    }
-}
-
 /// What one point's integration shares with the others.
 #[derive(Clone, Copy)]
 struct Shared<'a> {
     kin: Kinematics,
     orient: &'a Orientations,
+    limits: Option<&'a [crate::cell::Limits]>,
     v0: f64,
 }
 
-/// Advance the cells `start..start + len` of `begin` by `de` into `out` at
-/// `off..off + len`, and sum them as [`cells::update`] sums one chunk
-/// (docs/theory.md eqs. (40), (58)–(59)).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn advance_chunk(
-    law: &ContactLaw,
-    sh: Shared<'_>,
-    begin: &CellArrays,
-    out: &mut CellChunk<'_>,
-    off: usize,
-    start: usize,
-    len: usize,
+/// What every cell of this point's integration shares.
+fn update<'a>(
+    law: &'a ContactLaw,
+    factor: f64,
+    sh: Shared<'a>,
     de: &[f64; 3],
     tangent: bool,
-) -> Sums {
-    let mut sums = Sums::default();
-    let o = sh.orient;
-    let (cos, sin, weight) = (
-        &o.cos[start..start + len],
-        &o.sin[start..start + len],
-        &o.weight[start..start + len],
-    );
-    for j in 0..len {
-        let cell0 = begin.get(start + j);
-        let (c, s, w) = (cos[j], sin[j], weight[j]);
-        let (l1, l2) = (cell0.l1(), cell0.l2());
-        let (dl1, dl2) = cells::length_increments(sh.kin, l1, l2, c, s, de);
-        let (cell, f, m) = if tangent {
-            let mut g = GCell::<Dual>::from_cell(&cell0);
-            let f = g.advance(law, Dual::var(dl1, 0), Dual::var(dl2, 1));
-            let (nn, tt) = g.sigma_v(law);
-            (g.value(), f, [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]])
+) -> Update<'a> {
+    Update {
+        law,
+        limits: sh.limits,
+        factor,
+        kin: sh.kin,
+        orient: sh.orient,
+        de: *de,
+        tangent: if tangent {
+            Tangent::Consistent
         } else {
-            let mut g = GCell::<f64>::from_cell(&cell0);
-            let f = g.advance(law, dl1, dl2);
-            (g.value(), f, [[0.0; 2]; 2])
-        };
-        if f[0] >= 0.0 || f[1] >= 0.0 {
-            sums.failures += 1;
-        }
-        if cell.collapsed && !cell0.collapsed {
-            sums.collapses += 1;
-        }
-        // cells::accumulate, with the derivative of the whole increment.
-        let (nn, tt) = cell.sigma_v(law);
-        let (cc, ss, cs) = (c * c, s * s, c * s);
-        sums.sigma_v[0] += w * (nn * cc + tt * ss);
-        sums.sigma_v[1] += w * (nn * ss + tt * cc);
-        sums.sigma_v[2] += w * ((nn - tt) * cs);
-        if tangent {
-            // ∂(δl1, δl2)/∂Δε of eq. (7) (lengths at the start) or eq. (8).
-            let (g1, g2) = match sh.kin {
-                Kinematics::Euler => (-l1, -l2),
-                Kinematics::Exponential => {
-                    let en = de[0] * c * c + de[1] * s * s + 2.0 * de[2] * c * s;
-                    let et = de[0] * s * s + de[1] * c * c - 2.0 * de[2] * c * s;
-                    (-l1 * (-en).exp(), -l2 * (-et).exp())
-                }
-            };
-            let kn = [g1 * cc, g1 * ss, 2.0 * g1 * cs];
-            let kt = [g2 * ss, g2 * cc, -2.0 * g2 * cs];
-            for jj in 0..3 {
-                let dnn = m[0][0] * kn[jj] + m[0][1] * kt[jj];
-                let dtt = m[1][0] * kn[jj] + m[1][1] * kt[jj];
-                sums.tangent[0][jj] += w * (dnn * cc + dtt * ss);
-                sums.tangent[1][jj] += w * (dnn * ss + dtt * cc);
-                sums.tangent[2][jj] += w * ((dnn - dtt) * cs);
-            }
-        }
-        store(out, off + j, &cell, f);
+            Tangent::None
+        },
     }
-    sums
+}
+
+/// The cells of this point spread over the threads, chunk by chunk.
+#[cfg(feature = "parallel")]
+fn integrate_parallel(u: &Update<'_>, begin: &CellArrays, trial: &mut CellArrays) -> Sums {
+    use rayon::prelude::*;
+    let chunks = trial.chunks_mut(CHUNK);
+    let min = chunks
+        .len()
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(1);
+    let partial: Vec<Sums> = chunks
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(min)
+        .map(|(k, mut ch)| {
+            let len = ch.d1.len();
+            cells::advance_range(u, begin, &mut ch, 0, k * CHUNK, len)
+        })
+        .collect();
+    let mut total = Sums::default();
+    for p in &partial {
+        total.add(p);
+    }
+    total
+}
+
+#[cfg(not(feature = "parallel"))]
+fn integrate_parallel(_u: &Update<'_>, _b: &CellArrays, _t: &mut CellArrays) -> Sums {
+    unreachable!("cell parallelism needs the `parallel` feature")
 }
 
 /// The largest `t ∈ [0, 1]` with `e + t de` admissible (eq. (57)), by bisection.
@@ -456,31 +387,27 @@ impl Point {
         if !self.check(de) {
             return;
         }
-        let n = self.state.len();
-        let nchunks = n.div_ceil(CHUNK);
-        let mut total = Sums::default();
-        let law = self.law;
-        if cell_parallel {
-            total = self.integrate_parallel(sh, de, tangent);
+        let u = update(&self.law, self.factor, sh, de, tangent);
+        let total = if cell_parallel {
+            integrate_parallel(&u, &self.state, &mut self.trial)
         } else {
-            let mut out = whole(&mut self.trial);
-            for k in 0..nchunks {
-                let start = k * CHUNK;
+            // Chunk by chunk, summed as the threads would sum them.
+            let n = self.state.len();
+            let mut out = self.trial.as_chunk();
+            let mut total = Sums::default();
+            for start in (0..n).step_by(CHUNK) {
                 let len = CHUNK.min(n - start);
-                let p = advance_chunk(
-                    &law,
-                    sh,
+                total.add(&cells::advance_range(
+                    &u,
                     &self.state,
                     &mut out,
                     start,
                     start,
                     len,
-                    de,
-                    tangent,
-                );
-                add_sums(&mut total, &p);
+                ));
             }
-        }
+            total
+        };
         let e = [
             self.strain[0] + de[0],
             self.strain[1] + de[1],
@@ -519,38 +446,6 @@ impl Point {
         }
     }
 
-    /// The cells of this point spread over the threads, chunk by chunk.
-    #[cfg(feature = "parallel")]
-    fn integrate_parallel(&mut self, sh: Shared<'_>, de: &[f64; 3], tangent: bool) -> Sums {
-        use rayon::prelude::*;
-        let law = self.law;
-        let begin = &self.state;
-        let chunks = self.trial.chunks_mut(CHUNK);
-        let min = chunks
-            .len()
-            .div_ceil(4 * rayon::current_num_threads())
-            .max(1);
-        let partial: Vec<Sums> = chunks
-            .into_par_iter()
-            .enumerate()
-            .with_min_len(min)
-            .map(|(k, mut ch)| {
-                let len = ch.d1.len();
-                advance_chunk(&law, sh, begin, &mut ch, 0, k * CHUNK, len, de, tangent)
-            })
-            .collect();
-        let mut total = Sums::default();
-        for p in &partial {
-            add_sums(&mut total, p);
-        }
-        total
-    }
-
-    #[cfg(not(feature = "parallel"))]
-    fn integrate_parallel(&mut self, _sh: Shared<'_>, _de: &[f64; 3], _tangent: bool) -> Sums {
-        unreachable!("cell parallelism needs the `parallel` feature")
-    }
-
     fn commit(&mut self) {
         std::mem::swap(&mut self.state, &mut self.trial);
         for (e, d) in self.strain.iter_mut().zip(self.trial_de) {
@@ -558,53 +453,6 @@ impl Point {
         }
         self.stress = self.trial_stress;
     }
-}
-
-/// Refuse what the points' generic kernel (`points/kernel.rs`, the dual
-/// numbers of the consistent tangent) does not model: drawn strengths,
-/// missing bonds, replicas and the elliptic envelope (docs/theory.md §13)
-/// are [`Model`] options only.
-fn unsupported(material: &Material, fabric: &Fabric) -> Result<()> {
-    if let Some(b) = &material.bond {
-        let sc = &b.strength.scatter;
-        for (k, d) in [
-            ("compression", sc.compression),
-            ("traction", sc.traction),
-            ("shear", sc.shear),
-        ] {
-            if d.is_some() {
-                return Err(HbondError::invalid(
-                    format!("material.bond.strength.{k}"),
-                    "a distribution",
-                    "Points (the finite-element material points) take fixed strengths only; \
-                     strength scatter is a Model option (scale strengths per point with \
-                     set_strength_factors)",
-                ));
-            }
-        }
-        if b.fraction != 1.0 {
-            return Err(HbondError::invalid(
-                "material.bond.fraction",
-                b.fraction,
-                "Points take fully bonded cells only; a bonded fraction below 1 is a Model option",
-            ));
-        }
-        if b.envelope != crate::params::Envelope::Independent {
-            return Err(HbondError::invalid(
-                "material.bond.envelope",
-                "elliptic",
-                "Points take the independent limits only; the elliptic envelope is a Model option",
-            ));
-        }
-    }
-    if fabric.cells_per_direction != 1 {
-        return Err(HbondError::invalid(
-            "fabric.cells_per_direction",
-            fabric.cells_per_direction,
-            "Points take one cell per orientation; replicas are a Model option",
-        ));
-    }
-    Ok(())
 }
 
 impl Points {
@@ -627,10 +475,11 @@ impl Points {
         let src = model.orientations();
         let cells = if src.mirrored {
             let mut a = CellArrays::filled(orient.len(), model.cell_arrays().get(0));
-            let mut out = whole(&mut a);
+            let mut out = a.as_chunk();
             for i in 0..orient.len() {
-                let c = model.cell_arrays().get(src.slot_of(orient.index[i]));
-                store(&mut out, i, &c, crate::cell::NO_FAILURES);
+                let slot = src.slot_of_replica(orient.index[i], orient.replica[i]);
+                let c = model.cell_arrays().get(slot);
+                out.set(i, &c, crate::cell::NO_FAILURES);
             }
             a
         } else {
@@ -672,7 +521,7 @@ impl Points {
         orient: Orientations,
         v0: f64,
     ) -> Result<Points> {
-        unsupported(&material, &fabric)?;
+        let draws = Draws::for_orientations(&material, &fabric, &orient).map(Arc::new);
         #[cfg(feature = "parallel")]
         let pool = match numerics.threads {
             0 | 1 => None,
@@ -690,6 +539,7 @@ impl Points {
             law,
             orient,
             v0,
+            draws,
             points: Vec::new(),
             stress_out: Vec::new(),
             tangent_out: Vec::new(),
@@ -801,6 +651,7 @@ impl Points {
         let sh = Shared {
             kin: self.numerics.kinematics,
             orient: &self.orient,
+            limits: self.draws.as_deref().map(|d| d.limits.as_slice()),
             v0: self.v0,
         };
         let cells = self.orient.len();

@@ -283,6 +283,24 @@ impl Draws {
         }
         d
     }
+
+    /// The draws of every simulated cell of `orient`, keyed by orientation
+    /// (docs/theory.md §13.3, [`Orientations::draw_key`]) and replica, when
+    /// the material's bonds are drawn; `None` when they are not.
+    pub fn for_orientations(
+        material: &crate::params::Material,
+        fabric: &crate::params::Fabric,
+        orient: &crate::fabric::Orientations,
+    ) -> Option<Draws> {
+        let b = material.bond.as_ref().filter(|b| b.is_random())?;
+        let keys: Vec<u64> = orient
+            .index
+            .iter()
+            .map(|&i| crate::fabric::Orientations::draw_key(fabric, i))
+            .collect();
+        let reps: Vec<u64> = orient.replica.iter().map(|&r| r as u64).collect();
+        Some(Draws::new(b, &keys, &reps))
+    }
 }
 
 #[cfg(test)]

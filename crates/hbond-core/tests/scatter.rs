@@ -458,39 +458,92 @@ fn a_snapshot_keeps_the_draws() {
     }
 }
 
-/// Points (the finite-element material points) refuse the options their
-/// generic kernel does not model, naming the field.
+/// Points (the finite-element material points) run every option of
+/// `Model`, through the one kernel: drawn strengths, partial bonding, the
+/// elliptic envelope and replicas. Along a path with shear, a point equals
+/// a `Model` bit for bit, and its consistent tangent equals centred finite
+/// differences of `integrate` wherever no event enters the perturbation.
 #[test]
-fn points_refuse_the_model_only_options() {
-    let cases: Vec<(Material, Fabric, &str)> = vec![
-        (
-            scattered(0),
-            fabric(12),
-            "material.bond.strength.compression",
-        ),
-        (
-            with_bond(|b| b.fraction = 0.5),
-            fabric(12),
-            "material.bond.fraction",
-        ),
-        (
-            with_bond(|b| b.envelope = Envelope::Elliptic),
-            fabric(12),
-            "material.bond.envelope",
-        ),
-        (
-            material(),
-            Fabric {
-                cells_per_direction: 2,
-                ..fabric(12)
-            },
-            "fabric.cells_per_direction",
-        ),
-    ];
-    for (m, f, field) in cases {
-        let e = Points::new(m, f, Numerics::default(), 1).unwrap_err();
-        assert!(e.to_string().contains(field), "{e}");
+fn points_with_scatter_envelope_and_replicas_equal_model() {
+    let mut m = scattered(11);
+    m.bond.as_mut().unwrap().envelope = Envelope::Elliptic;
+    let f = Fabric {
+        cells_per_direction: 2,
+        ..fabric(24)
+    };
+    let n = Numerics {
+        threads: 1,
+        ..Numerics::default()
+    };
+    let mut model = Model::new(m.clone(), f.clone(), n.clone()).unwrap();
+    let mut pts = Points::new(m, f, n, 2).unwrap();
+    let h = 1e-8;
+    let (mut clean, mut worst, mut failed, mut sliding) = (0, 0.0f64, false, false);
+    for k in 0..160 {
+        let de = [1e-4, -3e-5, if k >= 40 { 2e-5 } else { 0.0 }];
+        let s = model.strain_increment(de).unwrap();
+        let tangent = k % 3 == 0;
+        let r = pts.integrate(&[de; 2], tangent).unwrap();
+        let d = r.tangent.map(|t| t[0]);
+        for i in 0..2 {
+            assert_eq!(
+                r.stress[i].map(f64::to_bits),
+                s.map(f64::to_bits),
+                "step {k}"
+            );
+        }
+        if let Some(d) = d {
+            // The discrete state after de ± h in every direction.
+            let base = pts.clone();
+            let discrete = |x: [f64; 3]| {
+                let mut p = base.clone();
+                p.integrate(&[x; 2], false).unwrap();
+                p.update();
+                let a = p.cell_arrays(0);
+                (0..a.len())
+                    .map(|i| (a.c1[i], a.c2[i], a.collapsed[i], a.failed1[i], a.failed2[i]))
+                    .collect::<Vec<_>>()
+            };
+            let mut fd = [[0.0; 3]; 3];
+            let mut states = Vec::new();
+            for j in 0..3 {
+                let (mut a, mut b) = (de, de);
+                a[j] += h;
+                b[j] -= h;
+                let sp = pts.integrate(&[a; 2], false).unwrap().stress[0];
+                let sm = pts.integrate(&[b; 2], false).unwrap().stress[0];
+                for i in 0..3 {
+                    fd[i][j] = (sp[i] - sm[i]) / (2.0 * h);
+                }
+                states.push(discrete(a));
+                states.push(discrete(b));
+            }
+            if states.iter().all(|x| *x == states[0]) {
+                let scale = d.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+                let mut err = 0.0f64;
+                for i in 0..3 {
+                    for j in 0..3 {
+                        err = err.max((d[i][j] - fd[i][j]).abs() / scale);
+                    }
+                }
+                worst = worst.max(err);
+                clean += 1;
+            }
+            pts.integrate(&[de; 2], false).unwrap();
+        }
+        assert!(pts.update());
+        assert!(
+            pts.cell_arrays(0) == model.cell_arrays(),
+            "cells at step {k}"
+        );
+        let a = pts.cell_arrays(0);
+        failed |= a.failed1.iter().any(Option::is_some);
+        sliding |= a.c1.iter().any(|c| c.is_sliding());
     }
+    assert!(failed && sliding, "the path must break bonds and slide");
+    println!("{clean} clean tangent steps, largest relative error {worst:.2e}");
+    assert!(clean >= 10, "{clean}");
+    assert!(worst < 1e-5, "{worst:e}");
 }
 
 /// Every bad parameter gives an error naming its field.
