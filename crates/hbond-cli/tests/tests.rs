@@ -4,7 +4,8 @@
 //! - [`cli`]: the commands, their files, messages and exit codes;
 //! - [`first_hour`]: what a new user meets first: built-in names,
 //!   overwrites, the strain origin, honest summaries and figures;
-//! - [`golden`]: the sha256 of every output of the built-in scenes;
+//! - [`golden`]: the outputs of the built-in scenes against the reference
+//!   in `tests/golden/reference/`, to round-off;
 //! - [`validation`]: bad scenes and output directories refused with
 //!   status 2;
 //! - [`never_lost`]: a run killed with SIGKILL leaves complete rows;
