@@ -540,6 +540,33 @@ impl<T: Num> Cell<T> {
         dl2: T,
         corrected: bool,
     ) -> Option<Increment<T>> {
+        let rows = self.rows12(dl1, dl2);
+        self.solve_row3(law, form, &rows, corrected)
+    }
+
+    /// Rows 1–2 of the system solved for `δd1 = p1 + q1 δα` and
+    /// `δd2 = p2 + q2 δα` (eqs. (27)–(28)): `(p1, q1, p2, q2)`, shared by
+    /// both forms of row 3.
+    #[inline(always)]
+    fn rows12(&self, dl1: T, dl2: T) -> [T; 4] {
+        let (s, c) = (self.sa, self.ca);
+        let inv_s = T::c(1.0) / s;
+        let p1 = dl2 * 0.5 * inv_s;
+        let q1 = -self.d1 * c * inv_s;
+        let p2 = dl1 - c * 2.0 * p1;
+        let q2 = self.d1 * 2.0 * inv_s;
+        [p1, q1, p2, q2]
+    }
+
+    /// Row 3 in its `form` (eqs. (25)–(26)) with rows 1–2 eliminated.
+    #[inline(always)]
+    fn solve_row3(
+        &self,
+        law: &ContactLaw,
+        form: Form,
+        &[p1, q1, p2, q2]: &[T; 4],
+        corrected: bool,
+    ) -> Option<Increment<T>> {
         let (kn1, kt1, kn2) = self.stiffness(law);
         let (s, c) = (self.sa, self.ca);
         let sg = s + law.g;
@@ -563,12 +590,6 @@ impl<T: Num> Cell<T> {
         } else {
             b3 = b3 - self.residual(law);
         }
-        // Rows 1–2 give δd1 = p1 + q1 δα and δd2 = p2 + q2 δα.
-        let inv_s = T::c(1.0) / s;
-        let p1 = dl2 * 0.5 * inv_s;
-        let q1 = -self.d1 * c * inv_s;
-        let p2 = dl1 - c * 2.0 * p1;
-        let q2 = self.d1 * 2.0 * inv_s;
         let den = a31 * q1 - q2 * kn2 + a33;
         if den.v() == 0.0 || !den.v().is_finite() {
             return None;
@@ -592,24 +613,21 @@ impl<T: Num> Cell<T> {
         dl2: T,
         restick: bool,
     ) -> Option<(Form, Increment<T>)> {
+        let rows = self.rows12(dl1, dl2);
         if let ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) = self.c1 {
             let xi = slip.xi();
-            if !restick {
-                return Some((
-                    Form::Slide(xi),
-                    self.solve(law, Form::Slide(xi), dl1, dl2, true)?,
-                ));
+            if restick {
+                let stick = self.solve_row3(law, Form::Stick, &rows, true)?;
+                let dft = law.kt_broken * self.d1.v() * stick.da.v();
+                if xi * dft < 0.0 {
+                    self.c1 = ContactState::Broken(Slip::Stick);
+                    return Some((Form::Stick, stick));
+                }
             }
-            let stick = self.solve(law, Form::Stick, dl1, dl2, true)?;
-            let dft = law.kt_broken * self.d1.v() * stick.da.v();
-            if xi * dft < 0.0 {
-                self.c1 = ContactState::Broken(Slip::Stick);
-                return Some((Form::Stick, stick));
-            }
-            let slide = self.solve(law, Form::Slide(xi), dl1, dl2, true)?;
+            let slide = self.solve_row3(law, Form::Slide(xi), &rows, true)?;
             return Some((Form::Slide(xi), slide));
         }
-        let x = self.solve(law, Form::Stick, dl1, dl2, true)?;
+        let x = self.solve_row3(law, Form::Stick, &rows, true)?;
         Some((Form::Stick, x))
     }
 

@@ -29,16 +29,23 @@ pub const CHUNK: usize = 64;
 pub const PARALLEL_THRESHOLD: usize = 512;
 
 macro_rules! soa {
-    ($(#[$m:meta])* $name:ident, $chunk:ident { $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)? }) => {
+    (
+        $(#[$m:meta])* $name:ident, $chunk:ident {
+            $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)?
+        }
+        $(#[$xm:meta])* $x:ident : $xt:ty = $xd:expr
+    ) => {
         $(#[$m])*
         #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
         pub struct $name {
             $($(#[$fm])* pub $f: Vec<$t>,)*
+            $(#[$xm])* pub $x: Vec<$xt>,
         }
 
         /// Mutable views of one chunk of every array.
         pub(crate) struct $chunk<'a> {
             $(pub(crate) $f: &'a mut [$t],)*
+            pub(crate) $x: &'a mut [$xt],
         }
 
         impl $name {
@@ -55,14 +62,56 @@ macro_rules! soa {
             pub(crate) fn chunks_mut(&mut self, size: usize) -> Vec<$chunk<'_>> {
                 let n = self.len().div_ceil(size);
                 $(let mut $f = self.$f.chunks_mut(size);)*
+                let mut $x = self.$x.chunks_mut(size);
                 (0..n)
-                    .map(|_| $chunk { $($f: $f.next().expect("equal lengths"),)* })
+                    .map(|_| $chunk {
+                        $($f: $f.next().expect("equal lengths"),)*
+                        $x: $x.next().expect("equal lengths"),
+                    })
                     .collect()
             }
 
             /// Every array as one chunk.
             pub(crate) fn as_chunk(&mut self) -> $chunk<'_> {
-                $chunk { $($f: &mut self.$f,)* }
+                $chunk { $($f: &mut self.$f,)* $x: &mut self.$x }
+            }
+
+            fn push(&mut self, c: Cell) {
+                $(self.$f.push(c.$f);)*
+                self.$x.push($xd);
+            }
+
+            /// Load the cells `start..start + buf.len()` into `buf`, field by
+            /// field (each a streaming copy).
+            #[inline(always)]
+            pub(crate) fn load(&self, start: usize, buf: &mut [Cell]) {
+                let r = start..start + buf.len();
+                $(
+                    for (c, v) in buf.iter_mut().zip(&self.$f[r.clone()]) {
+                        c.$f = *v;
+                    }
+                )*
+            }
+        }
+
+        impl $chunk<'_> {
+            /// Store `buf` and its failures at `off..off + buf.len()`, field
+            /// by field.
+            #[inline(always)]
+            pub(crate) fn store(&mut self, off: usize, buf: &[Cell], x: &[$xt]) {
+                let r = off..off + buf.len();
+                $(
+                    for (v, c) in self.$f[r.clone()].iter_mut().zip(buf) {
+                        *v = c.$f;
+                    }
+                )*
+                self.$x[r].copy_from_slice(&x[..buf.len()]);
+            }
+
+            /// Store cell `c` and its failures `x` at `j`.
+            #[inline(always)]
+            pub(crate) fn set(&mut self, j: usize, c: &Cell, x: $xt) {
+                self.store(j, std::slice::from_ref(c), &[x]);
             }
         }
     };
@@ -102,10 +151,30 @@ soa!(
         failed1: Option<FailureMode>,
         /// Failure mode of bond 2.
         failed2: Option<FailureMode>,
-        /// Fractions of the last increment at which the bonds failed (negative: none).
-        fails: Failures,
     }
+    /// Fractions of the last increment at which the bonds failed (negative: none).
+    fails: Failures = NO_FAILURES
 );
+
+/// A placeholder cell for the buffers of [`advance_range`] (every field is
+/// overwritten by [`CellArrays::load`]).
+const BLANK: Cell = Cell {
+    d1: 0.0,
+    d2: 0.0,
+    alpha: 0.0,
+    sa: 0.0,
+    ca: 0.0,
+    fn1: 0.0,
+    ft1: 0.0,
+    fn2: 0.0,
+    d0_1: 0.0,
+    d0_2: 0.0,
+    c1: ContactState::Open,
+    c2: ContactState::Open,
+    collapsed: true,
+    failed1: None,
+    failed2: None,
+};
 
 impl CellArrays {
     /// `n` copies of one cell.
@@ -117,118 +186,12 @@ impl CellArrays {
         a
     }
 
-    fn push(&mut self, c: Cell) {
-        self.d1.push(c.d1);
-        self.d2.push(c.d2);
-        self.alpha.push(c.alpha);
-        self.sa.push(c.sa);
-        self.ca.push(c.ca);
-        self.fn1.push(c.fn1);
-        self.ft1.push(c.ft1);
-        self.fn2.push(c.fn2);
-        self.d0_1.push(c.d0_1);
-        self.d0_2.push(c.d0_2);
-        self.c1.push(c.c1);
-        self.c2.push(c.c2);
-        self.collapsed.push(c.collapsed);
-        self.failed1.push(c.failed1);
-        self.failed2.push(c.failed2);
-        self.fails.push(NO_FAILURES);
-    }
-
     /// Load cell `i`.
     #[inline(always)]
     pub fn get(&self, i: usize) -> Cell {
-        self.window(i, 1).get(0)
-    }
-
-    /// The cells `start..start + len` as sub-slices of equal length, so that
-    /// the hot loop indexes them without bounds checks.
-    #[inline(always)]
-    fn window(&self, start: usize, len: usize) -> Window<'_> {
-        let r = start..start + len;
-        Window {
-            d1: &self.d1[r.clone()],
-            d2: &self.d2[r.clone()],
-            alpha: &self.alpha[r.clone()],
-            sa: &self.sa[r.clone()],
-            ca: &self.ca[r.clone()],
-            fn1: &self.fn1[r.clone()],
-            ft1: &self.ft1[r.clone()],
-            fn2: &self.fn2[r.clone()],
-            d0_1: &self.d0_1[r.clone()],
-            d0_2: &self.d0_2[r.clone()],
-            c1: &self.c1[r.clone()],
-            c2: &self.c2[r.clone()],
-            collapsed: &self.collapsed[r.clone()],
-            failed1: &self.failed1[r.clone()],
-            failed2: &self.failed2[r],
-        }
-    }
-}
-
-/// Read-only equal-length slices of every state array.
-struct Window<'a> {
-    d1: &'a [f64],
-    d2: &'a [f64],
-    alpha: &'a [f64],
-    sa: &'a [f64],
-    ca: &'a [f64],
-    fn1: &'a [f64],
-    ft1: &'a [f64],
-    fn2: &'a [f64],
-    d0_1: &'a [f64],
-    d0_2: &'a [f64],
-    c1: &'a [ContactState],
-    c2: &'a [ContactState],
-    collapsed: &'a [bool],
-    failed1: &'a [Option<FailureMode>],
-    failed2: &'a [Option<FailureMode>],
-}
-
-impl Window<'_> {
-    #[inline(always)]
-    fn get(&self, j: usize) -> Cell {
-        Cell {
-            d1: self.d1[j],
-            d2: self.d2[j],
-            alpha: self.alpha[j],
-            sa: self.sa[j],
-            ca: self.ca[j],
-            fn1: self.fn1[j],
-            ft1: self.ft1[j],
-            fn2: self.fn2[j],
-            d0_1: self.d0_1[j],
-            d0_2: self.d0_2[j],
-            c1: self.c1[j],
-            c2: self.c2[j],
-            collapsed: self.collapsed[j],
-            failed1: self.failed1[j],
-            failed2: self.failed2[j],
-        }
-    }
-}
-
-impl CellChunk<'_> {
-    /// Store cell `c` and its failures at `j`.
-    #[inline(always)]
-    pub(crate) fn set(&mut self, j: usize, c: &Cell, f: Failures) {
-        self.d1[j] = c.d1;
-        self.d2[j] = c.d2;
-        self.alpha[j] = c.alpha;
-        self.sa[j] = c.sa;
-        self.ca[j] = c.ca;
-        self.fn1[j] = c.fn1;
-        self.ft1[j] = c.ft1;
-        self.fn2[j] = c.fn2;
-        self.d0_1[j] = c.d0_1;
-        self.d0_2[j] = c.d0_2;
-        self.c1[j] = c.c1;
-        self.c2[j] = c.c2;
-        self.collapsed[j] = c.collapsed;
-        self.failed1[j] = c.failed1;
-        self.failed2[j] = c.failed2;
-        self.fails[j] = f;
+        let mut c = [BLANK];
+        self.load(i, &mut c);
+        c[0]
     }
 }
 
@@ -353,9 +316,13 @@ pub(crate) fn advance_range(
     start: usize,
     len: usize,
 ) -> Sums {
+    debug_assert!(len <= CHUNK);
     let mut sums = Sums::default();
     let law = u.law;
-    let b = begin.window(start, len);
+    let mut buf = [BLANK; CHUNK];
+    let mut fails = [NO_FAILURES; CHUNK];
+    let buf = &mut buf[..len];
+    begin.load(start, buf);
     let lims = u.limits.map(|l| &l[start..start + len]);
     let uniform = Limits::uniform(law);
     let o = u.orient;
@@ -365,28 +332,28 @@ pub(crate) fn advance_range(
         &o.weight[start..start + len],
     );
     for j in 0..len {
-        let cell0 = b.get(j);
+        let cell = &mut buf[j];
+        let was_collapsed = cell.collapsed;
         let (c, s, w) = (cos[j], sin[j], weight[j]);
-        let (l1, l2) = (cell0.l1(), cell0.l2());
+        let (l1, l2) = (cell.l1(), cell.l2());
         let (dl1, dl2) = length_increments(u.kin, l1, l2, c, s, &u.de);
         let lim = match lims {
             Some(l) => l[j].scaled(u.factor),
             None => uniform,
         };
-        let (cell, f, m) = if u.tangent == Tangent::Consistent {
-            let mut g = Cell::<Dual>::lift(&cell0);
+        let (f, m) = if u.tangent == Tangent::Consistent {
+            let mut g = Cell::<Dual>::lift(cell);
             let f = g.advance_with(law, &lim, Dual::var(dl1, 0), Dual::var(dl2, 1));
             let (nn, tt) = g.sigma_v(law);
-            (g.value(), f, [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]])
+            *cell = g.value();
+            (f, [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]])
         } else {
-            let mut cell = cell0;
-            let f = cell.advance_with(law, &lim, dl1, dl2);
-            (cell, f, [[0.0; 2]; 2])
+            (cell.advance_with(law, &lim, dl1, dl2), [[0.0; 2]; 2])
         };
         if f[0] >= 0.0 || f[1] >= 0.0 {
             sums.failures += 1;
         }
-        if cell.collapsed && !cell0.collapsed {
+        if cell.collapsed && !was_collapsed {
             sums.collapses += 1;
         }
         // `M = ∂(σV)/∂(δl1, δl2)` and the factors `g` of `∂(δl1, δl2)/∂Δε`.
@@ -406,8 +373,9 @@ pub(crate) fn advance_range(
             }),
         };
         accumulate(&mut sums, cell.sigma_v(law), w, c, s, t);
-        out.set(off + j, &cell, f);
+        fails[j] = f;
     }
+    out.store(off, buf, &fails);
     sums
 }
 
@@ -447,9 +415,10 @@ pub fn evaluate(
         let mut sums = Sums::default();
         let start = k * CHUNK;
         let len = CHUNK.min(cells.len() - start);
-        let w = cells.window(start, len);
-        for j in 0..len {
-            let cell = w.get(j);
+        let mut buf = [BLANK; CHUNK];
+        let buf = &mut buf[..len];
+        cells.load(start, buf);
+        for (j, cell) in buf.iter().enumerate() {
             let (c, s, wt) = (
                 orient.cos[start + j],
                 orient.sin[start + j],

@@ -938,20 +938,31 @@ fn all_collapsed(model: &Model) -> bool {
     model.active_fraction() == 0.0 && model.stress() == [0.0; 3]
 }
 
-/// Solve `d[..n, ..n] x = b` (n ≤ 3), `None` when singular.
+/// Solve `d[..n, ..n] x = b` (n ≤ 3) by LU with partial pivoting on the
+/// stack (no allocation in the Newton loop), `None` when singular.
 fn solve_block(d: &Matrix3, n: usize, b: &[f64]) -> Option<Vec<f64>> {
-    let a = nalgebra::DMatrix::from_fn(n, n, |r, c| d[r][c]);
-    let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    if scale == 0.0 || !scale.is_finite() {
-        return None;
+    macro_rules! solve {
+        ($n:literal) => {{
+            let a = nalgebra::SMatrix::<f64, $n, $n>::from_fn(|r, c| d[r][c]);
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if scale == 0.0 || !scale.is_finite() {
+                return None;
+            }
+            let lu = a.lu();
+            let det = lu.determinant();
+            if det.abs() <= 1e-13 * scale.powi($n) {
+                return None;
+            }
+            let x = lu.solve(&nalgebra::SVector::<f64, $n>::from_column_slice(b))?;
+            Some(x.iter().copied().collect())
+        }};
     }
-    let lu = a.lu();
-    let det = lu.determinant();
-    if det.abs() <= 1e-13 * scale.powi(n as i32) {
-        return None;
+    match n {
+        1 => solve!(1),
+        2 => solve!(2),
+        3 => solve!(3),
+        _ => None,
     }
-    let x = lu.solve(&nalgebra::DVector::from_column_slice(b))?;
-    Some(x.iter().copied().collect())
 }
 
 impl Model {
