@@ -274,6 +274,10 @@ pub struct Increment<T = f64> {
     pub da: T,
 }
 
+/// `(kn1, kt1, kn2)`: the stiffnesses of the contacts in their states
+/// (docs/theory.md eqs. (11)–(12)).
+type Stiffness = (f64, f64, f64);
+
 /// The form of row 3 of the cell system.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Form {
@@ -522,7 +526,7 @@ impl<T: Num> Cell<T> {
     }
 
     #[inline(always)]
-    fn stiffness(&self, law: &ContactLaw) -> (f64, f64, f64) {
+    fn stiffness(&self, law: &ContactLaw) -> Stiffness {
         let (kn1, kt1) = law.stiffness(self.c1);
         let (kn2, _) = law.stiffness(self.c2);
         (kn1, kt1, kn2)
@@ -541,7 +545,7 @@ impl<T: Num> Cell<T> {
         corrected: bool,
     ) -> Option<Increment<T>> {
         let rows = self.rows12(dl1, dl2);
-        self.solve_row3(law, form, &rows, corrected)
+        self.solve_row3(law, self.stiffness(law), form, &rows, corrected)
     }
 
     /// Rows 1–2 of the system solved for `δd1 = p1 + q1 δα` and
@@ -563,11 +567,11 @@ impl<T: Num> Cell<T> {
     fn solve_row3(
         &self,
         law: &ContactLaw,
+        (kn1, kt1, kn2): Stiffness,
         form: Form,
         &[p1, q1, p2, q2]: &[T; 4],
         corrected: bool,
     ) -> Option<Increment<T>> {
-        let (kn1, kt1, kn2) = self.stiffness(law);
         let (s, c) = (self.sa, self.ca);
         let sg = s + law.g;
         let (a31, a33, mut b3) = match form {
@@ -614,27 +618,34 @@ impl<T: Num> Cell<T> {
         restick: bool,
     ) -> Option<(Form, Increment<T>)> {
         let rows = self.rows12(dl1, dl2);
+        // A sliding contact that sticks again keeps its stiffness (Broken).
+        let k = self.stiffness(law);
         if let ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) = self.c1 {
             let xi = slip.xi();
             if restick {
-                let stick = self.solve_row3(law, Form::Stick, &rows, true)?;
+                let stick = self.solve_row3(law, k, Form::Stick, &rows, true)?;
                 let dft = law.kt_broken * self.d1.v() * stick.da.v();
                 if xi * dft < 0.0 {
                     self.c1 = ContactState::Broken(Slip::Stick);
                     return Some((Form::Stick, stick));
                 }
             }
-            let slide = self.solve_row3(law, Form::Slide(xi), &rows, true)?;
+            let slide = self.solve_row3(law, k, Form::Slide(xi), &rows, true)?;
             return Some((Form::Slide(xi), slide));
         }
-        let x = self.solve_row3(law, Form::Stick, &rows, true)?;
+        let x = self.solve_row3(law, k, Form::Stick, &rows, true)?;
         Some((Form::Stick, x))
     }
 
     /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass (docs/theory.md eq. (13)).
     #[inline(always)]
-    fn trial_forces(&self, law: &ContactLaw, form: Form, x: &Increment<T>) -> (T, T, T) {
-        let (kn1, kt1, kn2) = self.stiffness(law);
+    fn trial_forces(
+        &self,
+        law: &ContactLaw,
+        (kn1, kt1, kn2): Stiffness,
+        form: Form,
+        x: &Increment<T>,
+    ) -> (T, T, T) {
         let fn1 = self.fn1 - x.dd1 * kn1;
         let fn2 = self.fn2 - x.dd2 * kn2;
         let ft1 = match form {
@@ -662,7 +673,7 @@ impl<T: Num> Cell<T> {
             }
         };
         match self.c1 {
-            ContactState::Bonded if law.envelope == Envelope::Elliptic => {
+            ContactState::Bonded if matches!(law.envelope, Envelope::Elliptic) => {
                 let s = crossing(
                     (self.fn1, self.ft1),
                     (fn1t, ft1t),
@@ -697,7 +708,7 @@ impl<T: Num> Cell<T> {
             }
             ContactState::Broken(_) => {
                 consider(down(self.fn1, fn1t, 0.0), Event::Lose(1));
-                if form == Form::Stick {
+                if matches!(form, Form::Stick) {
                     let mu = law.mu;
                     consider(
                         up(self.ft1 - self.fn1 * mu, ft1t - fn1t * mu, 0.0),
@@ -768,7 +779,7 @@ impl<T: Num> Cell<T> {
             Event::Fail(k, mode) => {
                 // On the elliptic envelope the located point is the failure
                 // force itself (eq. (76)): contact 1 is not snapped.
-                let elliptic1 = k == 1 && law.envelope == Envelope::Elliptic;
+                let elliptic1 = k == 1 && matches!(law.envelope, Envelope::Elliptic);
                 let snap = snap && !elliptic1;
                 #[cfg(test)]
                 if elliptic1 {
@@ -870,7 +881,7 @@ impl<T: Num> Cell<T> {
                 return;
             }
             let (fn1, ft1, fn2) = (self.fn1.v(), self.ft1.v(), self.fn2.v());
-            let elliptic = law.envelope == Envelope::Elliptic;
+            let elliptic = matches!(law.envelope, Envelope::Elliptic);
             let outside = |f: f64, t: f64| {
                 let (n, s) = elliptic_terms(f, t, lim.rnc1, lim.rnt1, lim.rs1);
                 n + s >= 1.0
@@ -1054,10 +1065,12 @@ impl<T: Num> Cell<T> {
     #[inline(always)]
     fn correct(&mut self, law: &ContactLaw, lim: &Limits) -> bool {
         let form = form_of(self.c1);
-        let Some(x) = self.solve(law, form, T::c(0.0), T::c(0.0), true) else {
+        let k = self.stiffness(law);
+        let rows = self.rows12(T::c(0.0), T::c(0.0));
+        let Some(x) = self.solve_row3(law, k, form, &rows, true) else {
             return false;
         };
-        let trial = self.trial_forces(law, form, &x);
+        let trial = self.trial_forces(law, k, form, &x);
         if self.first_event(law, lim, form, trial).is_some() {
             return false;
         }
@@ -1081,7 +1094,7 @@ impl<T: Num> Cell<T> {
     ) {
         let mut done = T::c(0.0); // fraction of the increment consumed
         let mut collapsed_here = false;
-        let event_scheme = law.scheme == Scheme::Event;
+        let event_scheme = matches!(law.scheme, Scheme::Event);
         let mut pass = 0usize;
         let at = |done: f64| if correction { 1.0 } else { done };
         loop {
@@ -1152,7 +1165,7 @@ impl<T: Num> Cell<T> {
                 return;
             };
             let before = (self.fn1, self.ft1, self.fn2);
-            let trial = self.trial_forces(law, form, &x);
+            let trial = self.trial_forces(law, self.stiffness(law), form, &x);
             // The limits are tested on the end state only when an event may
             // sit exactly at its end (s = 1), or when the cap is reached.
             let mut at_end = last;

@@ -49,12 +49,24 @@ pub trait Num:
     fn sqrt(self) -> Self;
 }
 
-/// The Taylor series of [`crate::cell::Cell::turn_alpha`]: `(sin d, cos d)`.
+/// The Taylor series of [`crate::cell::Cell::turn_alpha`]: `(sin d, cos d)`
+/// to `d⁷` and `d⁸` (truncation below 1e-22 for `|d| < 1e-2`), nested in
+/// Horner's form with the reciprocals of the integers as constants:
+/// multiplications only, no division in the hot path.
 #[inline(always)]
 fn small_sin_cos(d: f64) -> (f64, f64) {
+    const R: [f64; 7] = [
+        1.0 / 6.0,
+        1.0 / 20.0,
+        1.0 / 42.0,
+        1.0 / 12.0,
+        1.0 / 30.0,
+        1.0 / 56.0,
+        0.5,
+    ];
     let d2 = d * d;
-    let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-    let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+    let sd = d * (1.0 - d2 * R[0] * (1.0 - d2 * R[1] * (1.0 - d2 * R[2])));
+    let cd = 1.0 - d2 * R[6] * (1.0 - d2 * R[3] * (1.0 - d2 * R[4] * (1.0 - d2 * R[5])));
     (sd, cd)
 }
 
