@@ -218,8 +218,9 @@ fn bond_failure(path: &Path, name: &str, x_desc: &str, h: &[Point]) -> Result<()
         ratio
             .curves
             .push(curve(m.as_str(), c, series(h, |p| 100.0 * p.failed(m))));
-        // Both in %, as the axes of the two panels.
-        let r = analysis::rate(h, width, |p| 100.0 * p.failed(m));
+        // dR/dε1 of the fractions is the rate in % of all bonds per % of ε1
+        // (`analysis::rate` takes ε1 in % and divides by it as a fraction).
+        let r = analysis::rate(h, width, |p| p.failed(m));
         rates.curves.push(curve(
             m.as_str(),
             c,

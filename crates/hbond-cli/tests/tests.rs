@@ -19,6 +19,7 @@ mod util;
 mod cli;
 mod first_hour;
 mod golden;
+mod issue26;
 mod loading;
 mod never_lost;
 mod probe;

@@ -1,0 +1,139 @@
+//! Issue 26, "What a new user hits in the first hour, third take": the
+//! items of the CLI, each pinned by a test named after its number.
+
+use crate::util::{rows, Sandbox};
+
+/// A `<text>` of an SVG: its anchor point, its `text-anchor` and its text.
+#[derive(Debug)]
+struct Label {
+    x: f64,
+    y: f64,
+    anchor: String,
+    text: String,
+}
+
+/// The value of the attribute `name` in the tag text `tag`.
+fn attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!(" {name}=\"");
+    let i = tag.find(&key)? + key.len();
+    Some(&tag[i..i + tag[i..].find('"')?])
+}
+
+/// Every `<text>` of an SVG written by plotters.
+fn labels(svg: &str) -> Vec<Label> {
+    let mut out = Vec::new();
+    for part in svg.split("<text").skip(1) {
+        let Some(end) = part.find('>') else { continue };
+        let tag = &part[..end];
+        let body = &part[end + 1..part.find("</text>").unwrap_or(part.len())];
+        out.push(Label {
+            x: attr(tag, "x")
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(f64::NAN),
+            y: attr(tag, "y")
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(f64::NAN),
+            anchor: attr(tag, "text-anchor").unwrap_or("start").to_string(),
+            text: body.trim().to_string(),
+        });
+    }
+    out
+}
+
+/// Every `<polyline>` of an SVG: its stroke colour and its points.
+fn polylines(svg: &str) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut out = Vec::new();
+    for part in svg.split("<polyline").skip(1) {
+        let tag = &part[..part.find("/>").unwrap_or(part.len())];
+        let stroke = attr(tag, "stroke").unwrap_or("").to_string();
+        let points = attr(tag, "points")
+            .unwrap_or("")
+            .split_whitespace()
+            .filter_map(|p| {
+                let (x, y) = p.split_once(',')?;
+                Some((x.parse().ok()?, y.parse().ok()?))
+            })
+            .collect();
+        out.push((stroke, points));
+    }
+    out
+}
+
+/// The y axis of the panel whose left edge is past `x0`: the map from a
+/// pixel row to a value, fitted on its numeric tick labels (right-aligned).
+fn y_axis(svg: &str, x0: f64, x1: f64) -> impl Fn(f64) -> f64 {
+    let ticks: Vec<(f64, f64)> = labels(svg)
+        .into_iter()
+        .filter(|l| l.anchor == "end" && l.x > x0 && l.x < x1)
+        .filter_map(|l| Some((l.y, l.text.parse::<f64>().ok()?)))
+        .collect();
+    assert!(ticks.len() >= 2, "y ticks of the panel: {ticks:?}");
+    let (a, b) = (ticks[0], ticks[ticks.len() - 1]);
+    move |py| a.1 + (py - a.0) * (b.1 - a.1) / (b.0 - a.0)
+}
+
+/// The column `name` of `history.csv`, as numbers, for the rows of `stage`.
+fn history_column(history: &str, stage: &str, name: &str) -> Vec<f64> {
+    let i = crate::util::header(history)
+        .split(',')
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    rows(history)
+        .iter()
+        .filter(|r| &r[0] == stage)
+        .map(|r| r[i].parse().unwrap())
+        .collect()
+}
+
+/// Item 2: the rate panel of `bond_failure.svg` is labelled "% of all
+/// bonds per % of ε1" and peaked near 10,000 for shear on the default
+/// scene, 100 × the rate recomputed from `history.csv` (about 107).
+#[test]
+fn issue26_item2_the_failure_rate_panel_equals_the_rate_of_the_history() {
+    let s = Sandbox::new();
+    s.ok(&["run", "-o", "out", "--quiet", "--plot"]);
+    let svg = s.read("out/bond_failure.svg");
+    let history = s.read("out/history.csv");
+    // The figure is two panels side by side; the rate is the right one.
+    let width: f64 = attr(&svg, "width").unwrap().parse().unwrap();
+    let half = 0.5 * width;
+    let value = y_axis(&svg, half, width);
+    // The shear curve: the mode's colour, in the right panel, the longest
+    // of its polylines (the other is its legend's swatch).
+    let shear = "#3CA0E6";
+    let curve = polylines(&svg)
+        .into_iter()
+        .filter(|(c, p)| c == shear && p.first().is_some_and(|q| q.0 > half))
+        .max_by_key(|(_, p)| p.len())
+        .expect("the shear rate curve")
+        .1;
+    let drawn = curve
+        .iter()
+        .map(|p| value(p.1))
+        .fold(f64::NEG_INFINITY, f64::max);
+    // The same rate from the history, over the panel's windows (1/80 of
+    // the strain range of the loading stage), both in % per %, from the
+    // origin of the stage: the end of the consolidation, at ε1 = 0.
+    let before = history_column(&history, "consolidation", "failed_shear");
+    let mut e = vec![0.0];
+    e.extend(history_column(&history, "shear", "eps11_stage"));
+    let mut r = vec![before[before.len() - 1]];
+    r.extend(history_column(&history, "shear", "failed_shear"));
+    let w = (e[e.len() - 1] - e[0]) / 80.0;
+    let (mut s0, mut peak) = (0, f64::NEG_INFINITY);
+    for k in 1..e.len() {
+        if e[k] - e[s0] >= w {
+            peak = peak.max((r[k] - r[s0]) / (e[k] - e[s0]));
+            s0 = k;
+        }
+    }
+    assert!(
+        peak > 50.0 && peak < 200.0,
+        "the shear rate of the history peaks at {peak} % per %"
+    );
+    assert!(
+        (drawn - peak).abs() < 0.02 * peak,
+        "the panel peaks at {drawn} % per %, the history at {peak}"
+    );
+    assert!(svg.contains("dR/dε1 [% of all bonds per % of ε1]"));
+}
