@@ -517,10 +517,26 @@ class Biaxial:
         figure_steps: Sequence[int] = (),
         progress: bool = True,
     ) -> List[StepResult]:
+        """Run ``steps`` load steps to ``axial_strain``. With ``out``,
+        ``response.csv`` gets its row as each step is computed (flushed), so
+        that a crash or a Ctrl-C keeps every step done, and the figure of the
+        response is drawn from the steps done whatever ends the run."""
         rows: List[StepResult] = []
         self.f_int = self.internal_force(self.points.stress)
         e0 = self.points.strain.copy()
         t0 = time.perf_counter()
+        response = ResponseWriter(out / "response.csv") if out is not None else None
+        try:
+            self._steps(axial_strain, steps, rows, e0, t0, response, out, figure_steps, progress)
+        finally:
+            self.wall_time = time.perf_counter() - t0
+            if response is not None:
+                response.close()
+                if rows:
+                    plot_response(out / "axial_stress.png", rows)
+        return rows
+
+    def _steps(self, axial_strain, steps, rows, e0, t0, response, out, figure_steps, progress) -> None:
         for k in range(1, steps + 1):
             its, cuts, relaxations, history = self.advance(axial_strain * self.height * k / steps)
             strain = self.points.strain - e0
@@ -537,6 +553,8 @@ class Biaxial:
                 residual=self.residual(),
             )
             rows.append(row)
+            if response is not None:
+                response.write(row)
             if row.residual > self.tol:
                 self.unbalanced += 1
             if row.axial_stress >= max(r.axial_stress for r in rows):
@@ -553,11 +571,6 @@ class Biaxial:
                 )
             if out is not None and k in figure_steps:
                 self.figures(out, k)
-        self.wall_time = time.perf_counter() - t0
-        if out is not None:
-            write_csv(out / "response.csv", rows)
-            plot_response(out / "axial_stress.png", rows)
-        return rows
 
     def band(self, fraction: float = 0.5, since_peak: bool = False, where: Optional[np.ndarray] = None) -> Dict[str, float]:
         """The shear band: the Gauss points whose accumulated shear strain is
@@ -567,6 +580,12 @@ class Biaxial:
         largest/median, the spread across the line and the band width (both
         in element sizes)."""
         g = self.gamma - self.gamma_at_peak if since_peak else self.gamma
+        if not g.max() > 0.0:
+            raise ValueError(
+                "no shear strain since the peak: the step is at or before the peak so far"
+                if since_peak
+                else "no shear strain yet"
+            )
         sel = g >= fraction * g.max()
         if where is not None:
             sel &= where
@@ -609,11 +628,21 @@ class Biaxial:
                     out[side] = b
         return out
 
+    def past_peak(self) -> bool:
+        """Whether some shear strain accumulated since the peak so far (a
+        step at or before it has none: no band since the peak to fit)."""
+        return bool((self.gamma - self.gamma_at_peak).max() > 0.0)
+
     def figures(self, out: pathlib.Path, step: int) -> None:
+        """The fields of ``step``. At or before the peak (so far) there is no
+        strain since the peak: its band and figure are skipped, and the
+        accumulated strain (from the start) is drawn as at any step."""
         out.mkdir(parents=True, exist_ok=True)
-        self.bands[step] = {"accumulated": self.band(), "since_peak": self.band(since_peak=True)}
-        for side, b in self.branches().items():
-            self.bands[step][f"since_peak_{side}_branch"] = b
+        self.bands[step] = {"accumulated": self.band()} if self.gamma.max() > 0.0 else {}
+        if self.past_peak():
+            self.bands[step]["since_peak"] = self.band(since_peak=True)
+            for side, b in self.branches().items():
+                self.bands[step][f"since_peak_{side}_branch"] = b
         np.savez_compressed(
             out / f"fields_step{step:04d}.npz",
             x=self.xq[0].ravel(),
@@ -624,12 +653,13 @@ class Biaxial:
             u=self.u,
         )
         plot_field(out / f"shear_strain_step{step:04d}.png", self, self.element_values(self.gamma), f"accumulated shear strain\nstep {step}")
-        plot_field(
-            out / f"shear_strain_since_peak_step{step:04d}.png",
-            self,
-            self.element_values(self.gamma - self.gamma_at_peak),
-            f"shear strain since the peak\nstep {step}",
-        )
+        if self.past_peak():
+            plot_field(
+                out / f"shear_strain_since_peak_step{step:04d}.png",
+                self,
+                self.element_values(self.gamma - self.gamma_at_peak),
+                f"shear strain since the peak\nstep {step}",
+            )
         plot_field(
             out / f"bond_failure_step{step:04d}.png",
             self,
@@ -638,17 +668,47 @@ class Biaxial:
         )
 
 
-def write_csv(path: pathlib.Path, rows: Sequence[StepResult]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(
-            ["step", "axial_strain", "axial_stress", "volumetric_strain", "bond_failure_ratio", "newton_iterations", "step_cuts", "relaxations", "residual"]
+RESPONSE_COLUMNS = [
+    "step",
+    "axial_strain",
+    "axial_stress",
+    "volumetric_strain",
+    "bond_failure_ratio",
+    "newton_iterations",
+    "step_cuts",
+    "relaxations",
+    "residual",
+]
+
+
+class ResponseWriter:
+    """``response.csv``, one row per load step, written and flushed as each
+    step is computed."""
+
+    def __init__(self, path: pathlib.Path) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(path, "w", newline="")
+        self._csv = csv.writer(self._file)
+        self._csv.writerow(RESPONSE_COLUMNS)
+        self._file.flush()
+
+    def write(self, r: StepResult) -> None:
+        self._csv.writerow(
+            [r.step, repr(r.axial_strain), repr(r.axial_stress), repr(r.volumetric_strain), repr(r.bond_failure_ratio), r.iterations, r.cuts, r.relaxations, repr(r.residual)]
         )
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def write_csv(path: pathlib.Path, rows: Sequence[StepResult]) -> None:
+    w = ResponseWriter(path)
+    try:
         for r in rows:
-            w.writerow(
-                [r.step, repr(r.axial_strain), repr(r.axial_stress), repr(r.volumetric_strain), repr(r.bond_failure_ratio), r.iterations, r.cuts, r.relaxations, repr(r.residual)]
-            )
+            w.write(r)
+    finally:
+        w.close()
 
 
 def plot_field(path: pathlib.Path, spec: Biaxial, values: np.ndarray, title: str) -> None:
@@ -754,8 +814,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     )
     figs = a.figures if a.figures is not None else sorted({a.steps // 2, 3 * a.steps // 4, a.steps})
     print(f"{spec.ne} elements × 4 Gauss points = {spec.n} material points × {a.directions} directions", flush=True)
-    spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
+    try:
+        spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
+    except KeyboardInterrupt:
+        print(f"interrupted: {a.out / 'response.csv'} keeps the steps done", file=sys.stderr)
+        return 130
     for step, bands in sorted(spec.bands.items()):
+        if "since_peak" not in bands:
+            print(f"step {step}: at or before the peak so far, no shear strain since the peak (its figure skipped)")
         for kind, b in bands.items():
             print(
                 f"step {step}, shear strain {kind.replace('_', ' ')}: band inclination {b['inclination_deg']:.1f}° to the "

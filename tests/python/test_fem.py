@@ -131,3 +131,37 @@ def test_the_speed_against_accuracy_script_runs(tmp_path, capsys):
     assert len(table) == 4, table  # header, rule, two runs
     assert table[2].startswith("| as needed (balanced) |") and table[3].startswith("| 1 |")
     assert (tmp_path / "axial_stress_budgets.png").stat().st_size > 1000
+
+
+def test_issue26_item1_a_figure_before_the_peak_and_a_crash_keep_the_steps_done(tmp_path):
+    # A figure step before the peak (no strain since the peak yet) used to
+    # raise ZeroDivisionError in band(since_peak=True) and leave the output
+    # directory empty; response.csv was written only at the end.
+    spec = fem.Biaxial(nx=2, ny=4, directions=12, consolidation_steps=CONSOLIDATION)
+    rows = spec.run(0.004, 6, out=tmp_path, figure_steps=[2], progress=False)
+    assert "since_peak" not in spec.bands[2] and "accumulated" in spec.bands[2]
+    assert (tmp_path / "shear_strain_step0002.png").stat().st_size > 1000
+    assert not (tmp_path / "shear_strain_since_peak_step0002.png").exists()
+    lines = (tmp_path / "response.csv").read_text().splitlines()
+    assert len(lines) == 1 + len(rows) == 7
+    # A crash at step 4 keeps steps 1–3 in response.csv, each row written
+    # (and flushed) as its step was computed.
+    out = tmp_path / "crash"
+    spec = fem.Biaxial(nx=2, ny=4, directions=12, consolidation_steps=CONSOLIDATION)
+    advance = spec.advance
+    seen = []
+
+    def crash_at_step_4(platen):
+        if len(seen) == 3:
+            # The rows of the steps done are on disk already.
+            seen.append((out / "response.csv").read_text().splitlines())
+            raise KeyboardInterrupt
+        seen.append(None)
+        return advance(platen)
+
+    spec.advance = crash_at_step_4
+    with pytest.raises(KeyboardInterrupt):
+        spec.run(0.004, 6, out=out, figure_steps=[], progress=False)
+    assert len(seen[3]) == 4 and seen[3][0].startswith("step,axial_strain")
+    assert [line.split(",")[0] for line in (out / "response.csv").read_text().splitlines()[1:]] == ["1", "2", "3"]
+    assert (out / "axial_stress.png").stat().st_size > 1000
