@@ -176,7 +176,8 @@ typedef struct hbond_failure {
   size_t point;
   /**
    * The proposed factor on the step, in (0, 1), like MGIS's `rdt` (1
-   * when no point failed).
+   * when no point failed, and for a non-finite increment, which no cut
+   * of the step can help).
    */
   double step_factor;
   /**
@@ -197,7 +198,9 @@ extern "C" {
  *   `material`, `fabric` and `numerics`, each optional, with the defaults
  *   of the scene format (`""` or `"{}"` gives the paper's calibrated
  *   defaults). Errors: `HBOND_ERR_PARSE`, naming the key.
- * - `n`: the number of points, at least 1.
+ * - `n`: the number of points, at least 1; a count whose points would
+ *   not fit in the machine's memory is refused (`HBOND_ERR_INVALID_ARGUMENT`,
+ *   with the bytes needed) rather than aborting in the allocator.
  * - `pressure`: the isotropic consolidation pressure \[Pa\], finite and
  *   ≥ 0, reached in `HBOND_CONSOLIDATION_STEPS` steps as an `isotropic`
  *   stage does; 0 leaves the points at zero stress and strain.

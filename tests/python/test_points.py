@@ -87,17 +87,12 @@ def test_a_failing_point_raises_with_its_index_and_a_step_factor():
     mp = points(4, pressure=1e5, steps=10)
     before = mp.to_bytes()
     de = increments(4)
-    de[2] = [np.nan, 0.0, 0.0]
-    with pytest.raises(hbond.HbondError) as e:
-        mp.integrate(de)
-    assert e.value.point == 2
-    assert 0.0 < e.value.step_factor < 1.0
-    assert "material point 2" in str(e.value)
-    assert mp.to_bytes() == before
     de[2] = [0.7, 0.0, 0.0]
     with pytest.raises(hbond.HbondError) as e:
         mp.integrate(de)
     assert e.value.point == 2 and e.value.step_factor == pytest.approx(0.45 / 0.7)
+    assert "material point 2" in str(e.value)
+    assert mp.to_bytes() == before
     # The error of a parameter has no point.
     with pytest.raises(hbond.HbondError) as e:
         hbond.MaterialPoints(2, fabric={"directions": 0})
@@ -192,3 +187,34 @@ def test_bytes_are_checked():
         hbond.MaterialPoints.from_bytes(hbond.Model(fabric=FABRIC).to_bytes())
     with pytest.raises(hbond.HbondError, match="material points"):
         hbond.Model.from_bytes(b)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_issue26_9_a_non_finite_increment_is_an_argument_error_without_a_step_factor(bad):
+    # Cutting the step cannot make a NaN finite: the error names the
+    # component, and proposes no step factor for a step-cutting loop.
+    mp = points(4, pressure=1e5, steps=10)
+    before = mp.to_bytes()
+    de = increments(4)
+    de[2, 1] = bad
+    with pytest.raises(ValueError) as e:
+        mp.integrate(de)
+    assert isinstance(e.value, hbond.HbondError)
+    assert e.value.point == 2 and e.value.step_factor is None
+    msg = str(e.value)
+    assert "`de[2, 1]`" in msg and "must be finite" in msg
+    assert "step factor" not in msg
+    assert mp.to_bytes() == before
+    with pytest.raises(hbond.HbondError, match="nothing to update"):
+        mp.update()
+
+
+def test_issue26_8_too_many_points_raise_instead_of_aborting():
+    # 10**9 points of 4 cells need over a terabyte: refused, naming `n`.
+    with pytest.raises((MemoryError, hbond.HbondError)) as e:
+        hbond.MaterialPoints(10**9, fabric={"directions": 4})
+    msg = str(e.value)
+    assert "`n`" in msg and "1000000000" in msg and "memory" in msg
+    with pytest.raises((MemoryError, hbond.HbondError), match="`n`"):
+        hbond.MaterialPoints(2**62, fabric={"directions": 4})
+    assert len(hbond.MaterialPoints(1000, fabric={"directions": 4})) == 1000

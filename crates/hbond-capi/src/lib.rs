@@ -120,7 +120,8 @@ pub struct hbond_failure {
     /// Index of the first point that failed (0 when none did).
     pub point: usize,
     /// The proposed factor on the step, in (0, 1), like MGIS's `rdt` (1
-    /// when no point failed).
+    /// when no point failed, and for a non-finite increment, which no cut
+    /// of the step can help).
     pub step_factor: f64,
     /// Why: one of the `HBOND_FAILURE_*` codes.
     pub kind: c_int,
@@ -322,21 +323,14 @@ fn build(text: &str, n: usize, pressure: f64) -> Result<Points, Error> {
                 format!("= {pressure:e} Pa: the consolidation to it failed: {e}"),
             )
         })?;
-    // Refuse a count whose cells could not even be addressed; the memory
-    // of a merely large `n` is the caller's to judge, as with malloc.
-    let cells = Points::from_model(&m, 0)
-        .map_err(|e| Error::invalid("yaml", e.to_string()))?
-        .cells_per_point();
-    let per_point = cells.saturating_mul(2 * 16 * std::mem::size_of::<f64>());
-    if n.checked_mul(per_point)
-        .is_none_or(|b| b > isize::MAX as usize)
-    {
-        return Err(Error::invalid(
-            "n",
-            format!("= {n}: too many points of {cells} cells to address"),
-        ));
-    }
-    Points::from_model(&m, n).map_err(|e| Error::invalid("yaml", e.to_string()))
+    // Refuse, naming `n`, a count of points beyond the machine's memory
+    // instead of aborting in the allocator.
+    hbond_io::points::points_of_model(&m, n).map_err(|e| match e {
+        HbondError::InvalidParameter { field, reason, .. } if field == "n" => {
+            Error::invalid("n", format!("= {n}: {reason}"))
+        }
+        e => Error::invalid("yaml", e.to_string()),
+    })
 }
 
 /// Create `n` material points of one material, each consolidated
@@ -346,7 +340,9 @@ fn build(text: &str, n: usize, pressure: f64) -> Result<Points, Error> {
 ///   `material`, `fabric` and `numerics`, each optional, with the defaults
 ///   of the scene format (`""` or `"{}"` gives the paper's calibrated
 ///   defaults). Errors: `HBOND_ERR_PARSE`, naming the key.
-/// - `n`: the number of points, at least 1.
+/// - `n`: the number of points, at least 1; a count whose points would
+///   not fit in the machine's memory is refused (`HBOND_ERR_INVALID_ARGUMENT`,
+///   with the bytes needed) rather than aborting in the allocator.
 /// - `pressure`: the isotropic consolidation pressure \[Pa\], finite and
 ///   ≥ 0, reached in `HBOND_CONSOLIDATION_STEPS` steps as an `isotropic`
 ///   stage does; 0 leaves the points at zero stress and strain.
@@ -455,20 +451,27 @@ pub unsafe extern "C" fn hbond_points_integrate(
                         // Cannot happen: there is one increment per point.
                         FailureKind::WrongLength => HBOND_FAILURE_NONE,
                     };
+                    // A non-finite increment is the caller's error: no cut
+                    // of the step makes it finite, so none is proposed.
+                    let argument = f.kind == FailureKind::NonFiniteIncrement;
                     if !failure.is_null() {
                         failure.write_unaligned(hbond_failure {
                             point: f.point,
-                            step_factor: f.step_factor,
+                            step_factor: if argument { 1.0 } else { f.step_factor },
                             kind,
                         });
                     }
-                    if f.kind == FailureKind::NonFiniteIncrement {
+                    if argument {
                         let k = (3 * f.point..3 * f.point + 3)
                             .find(|&k| !flat[k].is_finite())
                             .unwrap_or(3 * f.point);
                         Err(Error::invalid(
                             format!("de[{k}]"),
-                            format!("= {}: {f}", flat[k]),
+                            format!(
+                                "= {}: the strain increment of material point {} must be finite \
+                                 (an argument error: cutting the step does not help)",
+                                flat[k], f.point
+                            ),
                         ))
                     } else {
                         Err(Error::new(

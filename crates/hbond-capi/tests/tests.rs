@@ -6,4 +6,5 @@ mod util;
 
 mod c_programs;
 mod header;
+mod regression;
 mod rust_side;

@@ -14,6 +14,8 @@
 //!   [`Summary`](output::Summary), and reading a run's files back;
 //! - [`run`]: running a scene with streaming output, progress and
 //!   interruption;
+//! - [`points`]: batched material points of a size the machine can hold
+//!   (`hbond.MaterialPoints` and the C interface);
 //! - [`probe`]: running a scene up to a stage and a step, probing the
 //!   response there and writing `probe.csv` (`hbond probe`);
 //! - [`sweep`]: parameter sweeps (crossed and linked values, validated up
@@ -22,6 +24,7 @@
 #![warn(missing_docs)]
 
 pub mod output;
+pub mod points;
 pub mod probe;
 pub mod rows;
 pub mod run;

@@ -69,3 +69,35 @@ fn memory_is_flat_in_the_number_of_steps() {
         "peak heap {long} bytes at 2e6 steps against {short} at 2e5: it grows with the steps"
     );
 }
+
+/// The live heap bytes of `n` points of `directions` orientations, built
+/// as `hbond.MaterialPoints` and the C interface build them.
+fn bytes_of_points(directions: usize, n: usize) -> (usize, usize) {
+    let s = scene::sections_from_str(&format!(
+        "fabric: {{directions: {directions}}}\nnumerics: {{threads: 1}}\n"
+    ))
+    .unwrap();
+    let m = hbond_core::Model::new(s.material, s.fabric, s.numerics).unwrap();
+    let base = LIVE.load(Ordering::Relaxed);
+    let p = hbond_io::points::points_of_model(&m, n).unwrap();
+    let live = LIVE.load(Ordering::Relaxed) - base;
+    let cells = p.cells_per_point();
+    drop(p);
+    (live, cells)
+}
+
+/// Issue 26, item 8: the estimate behind the refusal of too many points
+/// covers what the points take, and is not far above it (within 2×), so
+/// that a request the machine can hold is not refused.
+#[test]
+fn issue26_8_the_estimate_of_points_memory_covers_the_points() {
+    for directions in [4, 30, 360] {
+        let n = 2000;
+        let (live, cells) = bytes_of_points(directions, n);
+        let estimate = hbond_io::points::points_bytes(n, cells).unwrap();
+        assert!(
+            estimate >= live && estimate <= 2 * live,
+            "{directions} directions ({cells} cells): {n} points take {live} bytes, estimated {estimate}"
+        );
+    }
+}

@@ -26,7 +26,9 @@ use std::sync::Mutex;
 /// discards it. A Newton iteration calls :meth:`integrate` repeatedly from
 /// the same ``s0``. A point's failure raises :class:`HbondError` with the
 /// attributes ``point`` (its index) and ``step_factor`` (a proposed factor
-/// below 1 on the step); nothing is corrupted.
+/// below 1 on the step); nothing is corrupted. A NaN or infinite increment
+/// is the caller's error, not the point's: it raises :class:`HbondError`
+/// with ``point`` and ``step_factor = None``.
 ///
 /// Components are ordered ``[11, 22, 12]`` (tensor shear component),
 /// compression positive, stresses in Pa. Picklable (through
@@ -99,6 +101,23 @@ fn point_error(py: Python<'_>, f: &PointFailure) -> PyErr {
     err
 }
 
+/// The argument error of the first non-finite component of `incs`, if
+/// any: an `HbondError` with `point` and no `step_factor`, since cutting
+/// the step cannot make a NaN or an infinity finite (issue 26, item 9).
+fn non_finite_increment(py: Python<'_>, incs: &[[f64; 3]]) -> Option<PyErr> {
+    let (i, k) = incs
+        .iter()
+        .enumerate()
+        .find_map(|(i, d)| (0..3).find(|&k| !d[k].is_finite()).map(|k| (i, k)))?;
+    let err = hbond_error(format!(
+        "invalid value for `de[{i}, {k}]`: {}: the strain increment of material point {i} \
+         must be finite (an argument error: cutting the step does not help)",
+        incs[i][k]
+    ));
+    let _ = err.value(py).setattr("point", i);
+    Some(err)
+}
+
 fn snapshot_error(e: &hbond_core::SnapshotError) -> PyErr {
     hbond_error(e.to_string())
 }
@@ -130,7 +149,7 @@ impl PyMaterialPoints {
         let points = detached(py, move || -> hbond_core::Result<Points> {
             let mut m = Model::new(s.material, s.fabric, s.numerics)?;
             m.consolidate(pressure, steps)?;
-            Points::from_model(&m, n)
+            hbond_io::points::points_of_model(&m, n)
         })?
         .map_err(|e| core_error(&e))?;
         Ok(PyMaterialPoints::new_from(points))
@@ -143,8 +162,9 @@ impl PyMaterialPoints {
     /// ``tangent``, the consistent tangents ``dσ1/dΔε`` at fixed ``s0``
     /// ``(n, 3, 3)`` (rows s11, s22, s12; columns d11, d22, d12), else
     /// ``None``. The GIL is released. Raises :class:`HbondError` with
-    /// ``point`` and ``step_factor`` when a point fails; the committed state
-    /// is then unchanged.
+    /// ``point`` and ``step_factor`` when a point fails, and with ``point``
+    /// and ``step_factor = None`` for a NaN or infinite increment (no step
+    /// factor helps); the committed state is then unchanged.
     #[pyo3(signature = (de, tangent = true))]
     fn integrate<'py>(
         &self,
@@ -178,6 +198,9 @@ impl PyMaterialPoints {
             .into_iter()
             .map(|r| [r[0], r[1], r[2]])
             .collect();
+        if let Some(e) = non_finite_increment(py, &incs) {
+            return Err(e);
+        }
         let out = self.with(py, move |p| {
             p.integrate(&incs, tangent).map(|r| {
                 let s: Vec<f64> = r.stress.iter().flatten().copied().collect();

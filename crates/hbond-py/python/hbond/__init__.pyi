@@ -30,7 +30,8 @@ class HbondError(ValueError):
     #: :meth:`MaterialPoints.integrate` (``None`` otherwise).
     point: Optional[int]
     #: The proposed factor (< 1) on the step of a failed
-    #: :meth:`MaterialPoints.integrate` (``None`` otherwise).
+    #: :meth:`MaterialPoints.integrate` (``None`` otherwise, and for a NaN
+    #: or infinite increment: an argument error that no cut of the step helps).
     step_factor: Optional[float]
 
 @final
@@ -188,7 +189,10 @@ class MaterialPoints:
     The MGIS contract: :meth:`integrate` computes the trial state of every
     point from its committed state, :meth:`update` commits it,
     :meth:`revert` discards it. A point's failure raises
-    :class:`HbondError` with ``point`` and ``step_factor``.
+    :class:`HbondError` with ``point`` and ``step_factor``; a NaN or
+    infinite increment raises it with ``point`` and ``step_factor = None``.
+    More points than the machine's memory holds raise :class:`HbondError`
+    naming ``n``.
     """
 
     def __new__(
