@@ -57,6 +57,7 @@
 pub mod cell;
 pub mod cells;
 pub mod contact;
+pub mod contract;
 pub mod driver;
 pub mod error;
 pub mod estimate;
@@ -70,6 +71,7 @@ pub mod scatter;
 pub mod snapshot;
 
 pub use contact::{ContactState, FailureMode, Slip};
+pub use contract::Integrator;
 pub use error::{HbondError, Result};
 pub use model::Model;
 pub use points::{FailureKind, Integration, PointFailure, Points};

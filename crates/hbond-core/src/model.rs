@@ -378,6 +378,22 @@ impl Model {
         self.trial_stress
     }
 
+    /// True when an evaluation has not been committed or discarded yet.
+    pub fn has_trial(&self) -> bool {
+        self.trial_valid
+    }
+
+    /// Discard the trial state of the last evaluation; the committed state
+    /// is unchanged ([`crate::contract::Integrator::revert`]).
+    pub fn discard_trial(&mut self) {
+        self.trial_valid = false;
+    }
+
+    /// The trial stress and, when asked for, the trial tangent.
+    pub(crate) fn trial_parts(&self) -> (&[f64; 3], Option<&Matrix3>) {
+        (&self.trial_stress, self.trial_tangent.as_ref())
+    }
+
     /// Total strain of the last evaluation: the committed strain plus its increment.
     pub fn trial_strain(&self) -> [f64; 3] {
         [
@@ -424,9 +440,8 @@ impl Model {
     }
 
     /// Make the last evaluation the committed state, and log its failures.
-    ///
-    /// # Panics
-    /// Never: committing without an evaluation is a no-op.
+    /// Without an evaluation to commit it does nothing: [`Model::has_trial`]
+    /// tells, and [`crate::contract::Integrator::update`] returns it.
     pub fn commit(&mut self) {
         if !self.trial_valid {
             return;

@@ -290,6 +290,64 @@ fn integrate_parallel(_u: &Update<'_>, _b: &CellArrays, _t: &mut CellArrays) -> 
     unreachable!("cell parallelism needs the `parallel` feature")
 }
 
+/// Check the increment `de` of a point at the committed strain `e`: finite,
+/// within the small-strain kinematics (docs/theory.md §9.3), and not
+/// inverting the point (eq. (57)). The refusal carries its kind, message and
+/// proposed step factor.
+pub(crate) fn check_increment(e: &[f64; 3], de: &[f64; 3]) -> Result<(), Failed> {
+    let fail = |kind, message, step_factor| {
+        Err(Failed {
+            kind,
+            message,
+            step_factor,
+        })
+    };
+    if let Some(k) = (0..3).find(|&k| !de[k].is_finite()) {
+        return fail(
+            FailureKind::NonFiniteIncrement,
+            format!(
+                "strain increment component {k} is {}: it must be finite",
+                de[k]
+            ),
+            0.5,
+        );
+    }
+    let big = de.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if big >= 0.5 {
+        return fail(
+            FailureKind::IncrementTooLarge,
+            format!(
+                "a strain increment component of magnitude {} is beyond the \
+                 small-strain kinematics: each must lie in (−0.5, 0.5)",
+                sci(big)
+            ),
+            (0.45 / big).min(0.9),
+        );
+    }
+    let total = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
+    if !strain_admissible(&total) {
+        let t = admissible_fraction(e, de);
+        return fail(
+            FailureKind::Inverted,
+            crate::model::non_finite_reason(&total),
+            (0.5 * t).clamp(1e-6, 0.5),
+        );
+    }
+    Ok(())
+}
+
+impl Failed {
+    /// The report of point `point`.
+    pub(crate) fn at(&self, point: usize) -> PointFailure {
+        PointFailure {
+            point,
+            kind: self.kind,
+            message: self.message.clone(),
+            step_factor: self.step_factor,
+        }
+    }
+}
+
 /// The largest `t ∈ [0, 1]` with `e + t de` admissible (eq. (57)), by bisection.
 fn admissible_fraction(e: &[f64; 3], de: &[f64; 3]) -> f64 {
     let at = |t: f64| [e[0] + t * de[0], e[1] + t * de[1], e[2] + t * de[2]];
@@ -331,45 +389,13 @@ impl Point {
 
     /// Check the increment; `false` (with the failure set) when it is refused.
     fn check(&mut self, de: &[f64; 3]) -> bool {
-        if let Some(k) = (0..3).find(|&k| !de[k].is_finite()) {
-            self.fail(
-                FailureKind::NonFiniteIncrement,
-                format!(
-                    "strain increment component {k} is {}: it must be finite",
-                    de[k]
-                ),
-                0.5,
-            );
-            return false;
+        match check_increment(&self.strain, de) {
+            Ok(()) => true,
+            Err(f) => {
+                self.failed = Some(f);
+                false
+            }
         }
-        let big = de.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        if big >= 0.5 {
-            self.fail(
-                FailureKind::IncrementTooLarge,
-                format!(
-                    "a strain increment component of magnitude {} is beyond the \
-                     small-strain kinematics: each must lie in (−0.5, 0.5)",
-                    sci(big)
-                ),
-                (0.45 / big).min(0.9),
-            );
-            return false;
-        }
-        let e = [
-            self.strain[0] + de[0],
-            self.strain[1] + de[1],
-            self.strain[2] + de[2],
-        ];
-        if !strain_admissible(&e) {
-            let t = admissible_fraction(&self.strain, de);
-            self.fail(
-                FailureKind::Inverted,
-                crate::model::non_finite_reason(&e),
-                (0.5 * t).clamp(1e-6, 0.5),
-            );
-            return false;
-        }
-        true
     }
 
     /// Integrate this point from `s0` by `de` into its trial state.
@@ -703,12 +729,7 @@ impl Points {
             .enumerate()
             .find_map(|(i, p)| p.failed.as_ref().map(|f| (i, f)))
         {
-            return Err(PointFailure {
-                point: i,
-                kind: f.kind,
-                message: f.message.clone(),
-                step_factor: f.step_factor,
-            });
+            return Err(f.at(i));
         }
         self.trial_valid = true;
         Ok(Integration {

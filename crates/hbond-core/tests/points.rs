@@ -6,7 +6,7 @@
 use crate::util::{biaxial_test, fabric, iso, material};
 use hbond_core::driver::{self, Recorder};
 use hbond_core::params::*;
-use hbond_core::{FailureKind, Model, Points, SnapshotError};
+use hbond_core::{FailureKind, Integrator, Model, Points, SnapshotError};
 
 type M3 = [[f64; 3]; 3];
 
@@ -709,4 +709,52 @@ fn points_are_bitwise_identical_for_1_2_4_threads_and_without_the_feature() {
         "the bits moved: cfg(feature = \"parallel\") = {}",
         cfg!(feature = "parallel")
     );
+}
+
+// ---------------------------------------------------------------- contract
+
+/// Drive any [`Integrator`] along a path; the stresses of every step.
+fn drive<I: Integrator>(m: &mut I, path: &[[f64; 3]]) -> Vec<[u64; 3]> {
+    let mut out = Vec::new();
+    for (k, de) in path.iter().enumerate() {
+        let r = m.integrate(&[*de], k % 3 == 0).unwrap();
+        out.push(bits3(r.stress[0]));
+        if k % 7 == 3 {
+            // A revert, then the same increment again.
+            m.revert();
+            assert!(!m.update(), "nothing to commit after a revert");
+            m.integrate(&[*de], false).unwrap();
+        }
+        assert!(m.update());
+        assert!(!m.update(), "a trial commits once");
+    }
+    out
+}
+
+/// `Model` and `Points` share one contract: the same stresses along a path
+/// through the trait, the same refusals with the same kinds and step
+/// factors, and no NaN stress.
+#[test]
+fn model_and_points_share_the_integrator_contract() {
+    let model = consolidated(30, numerics(1));
+    let mut pts = Points::from_model(&model, 1).unwrap();
+    let mut model = model;
+    let path: Vec<[f64; 3]> = biaxial_increments(120, 0.012)
+        .into_iter()
+        .map(|d| [d[0], d[1], 1e-5])
+        .collect();
+    assert_eq!(drive(&mut model, &path), drive(&mut pts, &path));
+    assert_eq!(Integrator::points(&model), 1);
+    for bad in [
+        [f64::NAN, 0.0, 0.0],
+        [0.6, 0.0, 0.0],
+        [0.0, f64::INFINITY, 0.0],
+    ] {
+        let a = Integrator::integrate(&mut model, &[bad], true).unwrap_err();
+        let b = pts.integrate(&[bad], true).unwrap_err();
+        assert_eq!(a, b, "{bad:?}");
+        assert!(!model.update() && !pts.update());
+    }
+    let e = Integrator::integrate(&mut model, &[[0.0; 3]; 2], false).unwrap_err();
+    assert_eq!(e.kind, FailureKind::WrongLength);
 }
