@@ -354,19 +354,28 @@ fn progress_line(p: &Progress<'_>, elapsed: f64) -> String {
 fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
     let f = &s.failures;
     let mut t = format!("{}: {}\n", s.name, s.status);
+    let de = &s.direction_error;
     let what = if s.peak.q < 0.0 {
         "extreme q"
     } else {
         "peak q    "
     };
-    t.push_str(&format!(
-        "  {what}  {} kPa at ε1 = {} % from the start of stage `{}` ({} % total, step {})\n",
-        num(s.peak.q / 1e3, 1),
-        num(100.0 * s.peak.eps11_stage, 4),
-        s.peak.stage,
-        num(100.0 * s.peak.eps11, 4),
-        s.peak.step
-    ));
+    if de.q_negligible {
+        t.push_str(&format!(
+            "  peak q      none: |q| stays under {} % of the peak |p| (at most {} Pa)\n",
+            num(100.0 * hbond_io::output::Q_NEGLIGIBLE, 1),
+            format!("{:.1e}", s.peak.q.abs())
+        ));
+    } else {
+        t.push_str(&format!(
+            "  {what}  {} kPa at ε1 = {} % from the start of stage `{}` ({} % total, step {})\n",
+            num(s.peak.q / 1e3, 1),
+            num(100.0 * s.peak.eps11_stage, 4),
+            s.peak.stage,
+            num(100.0 * s.peak.eps11, 4),
+            s.peak.step
+        ));
+    }
     t.push_str(&format!(
         "  failures    {} bond failure events: compression {}, traction {}, shear {} \
          (bond 1, the 4 inclined contacts of a cell: {}/{}/{}; bond 2, its 2 axial contacts: {}/{}/{})\n",
@@ -394,7 +403,6 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
             num(100.0 * last.active_fraction, 2)
         ));
     }
-    let de = &s.direction_error;
     let marked = if de.unreliable_steps > 0 {
         format!(
             "; {} of {} steps marked unreliable, column q_error_reliable",
@@ -403,9 +411,14 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
     } else {
         String::new()
     };
+    let (relative, of) = if de.q_negligible {
+        (de.relative_to_peak_p, "peak |p|, q being negligible")
+    } else {
+        (de.relative_to_peak_q, "peak q")
+    };
     t.push_str(&format!(
-        "  direction error ≈ {} % of peak q (the run's estimate of its error in the orientations, column q_error{marked})\n",
-        num(100.0 * de.relative_to_peak_q, 2)
+        "  direction error ≈ {} % of {of} (the run's estimate of its error in the orientations, column q_error{marked})\n",
+        num(100.0 * relative, 2)
     ));
     t.push_str(&format!(
         "  wall time   {:.3} s ({} steps)\n",
@@ -418,12 +431,16 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
     t
 }
 
-/// A number with `digits` decimals, `0` for zero.
+/// A number with `digits` decimals, `0` for zero, and no sign when it
+/// rounds to zero (round-off of −1e-14 is `0.0`, not `-0.0`).
 fn num(x: f64, digits: usize) -> String {
     if x == 0.0 {
-        "0".into()
-    } else {
-        format!("{x:.digits$}")
+        return "0".into();
+    }
+    let t = format!("{x:.digits$}");
+    match t.strip_prefix('-') {
+        Some(abs) if abs.chars().all(|c| c == '0' || c == '.') => abs.to_string(),
+        _ => t,
     }
 }
 

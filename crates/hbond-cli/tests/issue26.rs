@@ -1,7 +1,7 @@
 //! Issue 26, "What a new user hits in the first hour, third take": the
 //! items of the CLI, each pinned by a test named after its number.
 
-use crate::util::{rows, Sandbox};
+use crate::util::{rows, text, Sandbox};
 
 /// A `<text>` of an SVG: its anchor point, its `text-anchor` and its text.
 #[derive(Debug)]
@@ -136,4 +136,47 @@ fn issue26_item2_the_failure_rate_panel_equals_the_rate_of_the_history() {
         "the panel peaks at {drawn} % per %, the history at {peak}"
     );
     assert!(svg.contains("dR/dε1 [% of all bonds per % of ε1]"));
+}
+
+/// Item 4: an isotropic-only scene warned of a 112.5 % direction error,
+/// relative to a peak `q` of round-off ("extreme q −0.0 kPa"), and
+/// suggested 81,000 directions.
+#[test]
+fn issue26_item4_an_isotropic_scene_has_no_direction_warning() {
+    let s = Sandbox::new();
+    s.write(
+        "iso.yaml",
+        "name: iso\nstages:\n  - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 10}\n",
+    );
+    let out = s.ok(&["run", "iso.yaml", "-o", "out"]);
+    let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert!(!stdout.contains("-0.0 kPa"), "{stdout}");
+    assert!(
+        stdout.contains("|q| stays under 0.1 % of the peak |p|"),
+        "{stdout}"
+    );
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("direction error"))
+        .unwrap();
+    assert!(line.contains("% of peak |p|, q being negligible"), "{line}");
+    let summary: serde_json::Value = serde_json::from_str(&s.read("out/summary.json")).unwrap();
+    let de = &summary["direction_error"];
+    assert_eq!(de["q_negligible"], true, "{de}");
+    assert_eq!(de["relative_to_peak_q"], 0.0, "{de}");
+    assert!(de["relative_to_peak_p"].as_f64().unwrap() < 1e-12, "{de}");
+    // No more directions suggested than the run's own.
+    assert_eq!(
+        de["directions_for_half_percent"], summary["scene"]["fabric"]["directions"],
+        "{de}"
+    );
+    // A biaxial test keeps its error relative to its peak q.
+    let out = s.ok(&["run", "-o", "biaxial", "--set", "fabric.directions=36"]);
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("% of peak q (the run's estimate"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("peak q     "), "{stdout}");
 }

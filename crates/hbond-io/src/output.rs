@@ -191,14 +191,27 @@ pub struct StageStep {
     pub second_order_work: f64,
 }
 
+/// The peak `|q|` at or below this fraction of the peak `|p|` is
+/// negligible: the run's `q` is round-off, or nearly so (an isotropic path).
+pub const Q_NEGLIGIBLE: f64 = 1e-3;
+
 /// The largest estimated discretization error of `q` over the run
 /// (docs/theory.md §11, eqs. (63)–(64)).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DirectionError {
     /// The largest `q_error` of the history \[Pa\].
     pub max_q_error: f64,
-    /// That over the peak `|q|` (0 when `q` stays 0).
+    /// That over the peak `|q|`; 0 when `q` stays negligible (`q_negligible`).
     pub relative_to_peak_q: f64,
+    /// `q` stays negligible: its peak `|q|` is at most [`Q_NEGLIGIBLE`] of
+    /// the peak `|p|` (an isotropic path, where `q` is round-off). Its error
+    /// is then given relative to `p` (`relative_to_peak_p`), as an error
+    /// over a `q` of round-off means nothing.
+    #[serde(default)]
+    pub q_negligible: bool,
+    /// The largest `q_error` over the peak `|p|` (0 when `p` stays 0).
+    #[serde(default)]
+    pub relative_to_peak_p: f64,
     /// The step of the largest `q_error`.
     pub step: usize,
     /// The number of directions that would bring the estimate under 0.5 %
@@ -528,6 +541,9 @@ pub struct Tally {
     max_q_error: (f64, usize),
     /// Steps whose `q_error` is marked unreliable.
     unreliable: usize,
+    /// The peak `|p|` \[Pa\], the stress level that says whether `q` is negligible.
+    #[serde(default)]
+    max_p: f64,
 }
 
 impl Tally {
@@ -543,6 +559,7 @@ impl Tally {
             });
         }
         self.tension = self.tension.max(-r.stress[0]);
+        self.max_p = self.max_p.max(r.p.abs());
         if r.q_error > self.max_q_error.0 {
             self.max_q_error = (r.q_error, r.step);
         }
@@ -575,10 +592,21 @@ impl Tally {
     fn direction_error(&self, n: usize) -> DirectionError {
         let (max, step) = self.max_q_error;
         let peak = self.peak.as_ref().map_or(0.0, |p| p.q.abs());
-        let relative = if peak > 0.0 { max / peak } else { 0.0 };
+        let q_negligible = peak <= Q_NEGLIGIBLE * self.max_p;
+        let relative = if peak > 0.0 && !q_negligible {
+            max / peak
+        } else {
+            0.0
+        };
         DirectionError {
             max_q_error: max,
             relative_to_peak_q: relative,
+            q_negligible,
+            relative_to_peak_p: if self.max_p > 0.0 {
+                max / self.max_p
+            } else {
+                0.0
+            },
             step,
             directions_for_half_percent: ((n as f64 * relative / 0.005).ceil() as usize).max(n),
             unreliable_steps: self.unreliable,
