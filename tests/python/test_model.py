@@ -236,3 +236,17 @@ def test_a_model_shared_by_threads_serialises_its_calls():
     serial.run_stage(ISOTROPIC)
     serial.run_stage({"type": "biaxial", "lateral_stress": 1e5, "axial_strain": 0.01, "steps": 200})
     assert np.array_equal(m.stress, serial.stress)
+
+
+def test_issue26_5_one_stiffness_given_keeps_the_other_default():
+    # A key left out at any level takes its default: here one of the two
+    # stiffnesses of the particles and of the bond.
+    m = hbond.Model(material={"particle_stiffness": {"normal": 3.0e8}, "bond": {"stiffness": {"tangential": 1.0e8}}},
+                    fabric={"directions": 30})
+    assert m.material["particle_stiffness"] == {"normal": 3.0e8, "tangential": 2.4e8}
+    assert m.material["bond"]["stiffness"] == {"normal": 2.0e8, "tangential": 1.0e8}
+    s = hbond.Scene({"material": {"particle_stiffness": {"tangential": 3.0e8}},
+                     "stages": [{"type": "isotropic", "pressure": 1e5, "steps": 5}]})
+    assert s.to_dict()["material"]["particle_stiffness"] == {"normal": 2.0e8, "tangential": 3.0e8}
+    mp = hbond.MaterialPoints(2, material={"bond": {"stiffness": {"normal": 3.0e8}}}, fabric={"directions": 30})
+    assert mp.material["bond"]["stiffness"] == {"normal": 3.0e8, "tangential": 2.4e8}

@@ -83,3 +83,17 @@ fn issue26_8_too_many_points_is_an_error_not_an_abort() {
     assert_eq!(s, HBOND_OK, "{}", last_error());
     free(p);
 }
+
+/// Item 5: the YAML of `hbond_points_new` takes the default of a key left
+/// out at any level, one of two stiffnesses included.
+#[test]
+fn issue26_5_one_stiffness_given_keeps_the_other_default() {
+    for yaml in [
+        "material: {particle_stiffness: {normal: 3.0e8}}\nfabric: {directions: 4}\n",
+        "material: {bond: {stiffness: {tangential: 1.0e8}}}\nfabric: {directions: 4}\n",
+    ] {
+        let (s, p) = new_points(yaml, 1, 1e5);
+        assert_eq!(s, HBOND_OK, "{yaml}: {}", last_error());
+        free(p);
+    }
+}

@@ -15,14 +15,33 @@ use serde::{Deserialize, Serialize};
 /// on one core, and gigabytes of `history.csv` when every step is written).
 pub const MAX_STEPS_PER_STAGE: usize = 100_000_000;
 
-/// Normal and tangential stiffness of a spring pair [N/m].
+/// Normal and tangential stiffness of a spring pair [N/m]. A stiffness
+/// left out takes its default, [`Stiffness::PAPER`], for the particles and
+/// the bond alike.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Stiffness {
     /// Normal stiffness `kn` [N/m].
     pub normal: f64,
     /// Tangential stiffness `kt` [N/m].
     pub tangential: f64,
+}
+
+impl Stiffness {
+    /// The paper's calibrated stiffness (docs/paper.md), of the particles
+    /// (`knp`, `ktp`) and of the bond (`knb = knp`, `ktb = ktp`):
+    /// `kn = 2e8 N/m`, `kt = 1.2 kn = 2.4e8 N/m`.
+    pub const PAPER: Stiffness = Stiffness {
+        normal: 2.0e8,
+        tangential: 2.4e8,
+    };
+}
+
+impl Default for Stiffness {
+    /// [`Stiffness::PAPER`].
+    fn default() -> Self {
+        Stiffness::PAPER
+    }
 }
 
 /// Bond strengths \[N\] (docs/theory.md §4.1, eq. (17)). A strength left
@@ -404,10 +423,7 @@ impl Default for Bond {
     /// `ktb = ktp = 2.4e8 N/m`, docs/paper.md) and its strengths.
     fn default() -> Self {
         Bond {
-            stiffness: Stiffness {
-                normal: 2.0e8,
-                tangential: 2.4e8,
-            },
+            stiffness: Stiffness::PAPER,
             strength: Strength::default(),
             correlation: Correlation::Independent,
             fraction: 1.0,
@@ -442,10 +458,7 @@ impl Default for Material {
     fn default() -> Self {
         Material {
             radius: 1.0,
-            particle_stiffness: Stiffness {
-                normal: 2.0e8,
-                tangential: 2.4e8,
-            },
+            particle_stiffness: Stiffness::PAPER,
             friction_angle_deg: 30.0,
             rotation_constraint: true,
             bond: Some(Bond::default()),

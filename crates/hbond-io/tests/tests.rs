@@ -15,5 +15,6 @@ mod util;
 mod hard_cases;
 mod loading;
 mod never_lost;
+mod regression;
 mod reliability;
 mod validation;

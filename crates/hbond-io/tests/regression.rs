@@ -1,0 +1,103 @@
+//! Regression tests named after the items of issue 26 they pin ("what a
+//! new user hits in the first hour, third take").
+
+use hbond_io::scene;
+use serde_yaml::{Mapping, Value};
+
+const STAGES: &str = "stages:\n  - {type: isotropic, pressure: 1.0e5, steps: 10}\n";
+
+/// The scalar (and list) leaves under `v`, by their path of keys.
+fn leaves(v: &Value, path: &mut Vec<String>, out: &mut Vec<(Vec<String>, Value)>) {
+    match v {
+        Value::Mapping(m) => {
+            for (k, child) in m {
+                path.push(k.as_str().expect("a string key").to_string());
+                leaves(child, path, out);
+                path.pop();
+            }
+        }
+        leaf => out.push((path.clone(), leaf.clone())),
+    }
+}
+
+/// A mapping holding only `leaf` at `path`, every sibling at every level
+/// left out.
+fn only(path: &[String], leaf: &Value) -> Value {
+    path.iter().rev().fold(leaf.clone(), |inner, k| {
+        let mut m = Mapping::new();
+        m.insert(Value::String(k.clone()), inner);
+        Value::Mapping(m)
+    })
+}
+
+/// `v` without the key at `path`.
+fn without(v: &Value, path: &[String]) -> Value {
+    let mut v = v.clone();
+    let mut at = &mut v;
+    for k in &path[..path.len() - 1] {
+        at = at.get_mut(k.as_str()).expect("the path exists");
+    }
+    at.as_mapping_mut()
+        .expect("a mapping")
+        .remove(path[path.len() - 1].as_str());
+    v
+}
+
+/// Item 5: a key left out, at any level of `material`, `fabric`,
+/// `numerics` and `output`, takes its default, as the README says: a
+/// mapping holding one leaf alone (`material: {particle_stiffness: {normal:
+/// 2e8}}`) and the full scene without any one key both resolve to the
+/// scene of every default. Every mapping of the format is covered, present
+/// and future.
+#[test]
+fn issue26_5_every_key_left_out_at_any_level_takes_its_default() {
+    let base = scene::from_str(STAGES).expect("the stages alone are a scene");
+    let full = base.to_plain_value();
+    let stages = full.get("stages").expect("stages").clone();
+    let mut all = Vec::new();
+    for section in ["material", "fabric", "numerics", "output"] {
+        let mut path = vec![section.to_string()];
+        leaves(full.get(section).expect("a section"), &mut path, &mut all);
+    }
+    assert!(all.len() > 30, "{} leaves", all.len());
+    let mut failures = Vec::new();
+    for (path, leaf) in &all {
+        let mut v = only(path, leaf);
+        v.as_mapping_mut()
+            .unwrap()
+            .insert(Value::String("stages".into()), stages.clone());
+        match scene::from_value(v) {
+            Ok(s) if s == base => {}
+            Ok(_) => failures.push(format!("{} alone: another scene", path.join("."))),
+            Err(e) => failures.push(format!("{} alone: {e}", path.join("."))),
+        }
+        for cut in 1..=path.len() {
+            match scene::from_value(without(&full, &path[..cut])) {
+                Ok(s) if s == base => {}
+                Ok(_) => failures.push(format!("without {}: another scene", path[..cut].join("."))),
+                Err(e) => failures.push(format!("without {}: {e}", path[..cut].join("."))),
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Item 5, the issue's own cases: one stiffness given, the other takes its
+/// default, in a scene and in the sections of a material point (the C
+/// interface's YAML).
+#[test]
+fn issue26_5_one_stiffness_given_keeps_the_other_default() {
+    let s = scene::from_str(&format!(
+        "material:\n  particle_stiffness: {{normal: 3.0e8}}\n  bond: {{stiffness: {{tangential: 1.0e8}}}}\n{STAGES}"
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.material.particle_stiffness.normal, 3.0e8);
+    assert_eq!(s.material.particle_stiffness.tangential, 2.4e8);
+    let bond = s.material.bond.expect("bonded");
+    assert_eq!(bond.stiffness.normal, 2.0e8);
+    assert_eq!(bond.stiffness.tangential, 1.0e8);
+    let sec = scene::sections_from_str("material: {particle_stiffness: {tangential: 3.0e8}}")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(sec.material.particle_stiffness.normal, 2.0e8);
+    assert_eq!(sec.material.particle_stiffness.tangential, 3.0e8);
+}
