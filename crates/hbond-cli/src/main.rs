@@ -699,14 +699,21 @@ fn cmd_sweep(
             done,
             t0.elapsed().as_secs_f64()
         );
-        t.push_str("  run   status       peak q [kPa]  at ε1 [%]  failures c/t/s  parameters\n");
+        // ε1 at the peak as `hbond run` gives it: from the start of the
+        // peak's stage first, then the total.
+        t.push_str(
+            "  run   status       peak q [kPa]  at ε1 [%] of its stage (total)  failures c/t/s  parameters\n",
+        );
         for r in &rows {
-            let (pq, pe) = match (r.peak_q, r.peak_eps11) {
-                (Some(q), Some(e)) => (format!("{:.1}", q / 1e3), format!("{:.3}", 100.0 * e)),
+            let (pq, pe) = match (r.peak_q, r.peak_eps11_stage, r.peak_eps11) {
+                (Some(q), Some(e), Some(total)) => (
+                    format!("{:.1}", q / 1e3),
+                    format!("{:.3} ({:.3})", 100.0 * e, 100.0 * total),
+                ),
                 _ => ("-".into(), "-".into()),
             };
             t.push_str(&format!(
-                "  {:<5} {:<12} {:>12}  {:>9}  {:>14}  {}\n",
+                "  {:<5} {:<12} {:>12}  {:>30}  {:>14}  {}\n",
                 r.combination.run,
                 r.status.as_str(),
                 pq,

@@ -381,16 +381,27 @@ pub fn cell_file_name(theta: f64) -> String {
 }
 
 /// Draw every figure of the run in `dir`; returns the files written.
+/// The history row that ends the isotropic consolidation of a run whose
+/// scene starts with one and goes on: its strains are plotted from there,
+/// the strain from the start of the loading stage that `hbond run` and
+/// `hbond sweep` lead with.
+fn consolidation_base(
+    scene: Option<&hbond_io::scene::Scene>,
+    history: &[HistoryRow],
+) -> Option<usize> {
+    let consolidated = scene.is_some_and(|s| {
+        s.stages.len() > 1 && matches!(s.stages[0], hbond_core::params::Stage::Isotropic { .. })
+    });
+    consolidated
+        .then(|| analysis::consolidation_end(history))
+        .flatten()
+}
+
 pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let run = read_run(dir)?;
     let scene = hbond_io::scene::from_path(&dir.join("scene.yaml"), &[]).ok();
     // After an isotropic consolidation, strains from its end.
-    let consolidated = scene.as_ref().is_some_and(|s| {
-        s.stages.len() > 1 && matches!(s.stages[0], hbond_core::params::Stage::Isotropic { .. })
-    });
-    let base = consolidated
-        .then(|| analysis::consolidation_end(&run.history))
-        .flatten();
+    let base = consolidation_base(scene.as_ref(), &run.history);
     let (l, x_desc, origin) = match base.and_then(|b| {
         Loading::after_consolidation(&run.history, &run.failures, &run.cells).map(|l| (l, b))
     }) {
@@ -789,20 +800,37 @@ struct SweepRow {
 /// Overlay the `q–ε1` curves of the runs of the sweep in `dir`.
 pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
     let rows: Vec<SweepRow> = read_csv(&dir.join("sweep.csv"))?;
-    let mut curves: Vec<Curve> = Vec::new();
+    // The runs with a history, and whether each has a consolidation to
+    // measure its strain from (as the runs' own figures do).
+    let mut runs = Vec::new();
     for (i, r) in rows.iter().enumerate() {
-        let h = dir.join(&r.dir).join("history.csv");
-        let Ok(hist) = rows::read::<HistoryRow>(&h) else {
+        let run_dir = dir.join(&r.dir);
+        let Ok(hist) = rows::read::<HistoryRow>(&run_dir.join("history.csv")) else {
             continue;
         };
+        let scene = hbond_io::scene::from_path(&run_dir.join("scene.yaml"), &[]).ok();
+        let base = consolidation_base(scene.as_ref(), &hist);
+        runs.push((i, r, hist, base));
+    }
+    // One origin for every curve: the end of the consolidation when every
+    // run has one, else the unloaded state.
+    let from_loading = !runs.is_empty() && runs.iter().all(|r| r.3.is_some());
+    let mut curves: Vec<Curve> = Vec::new();
+    for (i, r, hist, _) in &runs {
         let label = if r.status == SweepStatus::Completed {
             r.label.clone()
         } else {
             format!("{} ({})", r.label, r.status.as_str())
         };
-        let h = Loading::from_start(&hist, &[], &[]).points;
-        let c = curve(label, chart::palette(i), series(&h, |p| p.q));
-        curves.push(if (10..20).contains(&i) { c.dashed() } else { c });
+        let h = if from_loading {
+            Loading::after_consolidation(hist, &[], &[])
+        } else {
+            None
+        }
+        .unwrap_or_else(|| Loading::from_start(hist, &[], &[]))
+        .points;
+        let c = curve(label, chart::palette(*i), series(&h, |p| p.q));
+        curves.push(if (10..20).contains(i) { c.dashed() } else { c });
     }
     let p = dir.join("sweep_q_eps1.svg");
     let name = dir
@@ -811,7 +839,7 @@ pub fn plot_sweep(dir: &Path) -> Result<Vec<PathBuf>> {
         .unwrap_or_default();
     let mut c = Chart::new(
         format!("Deviatoric stress q against axial strain, sweep {name}"),
-        EPS1,
+        if from_loading { EPS1_LOADING } else { EPS1 },
         "q = σ11 − σ22 [kPa]",
         span0(
             curves.iter().flat_map(|c| c.points.iter().map(|p| p.0)),

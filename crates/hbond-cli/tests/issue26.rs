@@ -180,3 +180,69 @@ fn issue26_item4_an_isotropic_scene_has_no_direction_warning() {
     );
     assert!(stdout.contains("peak q     "), "{stdout}");
 }
+
+/// Item 7: `hbond sweep` reported the peak at the total strain, where
+/// `hbond run` leads with the strain from the start of its stage, and
+/// `sweep_q_eps1.svg` started every curve with the flat stretch of the
+/// consolidation.
+#[test]
+fn issue26_item7_a_sweep_measures_strain_as_a_run_does() {
+    let s = Sandbox::new();
+    let out = s.ok(&[
+        "sweep",
+        "-o",
+        "sw",
+        "--plot",
+        "--set",
+        "material.bond.strength.shear=5e5,6e5",
+        "--set",
+        "fabric.directions=36",
+    ]);
+    let table = text(&out.stdout);
+    assert!(table.contains("at ε1 [%] of its stage (total)"), "{table}");
+    for (run, dir) in [("0", "000_shear=5e5"), ("1", "001_shear=6e5")] {
+        let summary: serde_json::Value =
+            serde_json::from_str(&s.read(&format!("sw/{dir}/summary.json"))).unwrap();
+        let peak = &summary["peak"];
+        let stage = 100.0 * peak["eps11_stage"].as_f64().unwrap();
+        let total = 100.0 * peak["eps11"].as_f64().unwrap();
+        assert!(total > stage + 0.05, "a consolidation strain: {peak}");
+        let want = format!("{stage:.3} ({total:.3})");
+        let line = table
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{run} ")))
+            .unwrap();
+        assert!(line.contains(&want), "{want} in {line}");
+        // And the run's own summary leads with the same number.
+        let own = s.ok(&[
+            "run",
+            &format!("sw/{dir}/scene.yaml"),
+            "-o",
+            &format!("own{run}"),
+        ]);
+        assert!(
+            text(&own.stdout).contains(&format!("at ε1 = {stage:.4} % from the start of stage")),
+            "{}",
+            text(&own.stdout)
+        );
+    }
+    // The figure: strain from the end of the consolidation, as the runs'
+    // figures, so that no curve starts with a flat stretch at q = 0.
+    let svg = s.read("sw/sweep_q_eps1.svg");
+    assert!(
+        svg.contains("axial strain ε1 from the end of consolidation [%]"),
+        "the sweep figure's axis"
+    );
+    let height: f64 = attr(&svg, "height").unwrap().parse().unwrap();
+    let q = y_axis(&svg, 0.0, 0.2 * height);
+    let curves: Vec<Vec<(f64, f64)>> = polylines(&svg)
+        .into_iter()
+        .map(|(_, p)| p)
+        .filter(|p| p.len() > 100)
+        .collect();
+    assert_eq!(curves.len(), 2, "two curves");
+    for c in curves {
+        let flat = c.iter().take_while(|p| q(p.1).abs() < 1.0).count();
+        assert!(flat <= 2, "{flat} points at q = 0 before the curve rises");
+    }
+}
