@@ -8,7 +8,7 @@ material:
   particle_stiffness: {normal: 2.0e8, tangential: 2.4e8}   # knp, ktp [N/m]; ktp = 1.2 knp (docs/paper.md)
   friction_angle_deg: 30.0
   rotation_constraint: true          # g = 1 (paper); false: 2011 H-model
-  bond:                              # omit, or null, for an unbonded specimen
+  bond:                              # null for an unbonded specimen; left out, this bond (the default)
     stiffness: {normal: 2.0e8, tangential: 2.4e8}          # knb = knp, ktb = ktp [N/m]
     strength: {compression: 5.0e5, traction: 5.0e5, shear: 6.0e5}   # Rnc, Rnt, Rs [N]
 fabric:

@@ -101,3 +101,72 @@ fn issue26_5_one_stiffness_given_keeps_the_other_default() {
     assert_eq!(sec.material.particle_stiffness.normal, 2.0e8);
     assert_eq!(sec.material.particle_stiffness.tangential, 3.0e8);
 }
+
+/// Item 6: the comments of the built-in scenes and the docs that describe a
+/// default say what the code does. Leaving `bond` out of the bonded scene
+/// keeps the bond (the default), so its comment must not offer omitting it
+/// for an unbonded specimen; `null` is the way.
+#[test]
+fn issue26_6_the_comments_on_defaults_hold() {
+    let text = scene::builtin("paper-biaxial-bonded").expect("a built-in scene");
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("bond:"))
+        .expect("a bond line");
+    let comment = line.split_once('#').map_or("", |c| c.1);
+    assert!(comment.contains("null"), "{line}");
+    assert!(!comment.contains("omit"), "{line}");
+    // The claim the comment makes: without `bond`, the default bond.
+    let without: String = {
+        let mut skip = false;
+        let mut out = String::new();
+        for l in text.lines() {
+            if l.trim_start().starts_with("bond:") {
+                skip = true;
+                continue;
+            }
+            if skip && l.starts_with("    ") {
+                continue;
+            }
+            skip = false;
+            out.push_str(l);
+            out.push('\n');
+        }
+        out
+    };
+    let s = scene::from_str(&without).unwrap_or_else(|e| panic!("{e}\n{without}"));
+    assert_eq!(s.material.bond, Some(hbond_core::params::Bond::default()));
+    // docs/theory.md §8: the row of the cell-volume table marked as the
+    // default has the default opening angle, and its volumes are those of
+    // the code (eqs. (45)–(48), the initial cell, r = 1).
+    let theory =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/theory.md"))
+            .expect("docs/theory.md");
+    let row = theory
+        .lines()
+        .find(|l| l.starts_with("| ") && l.contains("(default") && l.contains("°"))
+        .expect("the default row of the cell-volume table");
+    let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+    let alpha: f64 = cells[0].split('°').next().unwrap().parse().unwrap();
+    let f = hbond_core::params::Fabric::default();
+    assert_eq!(alpha, f.opening_angle_deg, "{row}");
+    use hbond_core::fabric::cell_volume;
+    use hbond_core::params::CellVolume::*;
+    let a = alpha.to_radians();
+    let (l1, l2) = (2.0 + 4.0 * a.cos(), 4.0 * a.sin());
+    for (k, kind) in [Hexagon, Polygon, BoxIn, BoxOut].into_iter().enumerate() {
+        let shown: f64 = cells[1 + k]
+            .split_whitespace()
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        let v = cell_volume(kind, l1, l2, a, 1.0);
+        assert!(
+            (shown - v).abs() <= 0.005 + 1e-12,
+            "{row}: {kind:?} is {v:.3}"
+        );
+    }
+    // A strength left out is the default one, not infinite (§4.1).
+    assert!(!theory.contains("A strength left out is\ninfinite"));
+}
