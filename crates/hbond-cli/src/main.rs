@@ -10,6 +10,7 @@ use hbond_cli::sweep::{self, Axis, SweepOptions, SweepRow, SweepStatus};
 use hbond_core::driver::probe::ProbeControl;
 use hbond_core::FailureMode;
 use hbond_io::probe::{probe_scene, write_probe, ProbeRequest};
+use hbond_io::rows::Row;
 use hbond_io::run::{run_scene, Progress, RunError, RunOptions};
 use hbond_io::scene::{self, Scene};
 use hbond_io::schema;
@@ -159,6 +160,9 @@ enum Command {
         /// Also draw probe_envelope.svg (the response envelope) and probe_w2.svg (w2 against ψ).
         #[arg(long)]
         plot: bool,
+        /// Replace an earlier probe's probe.csv and figures in the output directory.
+        #[arg(long)]
+        force: bool,
     },
     /// List the built-in scenes, or print one as YAML.
     Example {
@@ -265,10 +269,21 @@ fn is_figure_name(name: &str) -> bool {
     FIXED.contains(&name) || (name.starts_with("cell_") && name.ends_with("deg.svg"))
 }
 
+/// The files `hbond probe` writes: `probe.csv` and its figures.
+const PROBE_FILES: [&str; 3] = [
+    hbond_io::rows::ProbeRow::FILE,
+    "probe_envelope.svg",
+    "probe_w2.svg",
+];
+
 /// Make `dir` ready for a new run: refuse when it holds another run's
-/// results, unless `force`, which removes them (and their figures) first.
+/// results, unless `force`, which removes them (and their figures, and a
+/// probe's `probe.csv`) first.
 fn prepare_dir(dir: &Path, force: bool) -> Result<(), Fail> {
-    let results = hbond_io::output::existing_results(dir);
+    let mut results = hbond_io::output::existing_results(dir);
+    if dir.join(PROBE_FILES[0]).exists() {
+        results.push(PROBE_FILES[0]);
+    }
     let figures: Vec<String> = std::fs::read_dir(dir)
         .into_iter()
         .flatten()
@@ -775,10 +790,27 @@ fn cmd_probe(
     set: &[(String, String)],
     quiet: bool,
     draw: bool,
+    force: bool,
 ) -> Result<(), Fail> {
     let s = load(Some(scene), set)?;
-    let p = probe_scene(&s, &req).map_err(|e| Fail::new(e.to_string()))?;
     let dir = output.unwrap_or_else(|| s.output_dir());
+    // An earlier probe's files: refused, or removed with --force (its
+    // figures too, which a probe without --plot would leave stale).
+    let earlier: Vec<&str> = PROBE_FILES
+        .iter()
+        .copied()
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    if !earlier.is_empty() && !force {
+        return Err(Fail::new(format!(
+            "{} holds an earlier probe ({}); give another directory with -o DIR, \
+             or --force to replace it",
+            dir.display(),
+            earlier.join(", ")
+        )));
+    }
+    let p = probe_scene(&s, &req).map_err(|e| Fail::new(e.to_string()))?;
+    hbond_io::output::remove_files(&dir, earlier).map_err(|e| Fail::new(e.to_string()))?;
     let path = write_probe(&dir, &p.rows).map_err(|e| Fail::new(e.to_string()))?;
     let figures = if draw {
         let state = format!(
@@ -800,10 +832,20 @@ fn cmd_probe(
             .filter(|r| r.ok && r.w2 <= 0.0)
             .map(|r| format!("{}°", r.angle_deg))
             .collect();
-        let lost = p.rows.iter().filter(|r| !r.ok).count();
+        let lost: Vec<String> = p
+            .rows
+            .iter()
+            .filter(|r| !r.ok)
+            .map(|r| format!("{}°", r.angle_deg))
+            .collect();
+        let lost = if lost.is_empty() {
+            "none".to_string()
+        } else {
+            format!("{} ({} of {})", lost.join(", "), lost.len(), p.rows.len())
+        };
         out(&format!(
             "probed stage `{}` at its step {} (global step {}, q = {:.4e} Pa): {} {} probes of {}\n\
-             w2 <= 0 in: {}\n{lost} cannot be held\nwrote {}\n",
+             w2 <= 0 in: {}\ncannot be held in: {lost}\nwrote {}\n",
             p.stage,
             p.stage_step,
             p.record.step,
@@ -901,6 +943,7 @@ fn main() -> ExitCode {
             set,
             quiet,
             plot,
+            force,
         } => cmd_probe(
             &scene,
             ProbeRequest {
@@ -914,6 +957,7 @@ fn main() -> ExitCode {
             &set,
             quiet,
             plot,
+            force,
         ),
         Command::Example { name } => cmd_example(name),
         Command::Schema => out(&schema::render()),

@@ -246,3 +246,93 @@ fn issue26_item7_a_sweep_measures_strain_as_a_run_does() {
         assert!(flat <= 2, "{flat} points at q = 0 before the curve rises");
     }
 }
+
+/// Item 12: the probe summary said "1 cannot be held" without naming the
+/// direction; `hbond probe` overwrote an earlier `probe.csv` silently, and
+/// `hbond run --force` left a stale `probe.csv` beside the new run.
+#[test]
+fn issue26_item12_probe_names_the_lost_directions_and_never_overwrites() {
+    let s = Sandbox::new();
+    let probe = |extra: &[&str]| {
+        let mut a = vec![
+            "probe",
+            "paper-biaxial-bonded",
+            "--after",
+            "2",
+            "--step",
+            "150",
+            "--control",
+            "stress",
+            "--size",
+            "1000",
+            "-o",
+            "out",
+        ];
+        a.extend_from_slice(extra);
+        s.run(&a)
+    };
+    let first = probe(&["--plot"]);
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let csv = s.read("out/probe.csv");
+    let lost: Vec<String> = rows(&csv)
+        .iter()
+        .filter(|r| &r[8] == "false")
+        .map(|r| format!("{}°", &r[0]))
+        .collect();
+    assert!(
+        !lost.is_empty(),
+        "the test needs a direction that cannot be held"
+    );
+    let stdout = text(&first.stdout);
+    let want = format!(
+        "cannot be held in: {} ({} of 36)",
+        lost.join(", "),
+        lost.len()
+    );
+    assert!(stdout.contains(&want), "{want} in\n{stdout}");
+    // A second probe into the same directory refuses, naming the file.
+    let again = probe(&[]);
+    assert_eq!(again.status.code(), Some(2));
+    let err = text(&again.stderr);
+    assert!(
+        err.contains("probe.csv") && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(s.read("out/probe.csv"), csv, "left as it was");
+    // --force replaces it, and removes the figures of the earlier probe
+    // (this one draws none).
+    assert!(s.path().join("out/probe_envelope.svg").exists());
+    let forced = probe(&["--force", "--directions", "24"]);
+    assert!(forced.status.success(), "{}", text(&forced.stderr));
+    assert_eq!(rows(&s.read("out/probe.csv")).len(), 24);
+    assert!(!s.path().join("out/probe_envelope.svg").exists());
+    assert!(!s.path().join("out/probe_w2.svg").exists());
+    // A run into the directory names probe.csv, and --force removes it.
+    let run = s.run(&[
+        "run",
+        "-o",
+        "out",
+        "--quiet",
+        "--set",
+        "fabric.directions=36",
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(
+        text(&run.stderr).contains("probe.csv"),
+        "{}",
+        text(&run.stderr)
+    );
+    s.ok(&[
+        "run",
+        "-o",
+        "out",
+        "--quiet",
+        "--force",
+        "--set",
+        "fabric.directions=36",
+    ]);
+    assert!(
+        !s.path().join("out/probe.csv").exists(),
+        "a stale probe.csv"
+    );
+}
