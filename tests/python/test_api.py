@@ -75,3 +75,30 @@ def test_a_built_in_name_is_a_scene_and_a_file_of_that_name_wins(tmp_path, monke
     mine = hbond.Scene.builtin("general").to_yaml().replace("name: general", "name: mine")
     (tmp_path / "proportional").write_text(mine)
     assert hbond.Scene("proportional").to_dict()["name"] == "mine"
+
+
+def test_issue26_10_save_refuses_another_runs_directory_unless_forced(scene, tmp_path):
+    # Result.save follows the rule of `hbond run`: a directory that holds a
+    # run's results (or figures) is refused, naming them; force=True
+    # replaces them and touches no other file.
+    r = hbond.run(scene)
+    out = tmp_path / "run"
+    r.save(out)
+    history = (out / "history.csv").read_bytes()
+    (out / "q_eps1.svg").write_text("<svg/>")
+    (out / "notes.txt").write_text("mine")
+    with pytest.raises(hbond.HbondError) as e:
+        r.save(out)
+    msg = str(e.value)
+    assert str(out) in msg and "history.csv" in msg and "q_eps1.svg" in msg and "force=True" in msg
+    assert (out / "history.csv").read_bytes() == history
+    r.save(out, force=True)
+    assert (out / "history.csv").read_bytes() == history
+    assert not (out / "q_eps1.svg").exists()
+    assert (out / "notes.txt").read_text() == "mine"
+    # A directory with other files only, or none, is fine.
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    r.save(other)
+    assert (other / "summary.json").exists()

@@ -170,3 +170,35 @@ fn issue26_6_the_comments_on_defaults_hold() {
     // A strength left out is the default one, not infinite (§4.1).
     assert!(!theory.contains("A strength left out is\ninfinite"));
 }
+
+/// Item 10: the rule of a run's directory that `Result.save` shares with
+/// `hbond run`: another run's files and figures refuse, named, and forcing
+/// removes them and nothing else.
+#[test]
+fn issue26_10_a_run_directory_refuses_unless_forced() {
+    use hbond_io::dir;
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    dir::prepare(d, false, "force=True").expect("an empty directory");
+    std::fs::write(d.join("notes.txt"), "mine").unwrap();
+    dir::prepare(d, false, "force=True").expect("no run's files");
+    for f in ["history.csv", "summary.json", "cell_45deg.svg", "probe.csv"] {
+        std::fs::write(d.join(f), "x").unwrap();
+    }
+    let e = dir::prepare(d, false, "force=True")
+        .unwrap_err()
+        .to_string();
+    for part in [
+        "history.csv",
+        "summary.json",
+        "cell_45deg.svg",
+        "probe.csv",
+        "force=True",
+    ] {
+        assert!(e.contains(part), "{e}");
+    }
+    assert!(d.join("history.csv").exists());
+    dir::prepare(d, true, "force=True").unwrap();
+    assert_eq!(dir::run_files(d), Vec::<String>::new());
+    assert!(d.join("notes.txt").exists());
+}

@@ -5,7 +5,6 @@
 //! path and the reason. A Rust panic never crosses into Python: [`catch`]
 //! turns it into an `HbondError` that says it is a bug.
 
-use hbond_io::output::OutputError;
 use hbond_io::run::RunError;
 use hbond_io::scene::SceneError;
 use pyo3::exceptions::PyValueError;
@@ -41,11 +40,6 @@ pub(crate) fn core_error(e: &hbond_core::HbondError) -> PyErr {
 
 /// An error of a run.
 pub(crate) fn run_error(e: &RunError) -> PyErr {
-    hbond_error(e.to_string())
-}
-
-/// An error writing output files.
-pub(crate) fn output_error(e: &OutputError) -> PyErr {
     hbond_error(e.to_string())
 }
 

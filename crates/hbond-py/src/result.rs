@@ -1,7 +1,7 @@
 //! `hbond.run` and `hbond.Result`.
 
 use crate::conv;
-use crate::errors::{detached, hbond_error, output_error, run_error};
+use crate::errors::{detached, hbond_error, run_error};
 use crate::scene::{scene_from, PyScene};
 use hbond_io::output::{write_result, RunResult};
 use hbond_io::run::{run_scene, Progress, RunOptions};
@@ -88,15 +88,21 @@ impl PyRunResult {
     /// is created if needed. The CSV files are byte for byte those of
     /// ``hbond run`` on the same scene; the saved scene records ``dir`` as
     /// its ``output.dir``, as ``hbond run -o dir`` does.
-    fn save(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+    ///
+    /// As ``hbond run``, it refuses a directory that holds another run's
+    /// results (``history.csv``, ``summary.json``, ... or figures), naming
+    /// them; ``force=True`` removes those files first and touches no other.
+    #[pyo3(signature = (dir, force = false))]
+    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<()> {
         let inner = &self.inner;
         detached(py, || {
+            hbond_io::dir::prepare(&dir, force, "force=True").map_err(|e| e.to_string())?;
             let mut r = inner.clone();
             r.scene.output.dir = Some(dir.clone());
             r.summary.scene.output.dir = Some(dir.clone());
-            write_result(&dir, &r)
+            write_result(&dir, &r).map_err(|e| e.to_string())
         })?
-        .map_err(|e| output_error(&e))
+        .map_err(hbond_error)
     }
 
     fn __repr__(&self) -> String {

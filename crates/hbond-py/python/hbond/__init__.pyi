@@ -95,8 +95,10 @@ class Result:
 
         Raises ImportError when pandas is not installed."""
         ...
-    def save(self, dir: Union[str, "os.PathLike[str]"]) -> None:
-        """Write the files of ``hbond run`` into ``dir``."""
+    def save(self, dir: Union[str, "os.PathLike[str]"], force: bool = False) -> None:
+        """Write the files of ``hbond run`` into ``dir``. A directory that
+        holds another run's results is refused, as by ``hbond run``, unless
+        ``force=True``, which removes those files first."""
         ...
     def __reduce__(self) -> Any: ...
 
