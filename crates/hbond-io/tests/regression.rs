@@ -202,3 +202,64 @@ fn issue26_10_a_run_directory_refuses_unless_forced() {
     assert_eq!(dir::run_files(d), Vec::<String>::new());
     assert!(d.join("notes.txt").exists());
 }
+
+/// A file of the repository, as text.
+fn repo_file(rel: &str) -> String {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel);
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Item 14: the README keeps up with the code: its command table has every
+/// subcommand of `hbond` (the variants of `enum Command`), its figure
+/// tables every figure that `hbond plot` and `hbond probe --plot` write,
+/// it says what `./scripts/paper` builds, and `Cargo.toml` states no
+/// made-up repository.
+#[test]
+fn issue26_14_the_readme_lists_every_command_and_figure() {
+    let readme = repo_file("README.md");
+    let main = repo_file("crates/hbond-cli/src/main.rs");
+    let body = main
+        .split_once("enum Command {")
+        .expect("enum Command in main.rs")
+        .1;
+    let body = &body[..body.find("\n}").expect("the end of enum Command")];
+    let commands: Vec<String> = body
+        .lines()
+        .filter(|l| l.starts_with("    ") && !l.starts_with("     "))
+        .filter_map(|l| {
+            let name: String = l
+                .trim()
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric())
+                .collect();
+            (name.chars().next().is_some_and(|c| c.is_ascii_uppercase())).then_some(name)
+        })
+        .map(|n| n.to_lowercase())
+        .collect();
+    assert!(commands.len() >= 9, "{commands:?}");
+    for c in &commands {
+        assert!(
+            readme.contains(&format!("| `hbond {c}")),
+            "the README's command table lacks `hbond {c}`"
+        );
+    }
+    for f in hbond_io::dir::FIGURES.iter().chain(&["cell_<θ>deg.svg"]) {
+        assert!(
+            readme.contains(&format!("| `{f}` |")),
+            "the README's figure tables lack `{f}`"
+        );
+    }
+    let build = repo_file("scripts/paper")
+        .lines()
+        .find(|l| l.starts_with("cargo build"))
+        .expect("scripts/paper builds")
+        .to_string();
+    let flat = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(
+        flat.contains(&format!("`{build}`")),
+        "the README does not say that ./scripts/paper runs `{build}`"
+    );
+    assert!(!repo_file("Cargo.toml").contains("example.invalid"));
+}
