@@ -92,3 +92,12 @@ def test_stage_that_cannot_be_held_keeps_the_partial_result():
     assert r.summary["status"] == "failed" and r.summary["message"] == str(info.value)
     assert r.history["step"][0] == 0 and len(r.history["step"]) > 1
     assert r.history["sig11"][-1] < 0
+
+
+def test_issue26_15_a_directory_as_a_scene_says_so(tmp_path):
+    # Not "(no such file)": the directory exists; its scene file is named.
+    for source in (str(tmp_path), tmp_path):
+        with pytest.raises(hbond.HbondError) as e:
+            hbond.Scene(source)
+        msg = str(e.value)
+        assert "is a directory" in msg and "scene.yaml" in msg and "no such file" not in msg

@@ -185,6 +185,19 @@ fn humanize_at(msg: &str, path: &str) -> String {
                 .chars()
                 .next()
                 .is_some_and(|c| c.is_ascii_digit() || c == '-');
+        let lower = value.to_ascii_lowercase();
+        let bare = lower.trim_start_matches(['+', '-']);
+        if wants_number && matches!(bare, "inf" | "infinity" | "nan") {
+            return format!(
+                "`{value}` is not a YAML number: write `.inf` (or `-.inf`, `.nan`) for an infinite value{}",
+                if bare == "nan" { "" } else { ", or null for an unlimited strength" }
+            );
+        }
+        if wants_number && value.parse::<f64>().is_ok_and(f64::is_infinite) {
+            return format!(
+                "`{value}` overflows: the largest number is about 1.8e308; write `.inf` (or null) for an unlimited strength"
+            );
+        }
         if wants_number && has_unit {
             return format!(
                 "`{value}` is not a number: values are plain numbers in SI units (Pa for stresses, N for forces, m, N/m), without a unit; write 1.0e5 for 100 kPa"

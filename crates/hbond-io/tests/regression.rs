@@ -263,3 +263,31 @@ fn issue26_14_the_readme_lists_every_command_and_figure() {
     );
     assert!(!repo_file("Cargo.toml").contains("example.invalid"));
 }
+
+/// Item 15: a number too large for a double is an overflow, not a unit
+/// mistake; `inf` (not YAML) suggests `.inf`; in a file and with `--set`.
+#[test]
+fn issue26_15_overflow_and_inf_are_named() {
+    let e = scene::from_str(&format!(
+        "material: {{bond: {{strength: {{shear: 1e400}}}}}}\n{STAGES}"
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("material.bond.strength.shear"), "{e}");
+    assert!(e.contains("`1e400` overflows") && e.contains(".inf"), "{e}");
+    assert!(!e.contains("100 kPa"), "{e}");
+    for (v, want) in [
+        ("inf", ".inf"),
+        ("-Infinity", ".inf"),
+        ("1e400", "overflows"),
+    ] {
+        let e = scene::from_str_with(STAGES, &[("material.bond.strength.shear".into(), v.into())])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(want) && e.contains(&format!("`{v}`")),
+            "{v}: {e}"
+        );
+        assert!(e.contains("--set material.bond.strength.shear"), "{v}: {e}");
+    }
+}

@@ -57,6 +57,11 @@ pub(crate) fn scene_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scene> {
         return scene::from_str(text).map_err(|e| {
             if text.contains('\n') || text.contains(':') {
                 scene_error(&e)
+            } else if std::path::Path::new(text).is_dir() {
+                hbond_error(format!(
+                    "`{text}` is a directory, not a scene file: give its scene file \
+                     (a run directory holds one, `{text}/scene.yaml`)"
+                ))
             } else {
                 hbond_error(format!(
                     "`{text}` is neither a scene file (no such file) nor a YAML scene: {e}"
@@ -79,6 +84,14 @@ pub(crate) fn scene_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scene> {
 }
 
 fn from_path(p: PathBuf) -> PyResult<Scene> {
+    if p.is_dir() {
+        return Err(hbond_error(format!(
+            "`{}` is a directory, not a scene file: give its scene file \
+             (a run directory holds one, `{}`)",
+            p.display(),
+            p.join("scene.yaml").display()
+        )));
+    }
     scene::from_path(&p, &[]).map_err(|e| hbond_error(format!("{}: {e}", p.display())))
 }
 
