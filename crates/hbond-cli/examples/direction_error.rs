@@ -59,6 +59,8 @@ fn at(reference: &[(f64, f64)], e: f64) -> Option<f64> {
 }
 
 struct Stats {
+    /// Estimate over true error, step by step.
+    ratios: Vec<f64>,
     median: f64,
     p90: f64,
     l1_estimate: f64,
@@ -120,6 +122,7 @@ fn compare(run: &[HistoryRow], reference: &[(f64, f64)]) -> (Stats, Vec<(f64, f6
     }
     let n = ratios.len().max(1);
     let stats = Stats {
+        ratios: ratios.clone(),
         median: if ratios.is_empty() {
             f64::NAN
         } else {
@@ -141,6 +144,50 @@ fn compare(run: &[HistoryRow], reference: &[(f64, f64)]) -> (Stats, Vec<(f64, f6
     (stats, pts)
 }
 
+/// Γ(1.2), for a Weibull law of modulus 5 with the given mean.
+const GAMMA_1_2: f64 = 0.918_168_742_399_760_6;
+
+/// Scenes the estimate's window (eq. (63b)) was not chosen on: an
+/// anisotropic fabric, drawn strengths, a higher confining pressure, and
+/// the built-in general stress path (shear included).
+fn validation_scenes(dir: &Path) -> Vec<Scene> {
+    use hbond_core::params::{Distribution, Stage};
+    let base = scene::from_path(&dir.join("biaxial-bonded.yaml"), &[]).expect("a paper scene");
+    let mut aniso = base.clone();
+    aniso.name = "anisotropic-fabric".into();
+    aniso.fabric.anisotropy.amplitude = 0.3;
+    aniso.fabric.anisotropy.direction_deg = 30.0;
+    let mut drawn = base.clone();
+    drawn.name = "weibull-strengths".into();
+    if let Some(b) = drawn.material.bond.as_mut() {
+        let w = |mean: f64| {
+            Some(Distribution::Weibull {
+                scale: mean / GAMMA_1_2,
+                modulus: 5.0,
+            })
+        };
+        b.strength.scatter.compression = w(5.0e5);
+        b.strength.scatter.shear = w(6.0e5);
+    }
+    let mut confined = base.clone();
+    confined.name = "biaxial-300kPa".into();
+    if let Some(Stage::Biaxial { lateral_stress, .. }) = confined.stages.last_mut() {
+        *lateral_stress = 3.0e5;
+    }
+    let general = scene::from_str(scene::builtin("general").expect("built-in")).expect("valid");
+    vec![aniso, drawn, confined, general]
+}
+
+/// The share of `ratios` at least ½ and their median, in per cent and as is.
+fn pooled<'a>(stats: impl Iterator<Item = &'a Stats>) -> (f64, f64, usize) {
+    let r: Vec<f64> = stats.flat_map(|s| s.ratios.iter().copied()).collect();
+    if r.is_empty() {
+        return (f64::NAN, f64::NAN, 0);
+    }
+    let covered = r.iter().filter(|&&x| x >= 0.5).count();
+    (pct(covered, r.len()), quantile(&r, 0.5), r.len())
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let (ns, reference_n): (&[usize], usize) = if quick {
@@ -155,23 +202,32 @@ fn main() {
         .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .collect();
     files.sort();
+    let mut scenes: Vec<(Scene, bool)> = files
+        .iter()
+        .map(|f| (scene::from_path(f, &[]).expect("a paper scene"), false))
+        .collect();
+    scenes.extend(validation_scenes(dir).into_iter().map(|s| (s, true)));
     let mut md = String::new();
     writeln!(md, "## The run's own error estimate (`q_error`)\n").unwrap();
     writeln!(
         md,
-        "Every run estimates its discretization error in the orientations as half \
-         the difference of the even and odd halves of the orientation rule \
-         (docs/theory.md §11). Here the estimate `q_error` of the seven paper \
-         scenes at N = {} is compared with the true error, `|q_N − q_ref|` at the \
-         same axial strain against a reference at N = {reference_n}. \"ratio\" is \
-         estimate over true error, over the steps of the loading stage where the \
-         true error exceeds 1e-6 of the peak; \"below ½\" is the fraction of those \
-         steps where the estimate falls below half the true error; \"marked\" is \
-         the fraction of those steps the run marks unreliable (`q_error_reliable` \
-         false, eq. (63a)), and the last two columns give \"below ½\" among the \
-         marked steps and among the others; L1 is the \
+        "Every run estimates its discretization error in the orientations from the \
+         even and odd halves of the orientation rule: half their difference, and, as \
+         the run's `q_error`, the largest of those over the last {:.1} % of strain path \
+         (docs/theory.md §11, eqs. (63)–(63b)). Here `q_error` of the seven paper \
+         scenes, and of four scenes the window was not chosen on (an anisotropic \
+         fabric, Weibull strengths, a confining pressure of 300 kPa and the built-in \
+         general stress path), at N = {} is compared with the true error, \
+         `|q_N − q_ref|` at the same axial strain against a reference at N = \
+         {reference_n}. \"ratio\" is estimate over true error, over the steps of the \
+         loading stage where the true error exceeds 1e-6 of the peak; \"below ½\" is \
+         the fraction of those steps where the estimate falls below half the true \
+         error; \"marked\" is the fraction of those steps where the raw half-difference \
+         has dipped (`q_error_reliable` false, eq. (63a)), and the last two columns \
+         give \"below ½\" among the marked steps and among the others; L1 is the \
          integral over ε11 (Pa). `cargo run --release -p hbond-cli --example \
          direction_error` regenerates this section.\n",
+        100.0 * hbond_core::estimate::ENVELOPE,
         ns.iter()
             .map(|n| n.to_string())
             .collect::<Vec<_>>()
@@ -190,14 +246,13 @@ fn main() {
     .unwrap();
     let mut all = Vec::new();
     let mut figure = None;
-    for f in &files {
-        let sc = scene::from_path(f, &[]).expect("a paper scene");
-        let reference: Vec<(f64, f64)> = loading(&sc, reference_n)
+    for (sc, validation) in &scenes {
+        let reference: Vec<(f64, f64)> = loading(sc, reference_n)
             .iter()
             .map(|r| (r.eps11, r.q))
             .collect();
         for &n in ns {
-            let run = loading(&sc, n);
+            let run = loading(sc, n);
             let (s, pts) = compare(&run, &reference);
             eprintln!(
                 "{} N = {n}: median {:.2}, p90 {:.2}",
@@ -205,8 +260,9 @@ fn main() {
             );
             writeln!(
                 md,
-                "| {} | {n} | {} | {:.2} | {:.2} | {:.3e} | {:.3e} | {:.0} % | {:.0} % | {:.0} % | {:.0} % |",
+                "| {}{} | {n} | {} | {:.2} | {:.2} | {:.3e} | {:.3e} | {:.0} % | {:.0} % | {:.0} % | {:.0} % |",
                 sc.name,
+                if *validation { " (validation)" } else { "" },
                 s.steps,
                 s.median,
                 s.p90,
@@ -218,50 +274,57 @@ fn main() {
                 pct(s.below_kept, s.steps - s.marked)
             )
             .unwrap();
-            all.push((sc.name.clone(), n, s));
             if sc.name == "paper-biaxial-bonded" && n == 360 {
                 figure = Some(pts);
             }
+            all.push((sc.name.clone(), *validation, n, s));
         }
+    }
+    let (cov, med, steps) = pooled(all.iter().filter(|a| !a.1).map(|a| &a.3));
+    writeln!(
+        md,
+        "\n**The seven paper scenes** at every N: the estimate is at least half the true \
+         error at {cov:.1} % of {steps} steps, with a median ratio of {med:.2}."
+    )
+    .unwrap();
+    let (cov, med, steps) = pooled(all.iter().filter(|a| a.1).map(|a| &a.3));
+    writeln!(
+        md,
+        "\n**The four validation scenes**: at {cov:.1} % of {steps} steps, median ratio \
+         {med:.2}. By scene:\n"
+    )
+    .unwrap();
+    let mut names: Vec<&String> = Vec::new();
+    for a in &all {
+        if a.1 && !names.contains(&&a.0) {
+            names.push(&a.0);
+        }
+    }
+    for name in names {
+        let (cov, med, steps) = pooled(all.iter().filter(|a| &a.0 == name).map(|a| &a.3));
+        writeln!(
+            md,
+            "- {name}: at least half the true error at {cov:.1} % of {steps} steps, median \
+             ratio {med:.2}."
+        )
+        .unwrap();
     }
     for &n in ns {
         let m: Vec<f64> = all
             .iter()
-            .filter(|(_, k, s)| *k == n && s.median.is_finite())
-            .map(|(_, _, s)| s.median)
+            .filter(|a| !a.1 && a.2 == n && a.3.median.is_finite())
+            .map(|a| a.3.median)
             .collect();
         if !m.is_empty() {
             writeln!(
                 md,
-                "\nAt N = {n}, the median ratio of the seven scenes lies between {:.2} and {:.2}.",
+                "\nAt N = {n}, the median ratio of the seven paper scenes lies between {:.2} and {:.2}.",
                 m.iter().copied().fold(f64::INFINITY, f64::min),
                 m.iter().copied().fold(f64::NEG_INFINITY, f64::max)
             )
             .unwrap();
         }
     }
-    // The figures of the conclusions, by family of scenes.
-    let family = |name: &str| {
-        if name.contains("proportional") {
-            "the three proportional paths"
-        } else {
-            "the four biaxial tests"
-        }
-    };
-    let mut families: Vec<(&str, Vec<&Stats>)> = Vec::new();
-    for (name, _, s) in &all {
-        let f = family(name);
-        match families.iter_mut().find(|(k, _)| *k == f) {
-            Some((_, v)) => v.push(s),
-            None => families.push((f, vec![s])),
-        }
-    }
-    let span = |v: &[f64]| {
-        (
-            v.iter().copied().fold(f64::INFINITY, f64::min),
-            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        )
-    };
     // The longest stretch of the figure's run where the estimate stays
     // under half the true error.
     let stretch = figure.as_ref().map_or((0.0, 0.0), |pts| {
@@ -286,39 +349,8 @@ fn main() {
         "\n![estimated against true error](figures/direction-error.svg)\n"
     )
     .unwrap();
-    writeln!(
-        md,
-        "**What it shows** (every figure below is computed from the table by this \
-         example):\n"
-    )
-    .unwrap();
-    for (f, v) in &families {
-        let l1: Vec<f64> = v.iter().map(|s| s.l1_estimate / s.l1_true).collect();
-        let below: Vec<f64> = v.iter().map(|s| 100.0 * s.below_half).collect();
-        let (steps, marked, bm, bk) = v.iter().fold((0, 0, 0, 0), |a, s| {
-            (
-                a.0 + s.steps,
-                a.1 + s.marked,
-                a.2 + s.below_marked,
-                a.3 + s.below_kept,
-            )
-        });
-        let (l1a, l1b) = span(&l1);
-        let (ba, bb) = span(&below);
-        writeln!(
-            md,
-            "- On {f}, the L1 of the estimate over the true L1 is {l1a:.2}–{l1b:.2}; \
-             the estimate falls below half the true error at {ba:.0}–{bb:.0} % of the \
-             steps. The run marks {:.0} % of the steps unreliable; the estimate is below \
-             half the true error at {:.0} % of the marked steps and at {:.0} % of the \
-             others.",
-            pct(marked, steps),
-            pct(bm, marked),
-            pct(bk, steps - marked)
-        )
-        .unwrap();
-    }
-    let (steps, marked, bm, bk) = all.iter().fold((0, 0, 0, 0), |a, (_, _, s)| {
+    let (steps, marked, bm, bk) = all.iter().filter(|a| !a.1).fold((0, 0, 0, 0), |a, b| {
+        let s = &b.3;
         (
             a.0 + s.steps,
             a.1 + s.marked,
@@ -328,22 +360,22 @@ fn main() {
     });
     writeln!(
         md,
-        "\nOver every scene and N, {:.0} % of the steps are marked; the estimate is below \
-         half the true error at {:.0} % of them, against {:.0} % of the steps not marked, \
-         and {:.0} % of all. The estimate has the size of the true error, but it is not a \
-         bound. It fails in two ways. The difference of the halves is signed and \
-         changes sign along the path: near a crossing it falls far below the error it \
-         estimates, and those are the steps the run marks (a dip below 0.3 of the \
-         largest estimate of the last 20 steps, eq. (63a)). And where the error comes \
-         from a few cells whose collapse moves with N, both halves see the same few \
-         events and their difference stays small over a stretch of the curve (the \
-         bonded biaxial test at N = 360 from {:.2} % to {:.2} % of strain, the longest \
-         such stretch of the figure): no dip marks that. Read `q_error` as the order of magnitude of the direction error, \
-         and distrust it where `q_error_reliable` is false.\n",
+        "**What it shows** (every figure is computed by this example). The difference of \
+         the halves is signed and changes sign along the path; near a crossing half of it \
+         falls far below the error it estimates. The envelope of eq. (63b) carries the \
+         largest recent value across those crossings. On the paper scenes the raw \
+         half-difference dips at {:.0} % of the steps; there the estimate is below half \
+         the true error at {:.0} % of them, against {:.0} % of the others. Where it still \
+         fails: where the error comes from a few cells whose collapse moves with N, both \
+         halves see the same few events and their difference stays small over a stretch \
+         of the curve (the bonded biaxial test at N = 360 from {:.2} % to {:.2} % of \
+         strain is the longest stretch of the figure under half the true error), and \
+         that is the rule on the biaxial test at 300 kPa above: a bias of the whole \
+         rule, which no subset of the same orientations sees. Read `q_error` there as \
+         the order of magnitude of the direction error.\n",
         pct(marked, steps),
         pct(bm, marked),
         pct(bk, steps - marked),
-        pct(bm + bk, steps),
         stretch.0,
         stretch.1
     )
@@ -359,7 +391,7 @@ fn main() {
         );
         c.curves = vec![
             curve(
-                "estimate q_error (even and odd halves)",
+                "estimate q_error (envelope of the halves, eq. (63b))",
                 chart::BLUE,
                 pts.iter().map(|p| (p.0, p.1)).collect(),
             ),

@@ -129,21 +129,40 @@ pub const DIP: f64 = 0.3;
 /// The relative size below which an estimate is round-off (eq. (63a)).
 pub const FLOOR: f64 = 1e-9;
 
-/// Marks the steps where the estimate `q_error` has dipped (eq. (63a)):
-/// fed with each step's `q_error` in order, it says whether that estimate
-/// stands. Measured on the paper's seven scenes (docs/accuracy.md), the
-/// estimate falls below half the true error at 63 % of the steps it
-/// marks, and at 14 % of the others.
+/// The length of strain path over which a step's estimate is the largest
+/// half-difference of the halves (eq. (63b)): 0.6 % of strain.
+pub const ENVELOPE: f64 = 6e-3;
+
+/// Turns each step's half-difference of the halves into the run's estimate,
+/// and marks its dips (docs/theory.md eqs. (63a)–(63b)). Fed with each
+/// step's raw `(e_q, e_p)` of eq. (63) and total strain in order, it gives
+/// the estimate of that step: the largest raw value over the last
+/// [`ENVELOPE`] of strain path within the stage, which covers the steps
+/// where the signed difference of the halves crosses zero. It also says
+/// whether the raw value itself stands (eq. (63a)). Measured on the paper's
+/// seven scenes against 2,880 directions (docs/accuracy.md), the estimate
+/// is at least half the true error at 92 % of the steps, with a median
+/// ratio of 2.7.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reliability {
-    /// The last [`WINDOW`] estimates, oldest first.
+    /// The last [`WINDOW`] raw estimates, oldest first.
     recent: std::collections::VecDeque<f64>,
+    /// The steps of the envelope's window: strain-path position and raw
+    /// `(e_q, e_p)`, oldest first.
+    #[serde(default)]
+    window: std::collections::VecDeque<(f64, f64, f64)>,
+    /// The strain-path length travelled so far, and the last total strain.
+    #[serde(default)]
+    path: f64,
+    #[serde(default)]
+    last_strain: Option<[f64; 3]>,
 }
 
 impl Reliability {
     /// Forget the past (at the start of a stage).
     pub fn reset(&mut self) {
         self.recent.clear();
+        self.window.clear();
     }
 
     /// Whether the estimate `q_error` of the next step stands; `stress` is
@@ -157,6 +176,27 @@ impl Reliability {
         self.recent.push_back(q_error);
         let top = self.recent.iter().copied().fold(0.0, f64::max);
         q_error >= DIP * top || top <= FLOOR * stress
+    }
+
+    /// The estimate `(q_error, p_error)` of the step at the total strain
+    /// `strain` whose raw half-differences are `(e_q, e_p)` (eq. (63b)).
+    pub fn envelope(&mut self, e_q: f64, e_p: f64, strain: [f64; 3]) -> (f64, f64) {
+        if let Some(last) = self.last_strain {
+            let d: f64 = (0..3).map(|k| (strain[k] - last[k]).powi(2)).sum();
+            self.path += d.sqrt();
+        }
+        self.last_strain = Some(strain);
+        self.window.push_back((self.path, e_q, e_p));
+        while self
+            .window
+            .front()
+            .is_some_and(|w| self.path - w.0 > ENVELOPE)
+        {
+            self.window.pop_front();
+        }
+        self.window
+            .iter()
+            .fold((0.0f64, 0.0f64), |(q, p), w| (q.max(w.1), p.max(w.2)))
     }
 }
 
@@ -253,6 +293,30 @@ mod tests {
         assert!(r.push(1e-4, 1e6) && r.push(1e-6, 1e6));
         // Above round-off the same dip is.
         assert!(!r.push(1e-6, 1e2));
+    }
+
+    /// The envelope is the largest raw value over the last [`ENVELOPE`] of
+    /// strain path, and forgets the previous stage.
+    #[test]
+    fn the_envelope_covers_the_last_stretch_of_strain() {
+        let mut r = Reliability::default();
+        // Steps of 0.19 of the window: step 5 is 0.95 window past step 0.
+        let at = |k: usize| [0.19 * ENVELOPE * k as f64, 0.0, 0.0];
+        assert_eq!(r.envelope(5.0, 1.0, at(0)), (5.0, 1.0));
+        // The 5.0 of step 0 stays up to step 5 (one window), not past it.
+        for k in 1..=5 {
+            assert_eq!(r.envelope(1.0, 2.0, at(k)), (5.0, 2.0), "step {k}");
+        }
+        assert_eq!(r.envelope(1.0, 0.5, at(6)), (1.0, 2.0));
+        r.reset();
+        assert_eq!(r.envelope(0.5, 0.1, at(7)), (0.5, 0.1));
+        // Path length counts every component.
+        let mut r = Reliability::default();
+        r.envelope(3.0, 0.0, [0.0; 3]);
+        // A step of length 0.99 ENVELOPE (0.6 and 0.8 of 0.99 ENVELOPE).
+        let (a, b) = (0.6 * 0.99 * ENVELOPE, 0.8 * 0.99 * ENVELOPE);
+        assert_eq!(r.envelope(0.0, 0.0, [a, b, 0.0]).0, 3.0);
+        assert_eq!(r.envelope(0.0, 0.0, [a, b, 0.02 * ENVELOPE]).0, 0.0);
     }
 
     #[test]

@@ -297,7 +297,9 @@ impl Observer for Session<'_, '_> {
         self.last_eps11 = r.strain[0];
         let scale = r.stress.iter().fold(0.0f64, |a, x| a.max(x.abs()));
         self.last_reliable = self.reliability.push(r.q_error, scale);
-        let row = self.row(r);
+        let mut row = self.row(r);
+        // The run's estimate: the envelope of the halves (eq. (63b)).
+        (row.q_error, row.p_error) = self.reliability.envelope(r.q_error, r.p_error, r.strain);
         if let Err(e) = self.emit(model, &row, new, written) {
             let msg = e.to_string();
             self.error = Some(e);
