@@ -276,14 +276,131 @@ pub fn side_by_side(
 }
 
 /// The frame of a panel: its caption and its axes over `x` and `y`.
+/// The font size of a caption that fits `width` pixels: 19, smaller (down
+/// to 11) for a long one. Glyphs of `sans-serif` average about 0.5 em.
+fn caption_size(title: &str, width: u32) -> f64 {
+    let n = title.chars().count().max(1) as f64;
+    (f64::from(width) / (0.5 * n)).clamp(11.0, 19.0)
+}
+
+/// The legend box of `labels` as plotters lays it out with [`legend`]'s
+/// style (font 14, a margin of 10 and 30 pixels for the glyphs): its
+/// width and height \[px\].
+fn legend_size(labels: &[String]) -> (i32, i32) {
+    let style: TextStyle = (FONT, 14).into_font().into();
+    let mut text = MultiLineText::<(i32, i32), &str>::new((0, 0), style);
+    for l in labels {
+        text.push_line(l.as_str());
+    }
+    let (w, h) = text
+        .estimate_dimension()
+        .unwrap_or((9 * 30, 18 * labels.len() as i32));
+    (w + 30 + 20, h + 20)
+}
+
+/// The legend's position: `preferred` when its box hides none of
+/// `obstacles` (pixels in the plotting area, each with a weight: a data
+/// point outweighs a marker line), else the corner or side that hides the
+/// least, so that a legend never sits on data it could avoid.
+fn clear_position(
+    preferred: SeriesLabelPosition,
+    labels: &[String],
+    obstacles: &[(i32, i32, u32)],
+    area: (u32, u32),
+) -> SeriesLabelPosition {
+    use SeriesLabelPosition::*;
+    let (w, h) = legend_size(labels);
+    let (aw, ah) = (area.0 as i32, area.1 as i32);
+    let corner = |p: &SeriesLabelPosition| -> (i32, i32) {
+        let x = match p {
+            UpperLeft | MiddleLeft | LowerLeft => 5,
+            UpperMiddle | MiddleMiddle | LowerMiddle => (aw - w) / 2,
+            _ => aw - w - 5,
+        };
+        let y = match p {
+            UpperLeft | UpperMiddle | UpperRight => 5,
+            MiddleLeft | MiddleMiddle | MiddleRight => (ah - h) / 2,
+            _ => ah - h - 5,
+        };
+        (x, y)
+    };
+    let hidden = |p: &SeriesLabelPosition| {
+        let (x, y) = corner(p);
+        obstacles
+            .iter()
+            .filter(|o| o.0 >= x - 4 && o.0 <= x + w + 4 && o.1 >= y - 4 && o.1 <= y + h + 4)
+            .map(|o| u64::from(o.2))
+            .sum::<u64>()
+    };
+    let candidates = [
+        preferred,
+        UpperRight,
+        UpperLeft,
+        LowerRight,
+        LowerLeft,
+        MiddleRight,
+        MiddleLeft,
+        UpperMiddle,
+        LowerMiddle,
+    ];
+    let mut best = (u64::MAX, 0);
+    for (i, c) in candidates.iter().enumerate() {
+        let n = hidden(c);
+        if n < best.0 {
+            best = (n, i);
+        }
+        if n == 0 {
+            break;
+        }
+    }
+    candidates[best.1].clone()
+}
+
+/// The pixels (in the plotting area) of the points `p`, and of points
+/// every 3 pixels between consecutive ones when `joined` (a curve).
+fn pixels(
+    chart: &ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    p: &[(f64, f64)],
+    joined: bool,
+) -> Vec<(i32, i32)> {
+    let base = chart.plotting_area().get_base_pixel();
+    let px: Vec<(i32, i32)> = p
+        .iter()
+        .filter(|q| q.0.is_finite() && q.1.is_finite())
+        .map(|q| {
+            let (x, y) = chart.as_coord_spec().translate(q);
+            (x - base.0, y - base.1)
+        })
+        .collect();
+    if !joined {
+        return px;
+    }
+    let mut out = Vec::with_capacity(px.len());
+    for (i, &a) in px.iter().enumerate() {
+        out.push(a);
+        if let Some(&b) = px.get(i + 1) {
+            let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 3).min(2000);
+            for k in 1..n {
+                let f = f64::from(k) / f64::from(n);
+                out.push((
+                    a.0 + (f * f64::from(b.0 - a.0)) as i32,
+                    a.1 + (f * f64::from(b.1 - a.1)) as i32,
+                ));
+            }
+        }
+    }
+    out
+}
+
 fn frame<'a, 'b>(
     area: &'a Area<'b>,
     title: &str,
     x: (f64, f64),
     y: (f64, f64),
 ) -> Result<ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let size = caption_size(title, area.dim_in_pixel().0.saturating_sub(28));
     Ok(t!(ChartBuilder::on(area)
-        .caption(title, (FONT, 19))
+        .caption(title, (FONT, size))
         .margin(14)
         .x_label_area_size(48)
         .y_label_area_size(72)
@@ -548,7 +665,37 @@ impl<'a> Chart<'a> {
                 .chain(&self.hlines)
                 .any(|l| !l.label.is_empty());
         if labelled {
-            legend(&mut chart, self.legend.clone())?;
+            let labels: Vec<String> = self
+                .vlines
+                .iter()
+                .chain(&self.hlines)
+                .map(|l| l.label.clone())
+                .chain(self.bands.iter().map(|b| b.label.clone()))
+                .chain(curves.iter().map(|c| c.label.clone()))
+                .filter(|l| !l.is_empty())
+                .collect();
+            let mut obstacles = Vec::new();
+            for c in &curves {
+                obstacles.extend(
+                    pixels(&chart, &c.points, true)
+                        .into_iter()
+                        .map(|(x, y)| (x, y, 1)),
+                );
+            }
+            for m in &self.marks {
+                // The dot, and its text to the upper right (16 px, about 9 px a glyph).
+                let (x, y) = pixels(&chart, &[(m.x, m.y)], false)
+                    .first()
+                    .copied()
+                    .unwrap_or((i32::MIN, i32::MIN));
+                let len = 9 * m.text.chars().count() as i32;
+                for dx in (0..=len).step_by(6) {
+                    obstacles.extend([(x + dx, y, 1), (x + dx, y - 8, 1), (x + dx, y - 16, 1)]);
+                }
+            }
+            let area = chart.plotting_area().dim_in_pixel();
+            let at = clear_position(self.legend.clone(), &labels, &obstacles, area);
+            legend(&mut chart, at)?;
         }
         Ok(())
     }
@@ -619,6 +766,8 @@ impl FailureMap<'_> {
             .y_label_formatter(&|v| format!("{v:.0}"))
             .draw());
         let of_mode = |m: FailureMode| self.failures.iter().filter(move |f| f.2 == m);
+        let mut labels = Vec::new();
+        let mut obstacles = Vec::new();
         for (m, label) in &self.first_lines {
             let c = self
                 .colours
@@ -628,6 +777,13 @@ impl FailureMap<'_> {
                 .unwrap_or(GREY);
             let given = self.first_at.iter().find(|f| f.0 == *m).map(|f| f.1);
             if let Some(first) = given.or_else(|| of_mode(*m).map(|f| f.0).reduce(f64::min)) {
+                labels.push(format!("{label} ({first:.2} %)"));
+                // A marker line: a legend may cross it.
+                obstacles.extend(
+                    pixels(&chart, &[(first, 0.0), (first, 180.0)], true)
+                        .into_iter()
+                        .map(|(x, y)| (x, y, 1)),
+                );
                 t!(chart
                     .draw_series(DashedLineSeries::new(
                         vec![(first, 0.0), (first, 180.0)],
@@ -649,6 +805,18 @@ impl FailureMap<'_> {
                 .filter(|f| f.0 <= x.1)
                 .map(|f| (f.0, f.1))
                 .collect();
+            labels.push(format!("{} ({n} cells)", m.as_str()));
+            for (x, y) in pixels(&chart, &pts, false) {
+                // A dot of radius 3: data, never to hide.
+                let d = 1000;
+                obstacles.extend([
+                    (x, y, d),
+                    (x - 3, y, d),
+                    (x + 3, y, d),
+                    (x, y - 3, d),
+                    (x, y + 3, d),
+                ]);
+            }
             t!(chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, c.filled())))
                 .map(|s| s
@@ -663,7 +831,9 @@ impl FailureMap<'_> {
                 style
             ))));
         }
-        legend(&mut chart, SeriesLabelPosition::UpperRight)
+        let area = chart.plotting_area().dim_in_pixel();
+        let at = clear_position(SeriesLabelPosition::UpperRight, &labels, &obstacles, area);
+        legend(&mut chart, at)
     }
 }
 

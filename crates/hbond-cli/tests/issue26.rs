@@ -336,3 +336,148 @@ fn issue26_item12_probe_names_the_lost_directions_and_never_overwrites() {
         "a stale probe.csv"
     );
 }
+
+/// The legend boxes of an SVG: `(x0, y0, x1, y1)` of the grey-bordered rectangles.
+fn legend_boxes(svg: &str) -> Vec<(f64, f64, f64, f64)> {
+    svg.split("<rect")
+        .skip(1)
+        .map(|part| &part[..part.find("/>").unwrap_or(part.len())])
+        .filter(|tag| attr(tag, "stroke") == Some("#828282") && attr(tag, "fill") == Some("none"))
+        .map(|tag| {
+            let v = |n| attr(tag, n).unwrap().parse::<f64>().unwrap();
+            (v("x"), v("y"), v("x") + v("width"), v("y") + v("height"))
+        })
+        .collect()
+}
+
+/// The circles of an SVG of radius `r`: `(cx, cy, fill)`.
+fn circles(svg: &str, r: &str) -> Vec<(f64, f64, String)> {
+    svg.split("<circle")
+        .skip(1)
+        .map(|part| &part[..part.find("/>").unwrap_or(part.len())])
+        .filter(|tag| attr(tag, "r") == Some(r))
+        .map(|tag| {
+            (
+                attr(tag, "cx").unwrap().parse().unwrap(),
+                attr(tag, "cy").unwrap().parse().unwrap(),
+                attr(tag, "fill").unwrap_or("").to_string(),
+            )
+        })
+        .collect()
+}
+
+/// The colour name of `#RRGGBB` by its strongest channel.
+fn hue(hex: &str) -> &'static str {
+    let c = |i: usize| u8::from_str_radix(&hex[1 + 2 * i..3 + 2 * i], 16).unwrap();
+    let (r, g, b) = (c(0), c(1), c(2));
+    if r >= g && r >= b {
+        "red"
+    } else if g >= b {
+        "green"
+    } else {
+        "blue"
+    }
+}
+
+/// Item 13: the README gave the failure-map colours as compression red,
+/// traction blue, shear green, where the figure draws green, red and
+/// (light) blue; the legend of the bond-1 panel hid the traction points
+/// near 4.1–4.3 % and 135–140°; the title of `probe_envelope.svg` ran off
+/// both edges and its legend sat on the curve.
+#[test]
+fn issue26_item13_figures_match_the_readme_and_their_legends_hide_nothing() {
+    let s = Sandbox::new();
+    s.ok(&["run", "-o", "out", "--quiet", "--plot"]);
+    let svg = s.read("out/failure_map.svg");
+    // The colours of the README's row of failure_map.svg.
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let row = readme
+        .lines()
+        .find(|l| l.starts_with("| `failure_map.svg`"))
+        .expect("the README's row of failure_map.svg");
+    let labels = labels(&svg);
+    for mode in ["compression", "traction", "shear"] {
+        let said = row
+            .split(&format!("{mode} "))
+            .nth(1)
+            .and_then(|t| t.split([',', ')']).next())
+            .unwrap_or_else(|| panic!("the README names no colour for {mode}: {row}"));
+        let said = said.split_whitespace().last().unwrap();
+        // The legend swatch (a dot of radius 4) on the line of `mode (N cells)`.
+        let label = labels
+            .iter()
+            .find(|l| l.text.starts_with(&format!("{mode} (")))
+            .unwrap();
+        let swatch = circles(&svg, "4")
+            .into_iter()
+            .min_by(|a, b| (a.1 - label.y).abs().total_cmp(&(b.1 - label.y).abs()))
+            .unwrap();
+        assert_eq!(
+            hue(&swatch.2),
+            said,
+            "{mode}: README says {said}, the figure draws {}",
+            swatch.2
+        );
+    }
+    // No failure dot under a legend.
+    let boxes = legend_boxes(&svg);
+    assert_eq!(boxes.len(), 2, "a legend per panel");
+    for (x, y, _) in circles(&svg, "3") {
+        for b in &boxes {
+            assert!(
+                !(x + 3.0 > b.0 && x - 3.0 < b.2 && y + 3.0 > b.1 && y - 3.0 < b.3),
+                "a failure at ({x}, {y}) under the legend {b:?}"
+            );
+        }
+    }
+    // The probe envelope: a title that fits its width, a legend off the curve.
+    s.ok(&[
+        "probe",
+        "paper-biaxial-bonded",
+        "--after",
+        "2",
+        "--step",
+        "150",
+        "-o",
+        "probe",
+        "--plot",
+    ]);
+    let svg = s.read("probe/probe_envelope.svg");
+    let width: f64 = attr(&svg, "width").unwrap().parse().unwrap();
+    let title = svg
+        .split("<text")
+        .skip(1)
+        .find(|t| t.contains("Response envelope"))
+        .unwrap();
+    let size: f64 = attr(title, "font-size").unwrap().parse().unwrap();
+    let text = &title[title.find('>').unwrap() + 1..title.find("</text>").unwrap()].trim();
+    // About 0.5 em a glyph of sans-serif (DejaVu Sans measures 0.47 on this title).
+    assert!(
+        0.5 * size * text.chars().count() as f64 <= width - 20.0,
+        "the title, {} glyphs at {size} px, overflows {width} px",
+        text.chars().count()
+    );
+    let boxes = legend_boxes(&svg);
+    assert_eq!(boxes.len(), 1);
+    let b = boxes[0];
+    let curve = polylines(&svg)
+        .into_iter()
+        .filter(|(c, _)| c == "#141414")
+        .max_by_key(|(_, p)| p.len())
+        .unwrap()
+        .1;
+    for (i, w) in curve.windows(2).enumerate() {
+        for k in 0..=20 {
+            let f = k as f64 / 20.0;
+            let (x, y) = (
+                w[0].0 + f * (w[1].0 - w[0].0),
+                w[0].1 + f * (w[1].1 - w[0].1),
+            );
+            assert!(
+                !(x > b.0 && x < b.2 && y > b.1 && y < b.3),
+                "segment {i} of the envelope at ({x}, {y}) under the legend {b:?}"
+            );
+        }
+    }
+}
