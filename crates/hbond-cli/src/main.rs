@@ -377,9 +377,9 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
     };
     if de.q_negligible {
         t.push_str(&format!(
-            "  peak q      none: |q| stays under {} % of the peak |p| (at most {} Pa)\n",
+            "  peak q      none: |q| stays under {} % of the peak |p| (at most {:.1e} Pa)\n",
             num(100.0 * hbond_io::output::Q_NEGLIGIBLE, 1),
-            format!("{:.1e}", s.peak.q.abs())
+            s.peak.q.abs()
         ));
     } else {
         t.push_str(&format!(
