@@ -380,7 +380,6 @@ pub fn cell_file_name(theta: f64) -> String {
     }
 }
 
-/// Draw every figure of the run in `dir`; returns the files written.
 /// The history row that ends the isotropic consolidation of a run whose
 /// scene starts with one and goes on: its strains are plotted from there,
 /// the strain from the start of the loading stage that `hbond run` and
@@ -397,6 +396,7 @@ fn consolidation_base(
         .flatten()
 }
 
+/// Draw every figure of the run in `dir`; returns the files written.
 pub fn plot_run(dir: &Path) -> Result<Vec<PathBuf>> {
     let run = read_run(dir)?;
     let scene = hbond_io::scene::from_path(&dir.join("scene.yaml"), &[]).ok();
