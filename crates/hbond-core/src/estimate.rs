@@ -141,16 +141,19 @@ pub const ENVELOPE: f64 = 6e-3;
 /// where the signed difference of the halves crosses zero. It also says
 /// whether the raw value itself stands (eq. (63a)). Measured on the paper's
 /// seven scenes against 2,880 directions (docs/accuracy.md), the estimate
-/// is at least half the true error at 92 % of the steps, with a median
-/// ratio of 2.7.
+/// is at least half the true error at 91 % of the steps, with a median
+/// ratio of 2.5.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reliability {
     /// The last [`WINDOW`] raw estimates, oldest first.
     recent: std::collections::VecDeque<f64>,
-    /// The steps of the envelope's window: strain-path position and raw
-    /// `(e_q, e_p)`, oldest first.
+    /// The envelope's windows of `e_q` and `e_p` (eq. (63b)) as max-queues:
+    /// strain-path position and raw value of the steps that can still be the
+    /// largest, values decreasing from the front.
     #[serde(default)]
-    window: std::collections::VecDeque<(f64, f64, f64)>,
+    window_q: std::collections::VecDeque<(f64, f64)>,
+    #[serde(default)]
+    window_p: std::collections::VecDeque<(f64, f64)>,
     /// The strain-path length travelled so far, and the last total strain.
     #[serde(default)]
     path: f64,
@@ -158,11 +161,31 @@ pub struct Reliability {
     last_strain: Option<[f64; 3]>,
 }
 
+/// At most this many steps are held in each window of the envelope, so
+/// that memory stays flat however small the steps: the largest value of
+/// the window is exact unless more than this many steps of decreasing
+/// estimate fall within [`ENVELOPE`] of strain.
+pub const ENVELOPE_STEPS: usize = 4096;
+
+/// Push `(at, v)` into the max-queue `w` of a window of strain path, and
+/// return the largest value within [`ENVELOPE`] of `at`.
+fn window_max(w: &mut std::collections::VecDeque<(f64, f64)>, at: f64, v: f64) -> f64 {
+    while w.back().is_some_and(|b| b.1 <= v) {
+        w.pop_back();
+    }
+    w.push_back((at, v));
+    while w.len() > ENVELOPE_STEPS || w.front().is_some_and(|f| at - f.0 > ENVELOPE) {
+        w.pop_front();
+    }
+    w.front().map_or(v, |f| f.1)
+}
+
 impl Reliability {
     /// Forget the past (at the start of a stage).
     pub fn reset(&mut self) {
         self.recent.clear();
-        self.window.clear();
+        self.window_q.clear();
+        self.window_p.clear();
     }
 
     /// Whether the estimate `q_error` of the next step stands; `stress` is
@@ -186,17 +209,10 @@ impl Reliability {
             self.path += d.sqrt();
         }
         self.last_strain = Some(strain);
-        self.window.push_back((self.path, e_q, e_p));
-        while self
-            .window
-            .front()
-            .is_some_and(|w| self.path - w.0 > ENVELOPE)
-        {
-            self.window.pop_front();
-        }
-        self.window
-            .iter()
-            .fold((0.0f64, 0.0f64), |(q, p), w| (q.max(w.1), p.max(w.2)))
+        (
+            window_max(&mut self.window_q, self.path, e_q),
+            window_max(&mut self.window_p, self.path, e_p),
+        )
     }
 }
 

@@ -21,44 +21,69 @@ fn history(directions: usize) -> (Vec<HistoryRow>, usize) {
     (r.history, r.summary.direction_error.unreliable_steps)
 }
 
-/// The marks follow eq. (63a) over each stage's own steps; none falls on
-/// the elastic part; the summary counts them; and the estimate is far more
-/// often below half the true error (against N = 720) on the marked steps
-/// than on the others.
+/// The raw half-differences `(e_q, e_p)` of eq. (63) and the strain of
+/// every step of the default scene at `directions`, from the driver itself.
+fn raw(directions: usize) -> Vec<hbond_core::record::StepRecord> {
+    use hbond_core::driver::{self, Recorder};
+    let s = default_scene();
+    let mut f = s.fabric.clone();
+    f.directions = directions;
+    let mut m = hbond_core::Model::for_stages(s.material.clone(), f, s.numerics.clone(), &s.stages)
+        .unwrap();
+    let mut rec = Recorder::default();
+    driver::run(&mut m, &s.stages, &mut rec).unwrap();
+    rec.history
+}
+
+/// The run's `q_error` is the envelope of eq. (63b) over the raw
+/// half-differences, the marks follow eq. (63a) on the raw values over
+/// each stage's own steps; none falls on the elastic part; the summary
+/// counts them; and against N = 720 the envelope is at least half the true
+/// error at more of the steps than the raw half-difference.
 #[test]
-fn the_marked_steps_are_the_dips_of_the_estimate() {
+fn the_estimate_is_the_envelope_and_the_marks_are_the_dips() {
     let (h, counted) = history(90);
+    let raw = raw(90);
+    assert_eq!(raw.len(), h.len());
     let marked: Vec<&HistoryRow> = h.iter().filter(|r| !r.q_error_reliable).collect();
     assert_eq!(marked.len(), counted);
     assert!(marked.len() > 20, "{} marked steps", marked.len());
     let first_failure = h.iter().position(|r| r.bond_failure_ratio > 0.0).unwrap();
     assert!(h[..first_failure].iter().all(|r| r.q_error_reliable));
+    let mut path = vec![0.0f64; raw.len()];
+    for k in 1..raw.len() {
+        let d: f64 = (0..3)
+            .map(|i| (raw[k].strain[i] - raw[k - 1].strain[i]).powi(2))
+            .sum();
+        path[k] = path[k - 1] + d.sqrt();
+    }
     for (k, r) in h.iter().enumerate() {
-        let window = h[k.saturating_sub(19)..=k]
-            .iter()
-            .filter(|x| x.stage == r.stage)
-            .map(|x| x.q_error)
+        let same = |j: usize| raw[j].stage == raw[k].stage;
+        let window = (k.saturating_sub(19)..=k)
+            .filter(|&j| same(j))
+            .map(|j| raw[j].q_error)
             .fold(0.0, f64::max);
         let scale = r.stress().iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        let dip = r.q_error < 0.3 * window && window > 1e-9 * scale;
+        let dip = raw[k].q_error < 0.3 * window && window > 1e-9 * scale;
         assert_eq!(!r.q_error_reliable, dip, "step {}", r.step);
+        let envelope = (0..=k)
+            .filter(|&j| same(j) && path[k] - path[j] <= hbond_core::estimate::ENVELOPE)
+            .map(|j| raw[j].q_error)
+            .fold(0.0, f64::max);
+        assert_eq!(r.q_error.to_bits(), envelope.to_bits(), "step {}", r.step);
     }
     let (reference, _) = history(720);
     let truth = |r: &HistoryRow| (r.q - reference[r.step].q).abs();
     let peak = h.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
-    let (mut n, mut below) = ([0usize; 2], [0usize; 2]);
-    for r in h.iter().filter(|r| truth(r) > 1e-6 * peak) {
-        let k = usize::from(!r.q_error_reliable);
-        n[k] += 1;
-        below[k] += usize::from(r.q_error < 0.5 * truth(r));
+    let (mut n, mut covered, mut covered_raw) = (0usize, 0usize, 0usize);
+    for (k, r) in h.iter().enumerate().filter(|(_, r)| truth(r) > 1e-6 * peak) {
+        n += 1;
+        covered += usize::from(r.q_error >= 0.5 * truth(r));
+        covered_raw += usize::from(raw[k].q_error >= 0.5 * truth(r));
     }
-    let rate = |k: usize| below[k] as f64 / n[k] as f64;
-    assert!(
-        rate(1) > 2.0 * rate(0),
-        "below half: {:.2} of the marked steps, {:.2} of the others",
-        rate(1),
-        rate(0)
-    );
+    let (c, c0) = (covered as f64 / n as f64, covered_raw as f64 / n as f64);
+    println!("at least half the true error: envelope {c:.3}, raw {c0:.3} of {n} steps");
+    assert!(c > c0 && c >= 0.85, "envelope {c:.3}, raw {c0:.3}");
 }
 
 /// The history of the default scene at `directions`, shortened to 2 % of
