@@ -11,6 +11,8 @@ homogenized sum of the cells' stresses.
 - :class:`Model` is the material point, for driving the model by hand;
 - :class:`MaterialPoints` are batched material points for a finite-element
   code (integrate, update, revert, the consistent tangent);
+  :class:`DistributedMaterialPoints` the same points spread over the workers
+  of a Dask cluster, with the same results bit for bit;
 - :class:`Scene` is a validated scene;
 - :func:`sweep`, :func:`calibrate` and :func:`ensemble` run many scenes, on
   local threads or as Dask tasks (``pip install hbond[distributed]``);
@@ -19,6 +21,7 @@ homogenized sum of the cells' stresses.
 
 from hbond._hbond import HbondError, MaterialPoints, Model, Result, Scene, __version__, default_scene, run
 from hbond._distributed import Calibration, Ensemble, calibrate, ensemble, sweep
+from hbond._points_dist import DistributedMaterialPoints
 
 __all__ = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "__version__", "default_scene", "run",
-           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
+           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep", "DistributedMaterialPoints"]

@@ -9,7 +9,7 @@ import numpy.typing as npt
 
 __version__: str
 __all__ = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "__version__", "default_scene", "run",
-           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
+           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep", "DistributedMaterialPoints"]
 
 #: What ``run`` and ``Scene`` accept: a dict of the scene format, YAML text,
 #: a path to a YAML file, a Scene, or None for the default scene.
@@ -272,6 +272,115 @@ class MaterialPoints:
     def numerics(self) -> Dict[str, Any]:
         """The numerics, as a dict of the scene format."""
         ...
+
+@final
+class DistributedMaterialPoints:
+    """``n`` material points as :class:`MaterialPoints`, spread over the
+    workers of a Dask cluster: contiguous partitions, each an actor holding
+    a ``MaterialPoints`` of its slice. The same interface and the same
+    results, bit for bit; a lost worker's partitions are rebuilt elsewhere
+    from the snapshots and increments kept on the client."""
+
+    def __init__(
+        self,
+        client: Any,
+        n: int,
+        material: Optional[Mapping[str, Any]] = None,
+        fabric: Optional[Mapping[str, Any]] = None,
+        numerics: Optional[Mapping[str, Any]] = None,
+        pressure: float = 0.0,
+        steps: int = 100,
+        *,
+        partitions: Optional[int] = None,
+        snapshot_every: int = 20,
+        timeout: float = 60.0,
+    ) -> None: ...
+    def integrate(
+        self, de: npt.ArrayLike, tangent: bool = True
+    ) -> Tuple[npt.NDArray[np.float64], Optional[npt.NDArray[np.float64]]]:
+        """Trial stresses ``(n, 3)`` and consistent tangents ``(n, 3, 3)`` (or None); every partition at once."""
+        ...
+    def update(self) -> None:
+        """Commit the trial state of the last successful :meth:`integrate` (deferred to each partition's next call)."""
+        ...
+    def revert(self) -> None:
+        """Discard the trial state."""
+        ...
+    def __len__(self) -> int: ...
+    @property
+    def stress(self) -> npt.NDArray[np.float64]:
+        """The committed stresses ``(n, 3)`` [Pa]."""
+        ...
+    @property
+    def strain(self) -> npt.NDArray[np.float64]:
+        """The committed strains ``(n, 3)``."""
+        ...
+    @property
+    def volume(self) -> npt.NDArray[np.float64]:
+        """The committed volumes ``(n,)``."""
+        ...
+    @property
+    def failure_ratio(self) -> npt.NDArray[np.float64]:
+        """The bond failure ratio of each point ``(n,)``."""
+        ...
+    @property
+    def active_fraction(self) -> npt.NDArray[np.float64]:
+        """The weight fraction of cells that carry stress ``(n,)``."""
+        ...
+    @property
+    def trial_events(self) -> npt.NDArray[np.int64]:
+        """Cells of each point that failed or collapsed in the last :meth:`integrate` ``(n,)``."""
+        ...
+    @property
+    def strength_factor(self) -> npt.NDArray[np.float64]:
+        """The factor on the bond strengths of each point ``(n,)``."""
+        ...
+    @strength_factor.setter
+    def strength_factor(self, value: npt.ArrayLike) -> None: ...
+    @property
+    def material(self) -> Dict[str, Any]:
+        """The material, as a dict of the scene format."""
+        ...
+    @property
+    def fabric(self) -> Dict[str, Any]:
+        """The fabric, as a dict of the scene format."""
+        ...
+    @property
+    def numerics(self) -> Dict[str, Any]:
+        """The numerics, as a dict of the scene format."""
+        ...
+    @property
+    def client(self) -> Any:
+        """The ``dask.distributed.Client``."""
+        ...
+    @property
+    def layout(self) -> List[Tuple[int, int, Optional[str]]]:
+        """Each partition's ``(start, stop, worker address)``."""
+        ...
+    @property
+    def recoveries(self) -> List[Tuple[str, int, Optional[str], Optional[str]]]:
+        """The partitions rebuilt after a lost worker: ``(call, partition, lost, worker)`` named tuples."""
+        ...
+    def close(self) -> None:
+        """Release the partitions' actors."""
+        ...
+    def __enter__(self) -> "DistributedMaterialPoints": ...
+    def __exit__(self, *exc: Any) -> None: ...
+    def to_bytes(self) -> bytes:
+        """The committed state as bytes (magic, format version, checksum)."""
+        ...
+    @staticmethod
+    def from_bytes(
+        data: bytes, client: Any = None, *, snapshot_every: int = 20, timeout: float = 60.0
+    ) -> "DistributedMaterialPoints":
+        """Distributed points from :meth:`to_bytes` on ``client`` (default: the current one)."""
+        ...
+    def copy(self) -> "DistributedMaterialPoints":
+        """An independent deep copy on the same client, trial included."""
+        ...
+    def __copy__(self) -> "DistributedMaterialPoints": ...
+    def __deepcopy__(self, memo: Any) -> "DistributedMaterialPoints": ...
+    def __reduce__(self) -> Any: ...
 
 def run(scene: _SceneLike = None) -> Result:
     """Run a scene and return its :class:`Result` (GIL released)."""
