@@ -9,7 +9,7 @@ import pytest
 
 import hbond
 
-PUBLIC = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "default_scene", "run",
+PUBLIC = ["DistributedMaterialPoints", "HbondError", "MaterialPoints", "Model", "Result", "Scene", "default_scene", "run",
           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
 
 

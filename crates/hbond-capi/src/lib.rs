@@ -450,6 +450,9 @@ pub unsafe extern "C" fn hbond_points_integrate(
                         FailureKind::NonFiniteStress => HBOND_FAILURE_NON_FINITE_STRESS,
                         // Cannot happen: there is one increment per point.
                         FailureKind::WrongLength => HBOND_FAILURE_NONE,
+                        // A kind added later (the enum is non-exhaustive):
+                        // its message says what it is.
+                        _ => HBOND_FAILURE_NONE,
                     };
                     // A non-finite increment is the caller's error: no cut
                     // of the step makes it finite, so none is proposed.

@@ -82,6 +82,7 @@ fn set_steps(st: &mut hbond_core::params::Stage, n: usize) {
             steps_per_cycle,
             ..
         } => *steps_per_cycle = (n / (*cycles).max(1)).next_multiple_of(4).max(4),
+        other => panic!("a stage type this study does not size: {other:?}"),
     }
 }
 

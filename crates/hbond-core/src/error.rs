@@ -18,6 +18,7 @@ pub fn sci(x: f64) -> String {
 
 /// Any error the model can report.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum HbondError {
     /// A parameter is out of its valid range, non-finite, or inconsistent.
     #[error("invalid value for `{field}`: {value}: {reason}")]

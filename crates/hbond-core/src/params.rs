@@ -89,6 +89,7 @@ impl Scatter {
 /// eqs. (67)–(70)), written in a scene as a map tagged by `distribution`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum Distribution {
     /// `F(x) = 1 − exp(−(x/S)^m)` (eq. (67)), as YADE's JCFpm draws bond
     /// sections: mean `S Γ(1 + 1/m)`.
@@ -353,6 +354,7 @@ impl Strength {
 /// How the three strengths of one bond are drawn (docs/theory.md §13.1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Correlation {
     /// Each strength from its own uniform quantile (default).
     #[default]
@@ -364,6 +366,7 @@ pub enum Correlation {
 /// The failure criterion of a bond (docs/theory.md §4.1 and §13.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Envelope {
     /// The paper's three independent limits `Fn ≥ Rnc`, `Fn ≤ −Rnt`,
     /// `|Ft| ≥ Rs` (eq. (17), default).
@@ -489,6 +492,7 @@ impl Default for Anisotropy {
 /// it sets `V0` (eq. (41)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum CellVolume {
     /// `l1 (l2 − 2r cos α)` (default, eq. (45)): the 2011 H-model's `Vhexagon`.
     /// Despite its name it is not the area of the hexagon through the grain
@@ -539,6 +543,7 @@ impl Default for Fabric {
 /// How a cell integrates one strain increment (docs/theory.md §9.1–9.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Scheme {
     /// Locate every event inside the increment and restart from it (default).
     Event,
@@ -549,6 +554,7 @@ pub enum Scheme {
 /// How the cell geometry (`l1`, `l2`) is advanced over an increment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Kinematics {
     /// `δl = −l (n·δε·n)` with `l` at the start of the increment
     /// (docs/theory.md eq. (7), default).
@@ -562,6 +568,7 @@ pub enum Kinematics {
 /// cells; docs/theory.md §7.2, §10.4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Symmetry {
     /// Use it when it holds (anisotropy axis a multiple of 90°, no shear imposed).
     Auto,
@@ -636,6 +643,7 @@ pub enum Component {
 /// constraint rows ([`Stage::constraints`], docs/theory.md §9.4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum Stage {
     /// Ramp `σ11 = σ22` to `pressure` under stress control, with `ε12 = 0`.
     Isotropic {

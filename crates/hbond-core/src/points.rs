@@ -107,6 +107,7 @@ use thiserror::Error;
 
 /// Why a point could not be integrated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum FailureKind {
     /// A component of the increment is NaN or infinite. Cutting the step
     /// does not help: the caller's increment is wrong.

@@ -65,6 +65,7 @@ pub const HEADER_LEN: usize = 27;
 
 /// Why bytes are not a snapshot that can be restored.
 #[derive(Clone, Debug, PartialEq, Error)]
+#[non_exhaustive]
 pub enum SnapshotError {
     /// Fewer bytes than the header, or than the header announces: the
     /// snapshot was cut (an interrupted write, a short read).
