@@ -34,6 +34,14 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
+/// The tests of this binary measure one global count: they run one at a
+/// time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// The peak live heap, above what was live before, of a run of `steps`
 /// strain-controlled steps written every 10⁶ steps, as the CLI runs it.
 fn peak_of_run(steps: usize) -> usize {
@@ -62,6 +70,7 @@ fn peak_of_run(steps: usize) -> usize {
 
 #[test]
 fn memory_is_flat_in_the_number_of_steps() {
+    let _one_at_a_time = serial();
     let short = peak_of_run(200_000);
     let long = peak_of_run(2_000_000);
     assert!(
@@ -91,6 +100,7 @@ fn bytes_of_points(directions: usize, n: usize) -> (usize, usize) {
 /// that a request the machine can hold is not refused.
 #[test]
 fn issue26_8_the_estimate_of_points_memory_covers_the_points() {
+    let _one_at_a_time = serial();
     for directions in [4, 30, 360] {
         let n = 2000;
         let (live, cells) = bytes_of_points(directions, n);
