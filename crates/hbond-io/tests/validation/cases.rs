@@ -106,13 +106,8 @@ pub fn cases() -> Vec<Case> {
             Some(2),
             &["missing required key `pressure`"],
         ),
-        case(
-            "missing stiffness component",
-            with_stages("material:\n  particle_stiffness: {normal: 2.0e8}\n"),
-            "material.particle_stiffness",
-            Some(2),
-            &["missing required key `tangential`"],
-        ),
+        // A stiffness component left out takes its default (issue 26 item
+        // 5, tests/regression.rs): no longer an error.
         // A stiffness ≤ 0.
         case(
             "zero particle stiffness",
