@@ -250,25 +250,6 @@ fn plot_files(dir: &Path, quiet: bool) -> Result<(), Fail> {
     Ok(())
 }
 
-/// True for the name of a figure that `hbond plot` writes into a run or
-/// sweep directory (`q_eps1.svg`, `cell_45deg.svg`, ...).
-fn is_figure_name(name: &str) -> bool {
-    const FIXED: [&str; 11] = [
-        "q_eps1.svg",
-        "epsv_eps1.svg",
-        "bond_failure.svg",
-        "failure_map.svg",
-        "sigma12_eps12.svg",
-        "cycles.svg",
-        "p_q.svg",
-        "second_order_work.svg",
-        "sweep_q_eps1.svg",
-        "probe_envelope.svg",
-        "probe_w2.svg",
-    ];
-    FIXED.contains(&name) || (name.starts_with("cell_") && name.ends_with("deg.svg"))
-}
-
 /// The files `hbond probe` writes: `probe.csv` and its figures.
 const PROBE_FILES: [&str; 3] = [
     hbond_io::rows::ProbeRow::FILE,
@@ -278,36 +259,10 @@ const PROBE_FILES: [&str; 3] = [
 
 /// Make `dir` ready for a new run: refuse when it holds another run's
 /// results, unless `force`, which removes them (and their figures, and a
-/// probe's `probe.csv`) first.
+/// probe's `probe.csv`) first. The rule is `hbond_io::dir`'s, which
+/// Python's `Result.save` shares.
 fn prepare_dir(dir: &Path, force: bool) -> Result<(), Fail> {
-    let mut results = hbond_io::output::existing_results(dir);
-    if dir.join(PROBE_FILES[0]).exists() {
-        results.push(PROBE_FILES[0]);
-    }
-    let figures: Vec<String> = std::fs::read_dir(dir)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter_map(|e| e.file_name().into_string().ok())
-        .filter(|n| is_figure_name(n))
-        .collect();
-    if results.is_empty() && figures.is_empty() {
-        return Ok(());
-    }
-    if !force {
-        let mut found: Vec<&str> = results.clone();
-        found.extend(figures.iter().map(String::as_str).take(3));
-        return Err(Fail::new(format!(
-            "{} holds the results of another run ({}{}); give another directory with -o DIR, \
-             or --force to replace them",
-            dir.display(),
-            found.join(", "),
-            if figures.len() > 3 { ", ..." } else { "" }
-        )));
-    }
-    hbond_io::output::remove_files(dir, results)
-        .and_then(|()| hbond_io::output::remove_files(dir, figures.iter().map(String::as_str)))
-        .map_err(|e| Fail::new(e.to_string()))
+    hbond_io::dir::prepare(dir, force, "--force").map_err(|e| Fail::new(e.to_string()))
 }
 
 /// The estimated cost of a run: wall time [s] and output size [bytes].
