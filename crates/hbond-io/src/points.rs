@@ -66,7 +66,7 @@ pub fn check_size(n: usize, cells: usize, limit: Option<usize>) -> Result<(), Hb
     let refuse = |reason: String| Err(HbondError::invalid("n", n, reason));
     let Some(need) = points_bytes(n, cells).filter(|&b| b <= isize::MAX as usize) else {
         return refuse(format!(
-            "{n} material points of {cells} cells each are too many to address"
+            "{n} material points of {cells} cells each: too many points to address"
         ));
     };
     if let Some(limit) = limit.filter(|&l| need > l) {
