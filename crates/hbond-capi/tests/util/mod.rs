@@ -20,21 +20,25 @@ pub fn profile_dir() -> PathBuf {
 }
 
 /// `libhbond_capi.a`, built by cargo beside this test binary (the library
-/// target is compiled with all its crate types for the tests).
+/// target is compiled with all its crate types for the tests). Of the copy
+/// in `deps/` and the one `cargo build` puts in the profile directory, the
+/// newer: an earlier `cargo build` leaves a stale one there.
 pub fn staticlib() -> PathBuf {
     let dir = profile_dir();
-    for candidate in [
-        dir.join("libhbond_capi.a"),
+    let modified = |p: &PathBuf| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    [
         dir.join("deps/libhbond_capi.a"),
-    ] {
-        if candidate.exists() {
-            return candidate;
-        }
-    }
-    panic!(
-        "libhbond_capi.a not found in {} (cargo builds it with the tests of hbond-capi)",
-        dir.display()
-    );
+        dir.join("libhbond_capi.a"),
+    ]
+    .into_iter()
+    .filter(|p| p.exists())
+    .max_by_key(modified)
+    .unwrap_or_else(|| {
+        panic!(
+            "libhbond_capi.a not found in {} (cargo builds it with the tests of hbond-capi)",
+            dir.display()
+        )
+    })
 }
 
 /// A fresh directory under the profile directory for one test's files.
@@ -102,6 +106,10 @@ pub fn compile_c(name: &str, dir: &Path, flags: &[&str], link: Link) -> PathBuf 
                     .to_string();
                 vec![
                     format!("-L{lib}"),
+                    // DT_RPATH, searched before LD_LIBRARY_PATH (which cargo
+                    // sets to the profile directory, where an earlier
+                    // `cargo build` may have left an older library).
+                    "-Wl,--disable-new-dtags".into(),
                     format!("-Wl,-rpath,{lib}"),
                     "-lhbond_capi".into(),
                 ]
