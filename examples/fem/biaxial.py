@@ -136,7 +136,6 @@ class Biaxial:
         self.nx, self.ny, self.width, self.height = nx, ny, width, height
         self.pressure = pressure
         self.tol, self.max_iterations, self.max_cuts = tol, max_iterations, max_cuts
-        self.accepted = 0  # unbalanced iterates committed in cascades
         self.bisections = bisections  # to locate a jump between two iterates
         # Relaxations allowed per load step (None: as many as the cascade
         # needs, up to 256, so that every step ends balanced). With a budget,
@@ -454,7 +453,6 @@ class Biaxial:
                     # displacement balances at once. Commit the best iterate,
                     # unbalanced, and solve again (a relaxation).
                     relaxations += 1
-                    self.accepted += 1
                     if relaxations > 256:
                         raise NotConverged(f"a cascade of more than 256 relaxations (platen at {self.delta:.6e})")
                     self.commit(self.first_events(dd, e.best[1]), dd)
@@ -758,6 +756,39 @@ def plot_response(path: pathlib.Path, rows: Sequence[StepResult], reference: Opt
     plt.close(fig)
 
 
+def balance_summary(rows: Sequence[StepResult], tol: float) -> str:
+    """What the load steps ``rows`` committed out of balance, in one line:
+    how many steps ended with a residual above ``tol`` (a relaxation budget
+    spent: their residual is in ``response.csv``), the largest residual at
+    the end of a step and its step, and the brittle cascades relaxed on the
+    way (every relaxation commits a state out of balance; without a budget,
+    the same step solves again and ends balanced)."""
+    if not rows:
+        return "no load step done"
+    n = len(rows)
+    worst = max(rows, key=lambda r: r.residual)
+    ended = sum(1 for r in rows if r.residual > tol)
+    relaxed = [r for r in rows if r.relaxations > 0]
+    commits = sum(r.relaxations for r in rows)
+    steps = f"{n} load step{'s' if n != 1 else ''}"
+    if ended == 0:
+        balance = f"{steps}, every one ended balanced (largest residual {worst.residual:.1e} at step {worst.step}, tolerance {tol:.0e})"
+    else:
+        balance = (
+            f"{steps}, {ended} of them ended out of balance (the relaxation budget spent): "
+            f"largest residual {worst.residual:.1e} at step {worst.step} against the tolerance {tol:.0e} "
+            f"(column residual of response.csv)"
+        )
+    if not relaxed:
+        return f"{balance}; no brittle cascade to relax"
+    many = len(relaxed) != 1
+    rebalanced = ", then balanced again within the step" if ended == 0 else ""
+    return (
+        f"{balance}; {len(relaxed)} step{'s' if many else ''} relaxed a brittle cascade, committing "
+        f"{commits} state{'s' if commits != 1 else ''} out of balance on the way{rebalanced}"
+    )
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--nx", type=int, default=10, help="elements across the width")
@@ -815,7 +846,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     figs = a.figures if a.figures is not None else sorted({a.steps // 2, 3 * a.steps // 4, a.steps})
     print(f"{spec.ne} elements × 4 Gauss points = {spec.n} material points × {a.directions} directions", flush=True)
     try:
-        spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
+        rows = spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
     except KeyboardInterrupt:
         print(f"interrupted: {a.out / 'response.csv'} keeps the steps done", file=sys.stderr)
         return 130
@@ -828,10 +859,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 f"horizontal, max/median {b['max_over_median']:.1f}, aspect {b['aspect']:.1f}, "
                 f"width {b['width_elements']:.1f} elements ({b['width']:.3f} m)"
             )
-    print(
-        f"done in {spec.wall_time:.1f} s, {spec.accepted} unbalanced commits in cascades, "
-        f"{spec.unbalanced} steps ended unbalanced (relaxation budget spent; column residual)"
-    )
+    print(f"done in {spec.wall_time:.1f} s: {balance_summary(rows, spec.tol)}")
     return 0
 
 

@@ -165,3 +165,38 @@ def test_issue26_item1_a_figure_before_the_peak_and_a_crash_keep_the_steps_done(
     assert len(seen[3]) == 4 and seen[3][0].startswith("step,axial_strain")
     assert [line.split(",")[0] for line in (out / "response.csv").read_text().splitlines()[1:]] == ["1", "2", "3"]
     assert (out / "axial_stress.png").stat().st_size > 1000
+
+
+def test_issue26_15_the_final_message_says_what_was_committed_out_of_balance(tmp_path, capsys):
+    # The example ended "4 unbalanced commits in cascades, 0 steps ended
+    # unbalanced (relaxation budget spent ...)": the first count was of the
+    # intermediate commits of cascades (each balanced again within its
+    # step), the second of the steps that ended out of balance. The message
+    # now says which is which, and gives the largest residual and its step.
+    kw = dict(nx=2, ny=4, directions=12, consolidation_steps=CONSOLIDATION, imperfection=(0.05, 0.3, 0.9))
+    for budget in (None, 1):
+        spec = fem.Biaxial(**kw, relaxations=budget)
+        rows = spec.run(0.008, 16, progress=False)
+        msg = fem.balance_summary(rows, spec.tol)
+        relaxed = [r for r in rows if r.relaxations > 0]
+        ended = [r for r in rows if r.residual > spec.tol]
+        worst = max(rows, key=lambda r: r.residual)
+        assert relaxed, "a cascade to report"
+        assert len(ended) == spec.unbalanced
+        assert msg.startswith("16 load steps, "), msg
+        assert f"largest residual {worst.residual:.1e} at step {worst.step}" in msg, msg
+        commits = sum(r.relaxations for r in relaxed)
+        assert f"{len(relaxed)} step{'s' if len(relaxed) > 1 else ''} relaxed a brittle cascade, committing {commits} state" in msg, msg
+        if budget is None:
+            assert not ended and worst.residual <= spec.tol
+            assert "every one ended balanced" in msg and msg.endswith("then balanced again within the step"), msg
+        else:
+            assert ended
+            assert f"{len(ended)} of them ended out of balance (the relaxation budget spent)" in msg, msg
+            assert "then balanced again" not in msg, msg
+    # The example's last line is that message.
+    args = ["--nx", "2", "--ny", "4", "--directions", "12", "--strain", "0.008", "--steps", "16", "--figures", "--out", str(tmp_path)]
+    assert fem.main(args) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert last.startswith("done in ") and ": 16 load steps, every one ended balanced (largest residual" in last, last
+    assert "unbalanced commits" not in last, last
