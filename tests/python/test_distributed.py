@@ -57,6 +57,30 @@ def test_a_failing_run_on_the_cluster_is_a_row_and_the_others_go_on(client):
     assert_frames_equal(df, hbond.sweep(small(shear_steps=20), grid))
 
 
+def test_issue26_11_a_sweep_on_the_cluster_streams_its_rows_and_runs_and_resumes(client, tmp_path):
+    out = tmp_path / "sw"
+    seen = []
+
+    def stop(done, total):
+        seen.append(len(read_sweep_csv(out / "sweep.csv")))
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        hbond.sweep(small(), GRID, client=client, keep="result", out=out, progress=stop)
+    assert seen == [1, 2], "the client writes each row as its run comes back"
+    kept = read_sweep_csv(out / "sweep.csv")
+    assert len(kept) == 2 and all((out / r["dir"] / "history.csv").is_file() for r in kept)
+    calls = []
+    df = hbond.sweep(small(), GRID, client=client, keep="result", out=out, resume=True,
+                     progress=lambda d, t: calls.append(d))
+    assert calls == [3, 4, 5, 6]
+    local = hbond.sweep(small(), GRID, keep="result")
+    assert_frames_equal(df, local)
+    for a, b in zip(df["result"], local["result"]):
+        assert a.history["q"].tobytes() == b.history["q"].tobytes()
+
+
 def test_a_worker_killed_mid_sweep_changes_nothing():
     # Runs of some tens of milliseconds, so that the sweep is still going
     # when the first rows are in.

@@ -8,7 +8,9 @@ calibration of a noisy curve.
 import copy
 import csv
 import math
+import signal
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -275,3 +277,176 @@ def test_the_default_ensemble_key_is_the_bond_seed():
         # Until the bonds have a strength scatter, the key is refused by name.
         with pytest.raises(hbond.HbondError, match=r"`material\.bond\.seed`"):
             hbond.ensemble(s, [1, 2, 3])
+
+
+# -- an output directory: rows streamed as the runs finish, resumed ---------
+
+#: The grid of the sweeps written to a directory, given as text as on the
+#: command line, so that the runs' directories are named as `hbond sweep`
+#: names them.
+TEXT_GRID = {"material.bond.strength.shear": ["6e5", "8e5"], "fabric.opening_angle_deg": ["45", "47", "50"]}
+
+
+def stop_after(n):
+    """A progress callback that interrupts the sweep as its `n`-th run finishes, as Ctrl-C would."""
+    def progress(done, total):
+        if done == n:
+            raise KeyboardInterrupt
+    return progress
+
+
+def test_issue26_11_rows_are_in_sweep_csv_as_the_runs_finish(tmp_path):
+    out = tmp_path / "sw"
+    seen = []
+
+    def progress(done, total):
+        seen.append((done, len(read_sweep_csv(out / "sweep.csv"))))
+
+    df = hbond.sweep(small(shear_steps=30), GRID, out=out, progress=progress)
+    assert seen == [(i, i) for i in range(1, 7)], "each row is in the file when its run is counted"
+    rows = read_sweep_csv(out / "sweep.csv")
+    assert [int(r["run"]) for r in rows] == list(range(6)), "rewritten in run order at the end"
+    assert_cli_rows_equal(rows, df, list(GRID))
+    assert [float(r["wall_time_s"]) for r in rows] == df["wall_time_s"].tolist()
+    assert (out / "sweep.yaml").is_file()
+    assert not [p for p in out.iterdir() if p.is_dir()], "no run directory without keep='result'"
+
+
+def test_issue26_11_an_interrupted_sweep_resumes_running_only_the_missing_runs(tmp_path):
+    s = small(shear_steps=40)
+    whole = hbond.sweep(s, GRID)
+    out = tmp_path / "sw"
+    with pytest.raises(KeyboardInterrupt):
+        hbond.sweep(s, GRID, out=out, progress=stop_after(2))
+    kept = read_sweep_csv(out / "sweep.csv")
+    assert len(kept) == 2, "the rows of the two runs that finished"
+
+    calls = []
+    df = hbond.sweep(s, GRID, out=out, resume=True, progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(3, 6), (4, 6), (5, 6), (6, 6)], "only the 4 missing runs ran"
+    assert_frames_equal(df, whole)
+    for r in kept:
+        # A kept row is the one written, not a run made again.
+        assert float(r["wall_time_s"]) == df["wall_time_s"][int(r["run"])]
+    rows = read_sweep_csv(out / "sweep.csv")
+    assert [int(r["run"]) for r in rows] == list(range(6))
+    assert_cli_rows_equal(rows, df, list(GRID))
+
+    # Resumed again, a finished sweep runs nothing and gives the same frame.
+    calls.clear()
+    again = hbond.sweep(s, GRID, out=out, resume=True, progress=lambda d, t: calls.append((d, t)))
+    assert calls == []
+    assert_frames_equal(again, whole)
+    assert again["wall_time_s"].tolist() == df["wall_time_s"].tolist()
+
+
+def test_issue26_11_a_killed_sweep_keeps_its_runs_and_resumes_with_their_results(tmp_path):
+    s = small(shear_steps=40)
+    path = tmp_path / "small.yaml"
+    path.write_text(hbond.Scene(s).to_yaml())
+    out = tmp_path / "sw"
+    # The process is killed (SIGKILL: nothing cleaned up) as its third run is counted.
+    script = (
+        "import os, signal, sys, hbond\n"
+        "def die(done, total):\n"
+        "    if done == 3:\n"
+        "        os.kill(os.getpid(), signal.SIGKILL)\n"
+        f"hbond.sweep(sys.argv[1], {TEXT_GRID!r}, out=sys.argv[2], keep='result', progress=die)\n"
+    )
+    p = subprocess.run([sys.executable, "-c", script, str(path), str(out)], timeout=300)
+    assert p.returncode == -signal.SIGKILL
+    kept = read_sweep_csv(out / "sweep.csv")
+    assert len(kept) == 3
+    for r in kept:
+        assert (out / r["dir"] / "history.csv").is_file() and (out / r["dir"] / "summary.json").is_file()
+
+    calls = []
+    df = hbond.sweep(path, TEXT_GRID, out=out, keep="result", resume=True,
+                     progress=lambda d, t: calls.append(d))
+    assert calls == [4, 5, 6]
+    whole = hbond.sweep(path, TEXT_GRID, keep="result")
+    assert_frames_equal(df, whole)
+    for a, b in zip(df["result"], whole["result"]):
+        for table in ("history", "failures", "cells"):
+            ta, tb = getattr(a, table), getattr(b, table)
+            assert list(ta) == list(tb)
+            for c in ta:
+                if ta[c].dtype == object:
+                    assert ta[c].tolist() == tb[c].tolist(), (table, c)
+                else:
+                    assert ta[c].tobytes() == tb[c].tobytes(), (table, c)
+        assert a.scene.to_yaml() == b.scene.to_yaml()
+        assert a.summary["peak"] == b.summary["peak"] and a.summary["failures"] == b.summary["failures"]
+
+
+def test_issue26_11_the_directory_is_that_of_the_cli_sweep_and_python_resumes_a_cli_sweep(cli, tmp_path):
+    s = small(shear_steps=30)
+    path = tmp_path / "small.yaml"
+    path.write_text(hbond.Scene(s).to_yaml())
+    cli_grid = [f"--set={k}={','.join(v)}" for k, v in TEXT_GRID.items()]
+    subprocess.run([str(cli), "sweep", str(path), "-o", str(tmp_path / "c"), "--quiet", *cli_grid],
+                   check=True, timeout=300)
+    df = hbond.sweep(path, TEXT_GRID, out=tmp_path / "p", keep="result")
+    c, p = tmp_path / "c", tmp_path / "p"
+    assert sorted(x.name for x in c.iterdir()) == sorted(x.name for x in p.iterdir())
+    assert (c / "sweep.yaml").read_text() == (p / "sweep.yaml").read_text()
+    for r in read_sweep_csv(p / "sweep.csv"):
+        name = r["dir"]
+        for f in ("history.csv", "failures.csv", "scene.yaml"):
+            assert (c / name / f).read_bytes() == (p / name / f).read_bytes(), (name, f)
+
+    # The CLI's sweep, cut to its first two rows as if killed, resumes in Python.
+    lines = (c / "sweep.csv").read_text().splitlines(keepends=True)
+    (c / "sweep.csv").write_text("".join(lines[:3]))
+    calls = []
+    again = hbond.sweep(path, TEXT_GRID, out=c, keep="result", resume=True, progress=lambda d, t: calls.append(d))
+    assert calls == [3, 4, 5, 6]
+    assert_frames_equal(again, df)
+
+
+def test_issue26_11_an_existing_sweep_is_refused_without_force_or_resume(tmp_path):
+    s = small(shear_steps=20)
+    out = tmp_path / "sw"
+    hbond.sweep(s, GRID, out=out, keep="result")
+    before = (out / "sweep.csv").read_bytes()
+    with pytest.raises(hbond.HbondError, match=r"sw holds a sweep \(sweep\.csv, sweep\.yaml, 000_.*resume=True.*force=True"):
+        hbond.sweep(s, GRID, out=out)
+    assert (out / "sweep.csv").read_bytes() == before, "nothing touched"
+    with pytest.raises(hbond.HbondError, match=r"force=True and resume=True: give one"):
+        hbond.sweep(s, GRID, out=out, force=True, resume=True)
+
+    mine = out / "notes.txt"
+    mine.write_text("mine")
+    df = hbond.sweep(s, {"fabric.opening_angle_deg": [46]}, out=out, force=True)
+    assert len(read_sweep_csv(out / "sweep.csv")) == 1 and len(df) == 1
+    assert mine.read_text() == "mine", "force removes the sweep's files and no other"
+    assert not [p for p in out.iterdir() if p.is_dir()], "the old runs' directories are gone"
+
+    run = tmp_path / "run"
+    hbond.run(s).save(run)
+    with pytest.raises(hbond.HbondError, match=r"run holds the results of another run \(history\.csv"):
+        hbond.sweep(s, GRID, out=run)
+
+    afile = tmp_path / "a-file"
+    afile.write_text("x")
+    with pytest.raises(hbond.HbondError, match=r"out: .*a-file is a file, not a directory"):
+        hbond.sweep(s, GRID, out=afile)
+    with pytest.raises(hbond.HbondError, match=r"out: .*a-file is a file, not a directory"):
+        hbond.sweep(s, GRID, out=afile, resume=True)
+
+
+def test_issue26_11_resume_refuses_another_grid_or_scene_naming_what_differs(tmp_path):
+    s = small(shear_steps=20)
+    out = tmp_path / "sw"
+    hbond.sweep(s, GRID, out=out)
+    before = (out / "sweep.csv").read_bytes()
+    other = dict(GRID, **{"fabric.opening_angle_deg": [45, 48]})
+    with pytest.raises(hbond.HbondError, match=r"cannot resume the sweep in .*sw: `fabric\.opening_angle_deg`: "
+                                               r"the values are 45, 47, 50 there, 45, 48 now"):
+        hbond.sweep(s, other, out=out, resume=True)
+    with pytest.raises(hbond.HbondError, match=r"the swept keys are `material\.bond\.strength\.shear`, "
+                                               r"`fabric\.opening_angle_deg` there, `fabric\.opening_angle_deg` now"):
+        hbond.sweep(s, {"fabric.opening_angle_deg": [45, 47, 50]}, out=out, resume=True)
+    with pytest.raises(hbond.HbondError, match=r"the scene differs at `stages\[1\]\.steps`: 20 there, 21 now"):
+        hbond.sweep(small(shear_steps=21), GRID, out=out, resume=True)
+    assert (out / "sweep.csv").read_bytes() == before, "a refused resume touches nothing"

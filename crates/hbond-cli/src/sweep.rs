@@ -15,6 +15,8 @@
 //! Rows are appended to `sweep.csv`, flushed, as the runs finish (in the
 //! order they finish), so an interrupted or killed sweep keeps the rows of
 //! its finished runs; at the end the file is rewritten in run order.
+//! `sweep.yaml` records the axes and the base scene
+//! ([`hbond_io::sweep_dir`]), which a resumed sweep must match.
 
 pub use hbond_io::sweep::{
     parse_link, parse_set, Axis, Combination, Sweep, SweepCsv, SweepError, SweepRow, SweepStatus,
@@ -24,6 +26,7 @@ pub use hbond_io::sweep::{
 use hbond_io::output::OutputError;
 use hbond_io::run::RunOptions;
 use hbond_io::scene::Scene;
+use hbond_io::sweep_dir::{SweepSpec, CSV_FILE, SPEC_FILE};
 use rayon::prelude::*;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -84,10 +87,11 @@ pub fn run_sweep(
         path: opts.dir.clone(),
         source,
     })?;
-    let csv = Mutex::new(SweepCsv::create(
-        &opts.dir.join("sweep.csv"),
-        &sweep.keys(),
-    )?);
+    // What was swept, so that `hbond.sweep(..., resume=True)` can check it.
+    let base =
+        hbond_io::scene::from_str_with(text, fixed).map_err(|e| SweepError::Axis(e.to_string()))?;
+    SweepSpec::new(&base, sweep).write(&opts.dir.join(SPEC_FILE))?;
+    let csv = Mutex::new(SweepCsv::create(&opts.dir.join(CSV_FILE), &sweep.keys())?);
     let write_error: Mutex<Option<OutputError>> = Mutex::new(None);
     let one = |(combo, scene): (&Combination, &Scene)| -> Option<SweepRow> {
         if interrupted(&opts.interrupt) {

@@ -21,7 +21,8 @@
 //! - [`probe`]: running a scene up to a stage and a step, probing the
 //!   response there and writing `probe.csv` (`hbond probe`);
 //! - [`sweep`]: parameter sweeps (crossed and linked values, validated up
-//!   front, `sweep.csv` streamed), shared by `hbond sweep` and `hbond.sweep`.
+//!   front, `sweep.csv` streamed), shared by `hbond sweep` and `hbond.sweep`;
+//!   [`sweep_dir`]: the directory of a sweep, refused, replaced or resumed.
 
 #![warn(missing_docs)]
 
@@ -34,3 +35,4 @@ pub mod run;
 pub mod scene;
 pub mod schema;
 pub mod sweep;
+pub mod sweep_dir;

@@ -44,6 +44,28 @@ pub enum SweepError {
     /// The sweep directory or `sweep.csv` could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// A file of a sweep directory (`sweep.csv`, `sweep.yaml`, a run's
+    /// files) could not be read back.
+    #[error("cannot read {}: {reason}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why, with the line when there is one.
+        reason: String,
+    },
+    /// The output directory of a sweep is not usable: it is a file, or it
+    /// holds a sweep or a run that was neither resumed nor replaced.
+    #[error("{0}")]
+    Dir(String),
+    /// A sweep asked to resume differs from the one in its directory (its
+    /// grid or its scene); the message names what differs.
+    #[error("cannot resume the sweep in {}: {what}", dir.display())]
+    Mismatch {
+        /// The sweep directory.
+        dir: PathBuf,
+        /// What differs, with both values.
+        what: String,
+    },
 }
 
 /// A combination whose scene is invalid.
@@ -76,7 +98,7 @@ fn render_invalid(invalid: &[Invalid], total: usize) -> String {
 }
 
 /// One axis of a sweep: one key, or a group of linked keys, and its points.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Axis {
     /// The dotted scene paths: one for `--set`, one or more for `--link`.
     pub keys: Vec<String>,
@@ -596,6 +618,86 @@ impl SweepRow {
         rec.extend(self.fields().iter().map(|(_, v)| v.text()));
         rec
     }
+
+    /// The row of a CSV record written by [`Self::record`]: `run,dir,label`,
+    /// the values of the swept keys (as many as the record has beyond the
+    /// other columns), then [`SWEEP_COLUMNS`]. Every float reads back to
+    /// the bits that were written; an empty float is `None`. The error names
+    /// the column and the value refused.
+    pub fn from_record<S: AsRef<str>>(record: &[S]) -> Result<SweepRow, String> {
+        let fixed = 3 + SWEEP_COLUMNS.len();
+        if record.len() < fixed {
+            return Err(format!(
+                "{} fields where a row has at least {fixed} (run, dir, label, the swept values, {})",
+                record.len(),
+                SWEEP_COLUMNS.join(", ")
+            ));
+        }
+        let text = |i: usize| record[i].as_ref();
+        let n = record.len() - fixed;
+        let int = |i: usize, name: &str| {
+            text(i)
+                .parse::<usize>()
+                .map_err(|_| format!("`{name}`: `{}` is not a whole number", text(i)))
+        };
+        let float = |i: usize, name: &str| -> Result<Option<f64>, String> {
+            match text(i) {
+                "" => Ok(None),
+                t => t
+                    .parse::<f64>()
+                    .map(Some)
+                    .map_err(|_| format!("`{name}`: `{t}` is not a number")),
+            }
+        };
+        let at = |name: &str| 3 + n + SWEEP_COLUMNS.iter().position(|c| *c == name).unwrap_or(0);
+        let status = match text(at("status")) {
+            "completed" => SweepStatus::Completed,
+            "failed" => SweepStatus::Failed,
+            "interrupted" => SweepStatus::Interrupted,
+            "invalid" => SweepStatus::Invalid,
+            other => {
+                return Err(format!(
+                    "`status`: `{other}` is not one of completed, failed, interrupted, invalid"
+                ))
+            }
+        };
+        let failures = [
+            int(at("failed_compression"), "failed_compression")?,
+            int(at("failed_traction"), "failed_traction")?,
+            int(at("failed_shear"), "failed_shear")?,
+        ];
+        let total = int(at("failures_total"), "failures_total")?;
+        if total != failures.iter().sum::<usize>() {
+            return Err(format!(
+                "`failures_total`: {total} is not the sum of the failures by mode ({})",
+                failures.iter().sum::<usize>()
+            ));
+        }
+        Ok(SweepRow {
+            combination: Combination {
+                run: int(0, "run")?,
+                dir: text(1).to_string(),
+                label: text(2).to_string(),
+                values: (3..3 + n).map(|i| text(i).to_string()).collect(),
+            },
+            status,
+            peak_q: float(at("peak_q"), "peak_q")?,
+            peak_eps11: float(at("peak_eps11"), "peak_eps11")?,
+            peak_eps11_stage: float(at("peak_eps11_stage"), "peak_eps11_stage")?,
+            final_q: float(at("final_q"), "final_q")?,
+            final_eps11: float(at("final_eps11"), "final_eps11")?,
+            final_eps_v: float(at("final_eps_v"), "final_eps_v")?,
+            final_bond_failure_ratio: float(
+                at("final_bond_failure_ratio"),
+                "final_bond_failure_ratio",
+            )?,
+            failures,
+            steps: int(at("steps"), "steps")?,
+            wall_time_s: float(at("wall_time_s"), "wall_time_s")?
+                .ok_or_else(|| "`wall_time_s`: empty".to_string())?,
+            message: text(at("message")).to_string(),
+        })
+    }
 }
 
 /// Run one combination's resolved `scene` with `opts` (a directory to
@@ -661,6 +763,30 @@ impl SweepCsv {
         })
     }
 
+    /// Go on with `sweep.csv` at `path`: rewrite it with its header and
+    /// `rows` (in run order; written beside it and renamed over it), then
+    /// append to it, as [`SweepCsv::create`] would have.
+    pub fn reopen(
+        path: &Path,
+        keys: &[String],
+        rows: &[SweepRow],
+    ) -> Result<SweepCsv, OutputError> {
+        let mut sorted: Vec<&SweepRow> = rows.iter().collect();
+        sorted.sort_by_key(|r| r.combination.run);
+        let tmp = path.with_extension("csv.partial");
+        write_csv(&tmp, keys, sorted.iter().copied())?;
+        std::fs::rename(&tmp, path).map_err(io_err(path))?;
+        let f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(io_err(path))?;
+        Ok(SweepCsv {
+            path: path.to_path_buf(),
+            keys: keys.to_vec(),
+            writer: csv::Writer::from_writer(f),
+        })
+    }
+
     /// The file's path.
     pub fn path(&self) -> &Path {
         &self.path
@@ -685,6 +811,59 @@ impl SweepCsv {
         write_csv(&tmp, &keys, sorted.iter().copied())?;
         std::fs::rename(&tmp, &path).map_err(io_err(&path))
     }
+}
+
+/// Read `sweep.csv` back: its swept keys (the columns between `label` and
+/// `status`) and its rows, in the file's order. A last line without its
+/// newline is the row a killed sweep was writing, and is left out; any
+/// other malformed line is an error naming it.
+pub fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<SweepRow>), SweepError> {
+    let bad = |reason: String| SweepError::Read {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
+    let torn = !bytes.is_empty() && !bytes.ends_with(b"\n");
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_reader(bytes.as_slice());
+    let head: Vec<String> = reader
+        .headers()
+        .map_err(|e| bad(e.to_string()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    let fixed = 3 + SWEEP_COLUMNS.len();
+    if head.len() < fixed
+        || head[..3] != ["run", "dir", "label"]
+        || head[head.len() - SWEEP_COLUMNS.len()..] != SWEEP_COLUMNS
+    {
+        return Err(bad(format!(
+            "its header `{}` is not that of a sweep (run,dir,label, the swept keys, {})",
+            head.join(","),
+            SWEEP_COLUMNS.join(",")
+        )));
+    }
+    let keys = head[3..head.len() - SWEEP_COLUMNS.len()].to_vec();
+    let records: Vec<csv::StringRecord> = reader
+        .records()
+        .collect::<Result<_, _>>()
+        .map_err(|e| bad(e.to_string()))?;
+    let whole = records.len() - usize::from(torn && !records.is_empty());
+    let mut rows = Vec::with_capacity(whole);
+    for rec in &records[..whole] {
+        let line = rec.position().map_or(0, |p| p.line());
+        let fields: Vec<&str> = rec.iter().collect();
+        if fields.len() != head.len() {
+            return Err(bad(format!(
+                "line {line} has {} fields, the header {}",
+                fields.len(),
+                head.len()
+            )));
+        }
+        rows.push(SweepRow::from_record(&fields).map_err(|e| bad(format!("line {line}: {e}")))?);
+    }
+    Ok((keys, rows))
 }
 
 /// Write a whole `sweep.csv`: the header, then `rows` in the order given.

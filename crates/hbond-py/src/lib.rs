@@ -56,6 +56,9 @@ fn _hbond(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::_sweep_plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::_sweep_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::_sweep_columns, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_out, m)?)?;
+    m.add_class::<sweep::PySweepRow>()?;
+    m.add_class::<sweep::PySweepOut>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

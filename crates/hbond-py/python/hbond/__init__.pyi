@@ -400,10 +400,19 @@ def sweep(
     client: Any = None,
     keep: Literal["summary", "result"] = "summary",
     progress: _Progress = False,
+    out: Union[str, "os.PathLike[str]", None] = None,
+    force: bool = False,
+    resume: bool = False,
 ) -> Any:
     """Run ``scene`` for every combination of ``grid`` (dotted paths to lists
     of values; a tuple of paths is linked) on local threads or as tasks of a
-    ``dask.distributed.Client``; a pandas DataFrame, one row per run."""
+    ``dask.distributed.Client``; a pandas DataFrame, one row per run.
+
+    ``out=DIR`` writes ``DIR/sweep.csv`` as ``hbond sweep -o DIR`` does, each
+    row flushed as its run finishes (with each run's directory when
+    ``keep="result"``); an existing sweep there is refused unless
+    ``resume=True`` (the same grid and scene: only the missing runs run) or
+    ``force=True`` (replaced)."""
     ...
 
 @dataclass

@@ -18,6 +18,7 @@ dask, distributed, pandas and scipy.
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import importlib
 import itertools
@@ -50,7 +51,9 @@ def _need(module: str, what: str) -> Any:
         ) from e
 
 
-_Outcome = Tuple[Dict[str, Any], Optional[Result]]
+#: A run's outcome: its row (``row[column]``; a row of ``sweep.csv``) and
+#: its :class:`hbond.Result` when kept.
+_Outcome = Tuple[Any, Optional[Result]]
 
 
 def _task(scene: Scene, combination: Tuple[int, str, str, List[str]], keep: bool) -> _Outcome:
@@ -66,15 +69,16 @@ def _batch(items: List[Tuple[Tuple[int, str, str, List[str]], Scene]], keep: boo
 class _Progress:
     """Reports ``done/total`` runs: a callable, or a line on standard error."""
 
-    def __init__(self, progress: Progress, total: int, what: str) -> None:
+    def __init__(self, progress: Progress, total: int, what: str, done: int = 0) -> None:
         self.call = progress if callable(progress) else None
         self.show = progress is True
         self.total, self.what = total, what
-        self.done = self.bad = 0
+        # `done` runs finished before (a resumed sweep): counted, not timed.
+        self.done, self.bad, self.before = done, 0, done
         self.t0 = self.last = time.perf_counter()
         self.tty = self.show and sys.stderr.isatty()
 
-    def tick(self, row: Dict[str, Any]) -> None:
+    def tick(self, row: Any) -> None:
         self.done += 1
         self.bad += row["status"] != "completed"
         if self.call is not None:
@@ -86,7 +90,7 @@ class _Progress:
             return
         self.last = now
         el = now - self.t0
-        left = el * (self.total - self.done) / self.done
+        left = el * (self.total - self.done) / max(1, self.done - self.before)
         line = (f"{self.what}: {self.done}/{self.total} runs ({self.bad} did not complete), "
                 f"{el:.1f} s, about {left:.0f} s left")
         end = "\n" if not self.tty or self.done == self.total else ""
@@ -121,9 +125,13 @@ class _Runner:
             self.own = concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 1)
         return self.own
 
-    def run(self, planned: Sequence[Tuple[Any, ...]], keep: bool, progress: Optional[_Progress] = None
-            ) -> List[Tuple[Dict[str, Any], Optional[Result]]]:
-        """Run every planned combination; the outcomes in their order."""
+    def run(self, planned: Sequence[Tuple[Any, ...]], keep: bool, progress: Optional[_Progress] = None,
+            finished: Optional[Callable[[_Outcome], None]] = None) -> List[_Outcome]:
+        """Run every planned combination; the outcomes in their order.
+
+        ``finished(outcome)`` is called as each run finishes, in the order
+        they finish, before ``progress`` counts it.
+        """
         out: List[Any] = [None] * len(planned)
         args = [((run, d, label, list(values)), scene) for run, d, label, values, scene in planned]
         self.runs += len(args)
@@ -144,6 +152,8 @@ class _Runner:
                 for fut, values in dd.as_completed(futures, with_results=True):
                     for j, value in enumerate(values):
                         out[index[fut.key] + j] = value
+                        if finished is not None:
+                            finished(value)
                         if progress is not None:
                             progress.tick(value[0])
             finally:
@@ -156,6 +166,8 @@ class _Runner:
             for fut in concurrent.futures.as_completed(jobs):
                 i = jobs[fut]
                 out[i] = fut.result()
+                if finished is not None:
+                    finished(out[i])
                 if progress is not None:
                     progress.tick(out[i][0])
         except BaseException:
@@ -203,7 +215,7 @@ def _axes(grid: Any) -> Tuple[List[Tuple[List[str], List[List[Any]]]], List[List
 
 
 def _frame(pd: Any, keys: List[str], python_points: List[List[List[Any]]],
-           outcomes: List[Tuple[Dict[str, Any], Optional[Result]]], keep: bool) -> Any:
+           outcomes: List[_Outcome], keep: bool) -> Any:
     """The DataFrame of a sweep: ``run``, ``label``, the parameters, the row, ``result``."""
     records = []
     for combo, (row, result) in zip(itertools.product(*python_points), outcomes):
@@ -218,7 +230,8 @@ def _frame(pd: Any, keys: List[str], python_points: List[List[List[Any]]],
 
 
 def sweep(scene: Any, grid: Mapping[Any, Any], client: Any = None, keep: str = "summary",
-          progress: Progress = False) -> Any:
+          progress: Progress = False, out: Union[str, "os.PathLike[str]", None] = None,
+          force: bool = False, resume: bool = False) -> Any:
     """Run ``scene`` for every combination of ``grid``; one DataFrame row per run.
 
     ``grid`` maps dotted scene paths (as ``hbond sweep --set``) to lists of
@@ -252,15 +265,52 @@ def sweep(scene: Any, grid: Mapping[Any, Any], client: Any = None, keep: str = "
     figure a run does not have is NaN). ``keep="result"`` adds a column
     ``result`` of :class:`hbond.Result`. ``progress=True`` prints the runs
     done on standard error; a callable gets ``(done, total)``.
+
+    ``out=DIR`` writes the sweep as ``hbond sweep -o DIR`` does, while it
+    runs: ``DIR/sweep.csv`` gets each run's row, flushed, as the run
+    finishes (in the order they finish; rewritten in run order at the
+    end), and ``DIR/sweep.yaml`` records the grid and the scene. With
+    ``keep="result"`` each run's files also go into its own directory
+    (``DIR/000_shear=...``, the files of ``hbond run``). An interrupted or
+    killed sweep keeps the rows of its finished runs: ``resume=True`` goes
+    on with it, running only the runs without a row (or whose row says
+    ``interrupted``), after checking that the grid and the scene are those
+    of ``DIR`` (an :class:`hbond.HbondError` names what differs); the
+    returned DataFrame is that of a sweep never stopped (the rows read back
+    are bit for bit those written; ``wall_time_s`` is each run's own). A
+    ``DIR`` that holds a sweep or a run is refused unless ``resume=True``
+    or ``force=True`` (which removes the files of that sweep and its runs,
+    and no other); ``resume=True`` on a new directory starts the sweep.
+    A sweep of ``hbond sweep`` resumes the same way when the grid gives
+    its values as the same text (``["6e5", "8e5"]``, as on the command
+    line), since they name its runs.
     """
     pd = _need("pandas", "sweep")
     if keep not in ("summary", "result"):
         raise HbondError(f"keep: `{keep}` is not one of `summary`, `result`")
     axes, python_points = _axes(grid)
     keys, planned = _hbond._sweep_plan(scene, axes)
-    with _Runner(client) as runner:
-        outcomes = runner.run(planned, keep == "result", _Progress(progress, len(planned), "hbond.sweep"))
-    return _frame(pd, keys, python_points, outcomes, keep == "result")
+    kept = keep == "result"
+    sink = None if out is None else _hbond._sweep_out(os.fspath(out), scene, axes, kept, force, resume)
+    done: Dict[int, _Outcome] = {}
+    if sink is not None:
+        done = {row["run"]: (row, result) for row, result in sink.done([p[4] for p in planned])}
+    todo = [p for p in planned if p[0] not in done]
+    finished = None if sink is None else (lambda o: sink.append(o[0], o[1]))
+    try:
+        with _Runner(client) as runner:
+            ran = runner.run(todo, kept, _Progress(progress, len(planned), "hbond.sweep", len(done)), finished)
+    except BaseException:
+        if sink is not None:
+            # In run order, as `hbond sweep` leaves it when interrupted.
+            with contextlib.suppress(HbondError):
+                sink.finish()
+        raise
+    if sink is not None:
+        sink.finish()
+    done.update((p[0], o) for p, o in zip(todo, ran))
+    outcomes = [done[p[0]] for p in planned]
+    return _frame(pd, keys, python_points, outcomes, kept)
 
 
 # -- curves ---------------------------------------------------------------
