@@ -63,6 +63,9 @@ enum Command {
         /// Ctrl-C, so that `hbond resume DIR` can continue the run if it is stopped.
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
         checkpoint_every: Option<u64>,
+        /// Run even when the output is estimated above 1 GB (without it, such a run is refused).
+        #[arg(long)]
+        yes: bool,
     },
     /// Continue an interrupted run from the checkpoint in its directory (see `run
     /// --checkpoint-every`): its files become those of a run never stopped.
@@ -121,6 +124,10 @@ enum Command {
         /// Overlay the q–ε1 curves of the runs at the end.
         #[arg(long)]
         plot: bool,
+        /// Run even when the output of all runs is estimated above 1 GB (without it, such a
+        /// sweep is refused).
+        #[arg(long)]
+        yes: bool,
     },
     /// Probe a scene's state: run it up to a stage (and a step of it), impose small strain or
     /// stress increments in every direction of the (11, 22) plane, each from a copy of that
@@ -209,8 +216,84 @@ fn scene_text(path: Option<&PathBuf>) -> Result<(String, String), Fail> {
 }
 
 fn load(path: Option<&PathBuf>, set: &[(String, String)]) -> Result<Scene, Fail> {
+    let flags: Vec<(String, String)> = set
+        .iter()
+        .map(|(k, v)| (k.clone(), format!("--set {k}={v}")))
+        .collect();
+    refuse_repeats(
+        &flags,
+        "several values are a sweep: `hbond sweep --set KEY=V1,V2,...`",
+    )?;
     let (text, origin) = scene_text(path)?;
     scene::from_str_with(&text, set).map_err(|e| Fail::new(format!("{origin}: {e}")))
+}
+
+/// Refuse two flags that set the same scene value (`stages[1].steps` and
+/// `stages.1.steps` are one), which would otherwise keep the last
+/// silently. `flags` holds each key and the text of its flag.
+fn refuse_repeats(flags: &[(String, String)], hint: &str) -> Result<(), Fail> {
+    for (i, (k, flag)) in flags.iter().enumerate() {
+        let key = scene::canonical_path(k);
+        if let Some((_, first)) = flags[..i]
+            .iter()
+            .find(|(k0, _)| scene::canonical_path(k0) == key)
+        {
+            return Err(Fail::new(format!(
+                "`{key}` is set twice, by `{first}` and by `{flag}`; give it once ({hint})"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The estimated output above which `hbond run` and `hbond sweep` refuse
+/// to start without `--yes` [bytes]. A long run under it only says so.
+const OUTPUT_LIMIT: f64 = 1e9;
+
+/// Refuse a run or sweep (`what`) estimated to write more than
+/// [`OUTPUT_LIMIT`] unless `yes`: the message gives the estimate, the
+/// limit and the ways on (`--set output.every=N` with the `N` that brings
+/// it under the limit, fewer steps or tracked orientations, `--yes`).
+fn refuse_large(
+    what: &str,
+    (time, bytes): (f64, f64),
+    every: usize,
+    detail: &str,
+    yes: bool,
+) -> Result<(), Fail> {
+    if yes || bytes <= OUTPUT_LIMIT {
+        return Ok(());
+    }
+    let n = (every as f64 * bytes / OUTPUT_LIMIT).ceil() as u64;
+    Err(Fail::new(format!(
+        "{what} would write about {} of output ({detail}; about {} of computing), over the limit \
+         of {} for a start without --yes. Write fewer history rows (--set output.every={n}: a row \
+         every {n} steps), run fewer steps, or track fewer orientations \
+         (output.track_orientations_deg: each adds a cells.csv row to every history row); \
+         or give --yes to run it as it is",
+        size(bytes),
+        duration(time),
+        size(OUTPUT_LIMIT),
+    )))
+}
+
+/// How a scene's estimate is made up: its steps, directions, row period
+/// and tracked orientations.
+fn estimate_detail(scene: &Scene) -> String {
+    let steps: usize = scene.stages.iter().map(|s| s.steps()).sum();
+    let every = match scene.output.every {
+        1 => "every step".to_string(),
+        n => format!("every {n} steps"),
+    };
+    let tracked = match scene.output.track_orientations_deg.len() {
+        0 => String::new(),
+        1 => ", 1 tracked orientation".to_string(),
+        n => format!(", {n} tracked orientations"),
+    };
+    format!(
+        "{steps} steps at {} directions, a history row {every}{tracked}",
+        scene.fabric.directions
+    )
 }
 
 /// A Ctrl-C flag: the first Ctrl-C sets it (the run stops after its current
@@ -430,8 +513,16 @@ fn cmd_run(
     with_plot: bool,
     force: bool,
     checkpoint_every: Option<u64>,
+    yes: bool,
 ) -> Result<(), Fail> {
     let mut scene = load(path.as_ref(), &set)?;
+    refuse_large(
+        "this run",
+        estimate(&scene),
+        scene.output.every,
+        &estimate_detail(&scene),
+        yes,
+    )?;
     let dir = output.unwrap_or_else(|| scene.output_dir());
     // The saved scene.yaml names the directory its results are in.
     scene.output.dir = Some(dir.clone());
@@ -453,6 +544,11 @@ fn cmd_resume(dir: PathBuf, quiet: bool, with_plot: bool, every: Option<u64>) ->
     })?;
     let scene = scene::from_str(&text)
         .map_err(|e| Fail::new(format!("{}: {e}", dir.join("scene.yaml").display())))?;
+    // Where it goes on from (a missing or damaged checkpoint is reported
+    // by the resume itself).
+    if let (false, Ok(at)) = (quiet, hbond_io::run::resume_from(&dir)) {
+        out(&resume_line(&at, &dir))?;
+    }
     let report = Report {
         quiet,
         plot: with_plot,
@@ -461,6 +557,36 @@ fn cmd_resume(dir: PathBuf, quiet: bool, with_plot: bool, every: Option<u64>) ->
     execute(&scene, &dir, &report, |opts| {
         hbond_io::run::resume_run(&dir, opts)
     })
+}
+
+/// `resuming DIR after step 600 of 1100: stage 2 `shear`, its step 500 of
+/// 1000, at ε1 = 0.0500 % from the start of the stage (0.1234 % total)`.
+fn resume_line(at: &hbond_io::run::ResumeFrom, dir: &Path) -> String {
+    let stage = if at.stage_done == 0 {
+        format!(
+            "at the start of stage {} `{}` ({} steps), at ε1 = {} % total",
+            at.stage_number,
+            at.stage,
+            at.stage_steps,
+            num(100.0 * at.eps11, 4)
+        )
+    } else {
+        format!(
+            "stage {} `{}`, its step {} of {}, at ε1 = {} % from the start of the stage ({} % total)",
+            at.stage_number,
+            at.stage,
+            at.stage_done,
+            at.stage_steps,
+            num(100.0 * at.eps11_stage, 4),
+            num(100.0 * at.eps11, 4)
+        )
+    };
+    format!(
+        "resuming {} after step {} of {}: {stage}\n",
+        dir.display(),
+        at.step,
+        at.total_steps
+    )
 }
 
 /// Run `go` (a new run or a resumed one) of `scene` into `dir`, with the
@@ -473,7 +599,7 @@ fn execute(
 ) -> Result<(), Fail> {
     let (quiet, with_plot, dir) = (report.quiet, report.plot, dir.to_path_buf());
     let (time, bytes) = estimate(scene);
-    if !quiet && (time > 600.0 || bytes > 1e9) {
+    if !quiet && (time > 600.0 || bytes > OUTPUT_LIMIT) {
         eprintln!(
             "hbond: this run is large: about {} of computing and {} of output \
              ({} steps at {} directions, a history row every {} steps); Ctrl-C stops it and keeps the results",
@@ -578,6 +704,7 @@ fn execute(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn cmd_sweep(
     path: Option<PathBuf>,
     set: Vec<Axis>,
@@ -586,11 +713,36 @@ fn cmd_sweep(
     jobs: usize,
     quiet: bool,
     with_plot: bool,
+    yes: bool,
 ) -> Result<(), Fail> {
     let (text, origin) = scene_text(path.as_ref())?;
+    // Each key once, whether fixed or swept, by --set or by --link.
+    let flags: Vec<(String, String)> = set
+        .iter()
+        .map(|a| ("--set", a))
+        .chain(link.iter().map(|a| ("--link", a)))
+        .flat_map(|(flag, a)| {
+            let values: Vec<String> = a.points.iter().map(|p| p.join(":")).collect();
+            let text = format!("{flag} {}={}", a.keys.join(","), values.join(","));
+            a.keys.iter().map(move |k| (k.clone(), text.clone()))
+        })
+        .collect();
+    refuse_repeats(&flags, "its values as one `--set KEY=V1,V2,...`")?;
     // An axis of a single point is a fixed override of each of its keys.
     let (fixed, axes): (Vec<Axis>, Vec<Axis>) =
         set.into_iter().chain(link).partition(|a| a.len() == 1);
+    if axes.is_empty() {
+        let given = if fixed.is_empty() {
+            "no --set or --link was given".to_string()
+        } else {
+            "every --set and --link given has one value, a fixed override".to_string()
+        };
+        return Err(Fail::new(format!(
+            "a sweep needs a swept key: give at least one `--set KEY=V1,V2,...` (or `--link \
+             K1,K2=V1,V2,...`) with two values or more; {given}. A single run is `hbond run`, \
+             which takes the same `--set KEY=VALUE`"
+        )));
+    }
     let fixed: Vec<(String, String)> = fixed
         .into_iter()
         .flat_map(|a| a.keys.into_iter().zip(a.points[0].clone()))
@@ -601,6 +753,32 @@ fn cmd_sweep(
     let dir =
         output.unwrap_or_else(|| PathBuf::from("hbond-out").join(format!("{}-sweep", base.name)));
     let runs = plan.len();
+    // The cost of every run together, before any starts.
+    let scenes = plan
+        .resolve(&text, &fixed)
+        .map_err(|e| Fail::new(format!("{origin}: {e}")))?;
+    let cost = scenes
+        .iter()
+        .map(estimate)
+        .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    refuse_large(
+        "this sweep",
+        cost,
+        base.output.every,
+        &format!(
+            "{runs} runs; the scene before its swept keys: {}",
+            estimate_detail(&base)
+        ),
+        yes,
+    )?;
+    if !quiet && (cost.0 > 600.0 || cost.1 > OUTPUT_LIMIT) {
+        eprintln!(
+            "hbond: this sweep is large: about {} of computing and {} of output in all ({runs} runs); \
+             Ctrl-C stops it and keeps the rows of the runs finished",
+            duration(cost.0),
+            size(cost.1)
+        );
+    }
     let interrupt = interrupt_flag();
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(runs as u64);
@@ -864,7 +1042,17 @@ fn main() -> ExitCode {
             plot,
             force,
             checkpoint_every,
-        } => cmd_run(scene, output, set, quiet, plot, force, checkpoint_every),
+            yes,
+        } => cmd_run(
+            scene,
+            output,
+            set,
+            quiet,
+            plot,
+            force,
+            checkpoint_every,
+            yes,
+        ),
         Command::Resume {
             dir,
             quiet,
@@ -886,7 +1074,8 @@ fn main() -> ExitCode {
             jobs,
             quiet,
             plot,
-        } => cmd_sweep(scene, set, link, output, jobs, quiet, plot),
+            yes,
+        } => cmd_sweep(scene, set, link, output, jobs, quiet, plot, yes),
         Command::Probe {
             scene,
             after,

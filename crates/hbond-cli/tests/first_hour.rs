@@ -273,13 +273,21 @@ fn absurd_run_sizes_are_refused_or_announced() {
     let out = s.run(&["validate", "huge.yaml"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("at most 100000000 steps per stage"));
-    // A large run says so before it starts (interrupted at once here).
+    // A run whose output is estimated above 1 GB is refused without
+    // --yes; with it, it says so before it starts (interrupted at once here).
     s.write(
         "large.yaml",
         "fabric: {directions: 3600}\nstages: [{type: isotropic, pressure: 1.0e5, steps: 50000000}]\n",
     );
+    let refused = s.run(&["run", "large.yaml", "-o", "out"]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(
+        text(&refused.stderr).contains("or give --yes"),
+        "{}",
+        text(&refused.stderr)
+    );
     let mut child = s
-        .cmd(&["run", "large.yaml", "-o", "out"])
+        .cmd(&["run", "large.yaml", "-o", "out", "--yes"])
         .stderr(std::process::Stdio::piped())
         .stdout(std::process::Stdio::null())
         .spawn()

@@ -481,3 +481,297 @@ fn issue26_item13_figures_match_the_readme_and_their_legends_hide_nothing() {
         }
     }
 }
+
+/// Item 15: `--set stages[1].type=proportional` pointed at a line and
+/// column of the built-in scene, which the user never saw (the stage's old
+/// key `lateral_stress`), instead of at the override that made it wrong.
+#[test]
+fn issue26_15_a_type_set_by_set_names_the_override_not_a_line() {
+    let s = Sandbox::new();
+    let file = s.ok(&["example", "paper-biaxial-bonded"]);
+    s.write("scene.yaml", &text(&file.stdout));
+    for scene in [None, Some("scene.yaml")] {
+        let mut args = vec!["validate"];
+        args.extend(scene);
+        args.extend(["--set", "stages[1].type=proportional"]);
+        let out = s.run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.contains("`stages[1].lateral_stress`"), "{err}");
+        assert!(
+            err.contains("(from `--set stages[1].type=proportional`"),
+            "{err}"
+        );
+        assert!(err.contains("cannot remove a key"), "{err}");
+        assert!(!err.contains("line "), "no location in a scene: {err}");
+    }
+    // A key of the file that no override touches keeps its line.
+    s.write(
+        "bad.yaml",
+        "stages:\n  - {type: isotropic, pressure: 1.0e5, steps: 10, lateral: 1}\n",
+    );
+    let out = s.run(&["validate", "bad.yaml", "--set", "stages[0].steps=20"]);
+    let err = text(&out.stderr);
+    assert!(err.contains("(line 2, column"), "{err}");
+    assert!(!err.contains("from `--set"), "{err}");
+}
+
+/// Item 15: `hbond resume` did not say which step it resumes from.
+#[test]
+fn issue26_15_resume_says_where_it_goes_on_from() {
+    use hbond_io::rows::HistoryRow;
+    let s = Sandbox::new();
+    s.write(
+        "s.yaml",
+        "name: resumed\nfabric: {directions: 360}\noutput: {every: 5}\nstages:\n\
+         \x20 - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 50}\n\
+         \x20 - {name: shear, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.1, steps: 30000}\n",
+    );
+    let mut child = s
+        .cmd(&[
+            "run",
+            "s.yaml",
+            "-o",
+            "part",
+            "--quiet",
+            "--checkpoint-every",
+            "500",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !s.path().join("part/checkpoint.bin").exists() {
+        assert!(child.try_wait().unwrap().is_none(), "ended too soon");
+        assert!(t0.elapsed() < std::time::Duration::from_secs(60));
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    let _ = child.wait();
+    // A copy resumed with --quiet prints nothing.
+    std::fs::create_dir(s.path().join("copy")).unwrap();
+    for e in std::fs::read_dir(s.path().join("part")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), s.path().join("copy").join(e.file_name())).unwrap();
+    }
+    assert!(s.ok(&["resume", "copy", "--quiet"]).stdout.is_empty());
+    let out = s.ok(&["resume", "part"]);
+    let stdout = text(&out.stdout);
+    let line = stdout.lines().next().unwrap();
+    // `resuming part after step S of 30050: stage 2 `shear`, its step
+    // S − 50 of 30000, at ε1 = x % from the start of the stage (y % total)`
+    let rest = line
+        .strip_prefix("resuming part after step ")
+        .unwrap_or_else(|| panic!("{stdout}"));
+    let step: usize = rest[..rest.find(' ').unwrap()].parse().unwrap();
+    assert!(step >= 500 && step % 500 == 0, "{line}");
+    assert!(
+        rest.contains(&format!(
+            "of 30050: stage 2 `shear`, its step {} of 30000",
+            step - 50
+        )),
+        "{line}"
+    );
+    // The strains named are those of that step in the finished history.
+    let history = s.read("part/history.csv");
+    let rows = rows(&history);
+    let c = |name| crate::util::column::<HistoryRow>(name);
+    let row = rows
+        .iter()
+        .find(|r| r[c("step")].parse::<usize>().unwrap() == step)
+        .unwrap();
+    let pct = |name| 100.0 * row[c(name)].parse::<f64>().unwrap();
+    let want = format!(
+        "at ε1 = {:.4} % from the start of the stage ({:.4} % total)",
+        pct("eps11_stage"),
+        pct("eps11")
+    );
+    assert!(line.ends_with(&want), "{want} in {line}");
+    assert!(stdout.contains("resumed: completed"), "{stdout}");
+}
+
+/// Item 15: a sweep without a swept key printed "1 runs" and made a
+/// `000_` directory; it is refused, with the way to sweep and `hbond run`.
+#[test]
+fn issue26_15_a_sweep_without_a_swept_key_is_refused() {
+    let s = Sandbox::new();
+    for extra in [
+        vec![],
+        vec!["--set", "stages[1].steps=20"],
+        vec!["--link", "stages[0].pressure,stages[1].lateral_stress=2e5"],
+    ] {
+        let mut args = vec!["sweep", "-o", "sw"];
+        args.extend(&extra);
+        let out = s.run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(
+            err.contains("a sweep needs a swept key: give at least one `--set KEY=V1,V2,...`"),
+            "{err}"
+        );
+        assert!(err.contains("`hbond run`"), "{err}");
+        assert!(!s.path().join("sw").exists(), "{args:?} made sw/");
+        assert!(text(&out.stdout).is_empty());
+    }
+}
+
+/// Item 15: two `--set` of one key kept the last silently; they are
+/// refused, naming the key and both flags, in a run and in a sweep.
+#[test]
+fn issue26_15_a_key_set_twice_is_refused_naming_both_values() {
+    let s = Sandbox::new();
+    for cmd in ["run", "validate"] {
+        let out = s.run(&[
+            cmd,
+            "--set",
+            "stages[1].steps=40",
+            "--set",
+            "material.bond.strength.shear=8e5",
+            "--set",
+            "stages.1.steps=50",
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{cmd}");
+        let err = text(&out.stderr);
+        assert!(
+            err.contains(
+                "`stages[1].steps` is set twice, by `--set stages[1].steps=40` and by `--set stages.1.steps=50`"
+            ),
+            "{cmd}: {err}"
+        );
+    }
+    assert!(!s.path().join("hbond-out").exists(), "nothing was run");
+    for (a, b) in [
+        ("--set", "fabric.directions=36"),
+        ("--set", "fabric.directions=36,72"),
+        ("--link", "fabric.directions,stages[1].steps=36:20,72:30"),
+    ] {
+        let out = s.run(&[
+            "sweep",
+            "-o",
+            "sw",
+            "--set",
+            "fabric.directions=18,24",
+            a,
+            b,
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{a} {b}");
+        let err = text(&out.stderr);
+        assert!(
+            err.contains(&format!(
+                "`fabric.directions` is set twice, by `--set fabric.directions=18,24` and by `{a} {b}`"
+            )),
+            "{err}"
+        );
+        assert!(!s.path().join("sw").exists());
+    }
+}
+
+/// The first line `child` writes to standard error (within 30 s), and
+/// whether it was still running then (it is killed).
+fn first_error_line(mut child: std::process::Child) -> (String, bool) {
+    use std::io::Read;
+    let mut err = String::new();
+    let mut stderr = child.stderr.take().unwrap();
+    let t0 = std::time::Instant::now();
+    let mut buf = [0u8; 512];
+    while !err.contains('\n') && t0.elapsed() < std::time::Duration::from_secs(30) {
+        match stderr.read(&mut buf) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => err.push_str(&String::from_utf8_lossy(&buf[..n])),
+        }
+    }
+    let running = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    let _ = child.wait();
+    (err, running)
+}
+
+/// Item 15: the notice of a large run ("208.0 GB of output") was printed,
+/// and the run then started writing. Output estimated above 1 GB is
+/// refused without `--yes`, in a run and in a sweep, before any file; a
+/// long run under that only says so.
+#[test]
+fn issue26_15_a_run_over_the_output_limit_needs_yes() {
+    let s = Sandbox::new();
+    // 5e7 steps × 330 bytes a history row: 16.5 GB.
+    s.write(
+        "large.yaml",
+        "fabric: {directions: 3600}\nstages: [{type: isotropic, pressure: 1.0e5, steps: 50000000}]\n",
+    );
+    let out = s.run(&["run", "large.yaml", "-o", "out"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    for part in [
+        "this run would write about 16.5 GB of output (50000000 steps at 3600 directions, a history row every step;",
+        "over the limit of 1.0 GB for a start without --yes",
+        "--set output.every=17",
+        "fewer steps",
+        "or give --yes to run it as it is",
+    ] {
+        assert!(err.contains(part), "{part} in {err}");
+    }
+    assert!(!s.path().join("out").exists(), "nothing written");
+    // The way out it names brings it under the limit: it starts, with the
+    // notice of a long run.
+    let child = s
+        .cmd(&[
+            "run",
+            "large.yaml",
+            "-o",
+            "every",
+            "--set",
+            "output.every=17",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let (err, running) = first_error_line(child);
+    assert!(err.starts_with("hbond: this run is large"), "{err}");
+    assert!(err.contains("971 MB of output"), "{err}");
+    assert!(running, "it runs");
+    // A sweep adds up its runs.
+    let out = s.run(&[
+        "sweep",
+        "large.yaml",
+        "-o",
+        "sw",
+        "--set",
+        "stages[0].pressure=1e5,2e5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("this sweep would write about 33.0 GB of output (2 runs;"),
+        "{err}"
+    );
+    assert!(err.contains("--set output.every=33"), "{err}");
+    assert!(!s.path().join("sw").exists(), "nothing written");
+    // With --yes it starts, after the notice.
+    let child = s
+        .cmd(&["run", "large.yaml", "-o", "yes", "--yes"])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let (err, running) = first_error_line(child);
+    assert!(err.starts_with("hbond: this run is large"), "{err}");
+    assert!(running, "it runs");
+    // Long but small (2e6 steps at 3600 directions, a row every 1000
+    // steps: minutes, 0.7 MB): a notice, and it runs.
+    s.write(
+        "long.yaml",
+        "fabric: {directions: 3600}\noutput: {every: 1000}\nstages: [{type: isotropic, pressure: 1.0e5, steps: 2000000}]\n",
+    );
+    let child = s
+        .cmd(&["run", "long.yaml", "-o", "long"])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let (err, running) = first_error_line(child);
+    assert!(err.starts_with("hbond: this run is large: about "), "{err}");
+    assert!(!err.contains("error"), "{err}");
+    assert!(running, "it runs");
+}

@@ -54,7 +54,9 @@ fn sigkill_mid_run_leaves_complete_rows() {
         let name = format!("out{attempt}");
         let out = tmp.path().join(&name);
         let mut child = tmp
-            .cmd(&["run", "long.yaml", "-o", &name, "--quiet"])
+            // --yes: were it to finish, its output would be over the 1 GB
+            // that a run without it is refused above.
+            .cmd(&["run", "long.yaml", "-o", &name, "--quiet", "--yes"])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()

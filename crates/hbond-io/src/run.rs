@@ -388,20 +388,9 @@ pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Resul
             }),
         )
     };
-    let path = dir.join(CHECKPOINT_FILE);
-    let bytes = match std::fs::read(&path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return fail(format!(
-                "it has no {CHECKPOINT_FILE}: the run was started without --checkpoint-every, \
-                 or it ended (a completed or failed run removes its checkpoint)"
-            ))
-        }
-        Err(e) => return fail(format!("cannot read {}: {e}", path.display())),
-    };
-    let cp: Checkpoint = match hbond_core::snapshot::open_checkpoint(&bytes) {
+    let cp = match read_checkpoint(dir) {
         Ok(c) => c,
-        Err(e) => return fail(format!("{CHECKPOINT_FILE}: {e}")),
+        Err(reason) => return fail(reason),
     };
     match std::fs::read_to_string(dir.join("scene.yaml")) {
         Ok(t) if t == cp.scene => {}
@@ -446,6 +435,67 @@ pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Resul
         Err(_) => driver.stats().clone(),
     };
     finish(&scene, &model, session, stats, outcome)
+}
+
+/// The checkpoint of the run in `dir`, or why it cannot be read.
+fn read_checkpoint(dir: &Path) -> Result<Checkpoint, String> {
+    let path = dir.join(CHECKPOINT_FILE);
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(format!(
+                "it has no {CHECKPOINT_FILE}: the run was started without --checkpoint-every, \
+                 or it ended (a completed or failed run removes its checkpoint)"
+            ))
+        }
+        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+    };
+    hbond_core::snapshot::open_checkpoint(&bytes).map_err(|e| format!("{CHECKPOINT_FILE}: {e}"))
+}
+
+/// Where [`resume_run`] continues a run: the last step its checkpoint holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResumeFrom {
+    /// The stage being run, by its name (or `stage N`).
+    pub stage: String,
+    /// Its number, from 1.
+    pub stage_number: usize,
+    /// Steps of that stage done (0: the stage has not started).
+    pub stage_done: usize,
+    /// Steps of that stage.
+    pub stage_steps: usize,
+    /// Steps of the run done.
+    pub step: usize,
+    /// Steps of the run in all.
+    pub total_steps: usize,
+    /// Axial strain `ε11` of the last step done, from the unloaded state.
+    pub eps11: f64,
+    /// The same from the start of that step's stage (`eps11_stage` of `history.csv`).
+    pub eps11_stage: f64,
+}
+
+/// Where the interrupted run in `dir` would resume, read from its
+/// checkpoint without running anything; the error is that of
+/// [`resume_run`] for a missing or damaged checkpoint.
+pub fn resume_from(dir: &Path) -> Result<ResumeFrom, RunError> {
+    let fail = |reason: String| RunError::Resume {
+        dir: dir.to_path_buf(),
+        reason,
+    };
+    let cp = read_checkpoint(dir).map_err(fail)?;
+    let scene = crate::scene::from_str(&cp.scene)?;
+    let names = scene.stage_names();
+    let i = cp.at.stage.min(scene.stages.len().saturating_sub(1));
+    Ok(ResumeFrom {
+        stage: names.get(i).cloned().unwrap_or_default(),
+        stage_number: i + 1,
+        stage_done: cp.at.done,
+        stage_steps: scene.stages.get(i).map_or(0, |s| s.steps()),
+        step: cp.at.step,
+        total_steps: scene.stages.iter().map(|s| s.steps()).sum(),
+        eps11: cp.last_eps11,
+        eps11_stage: cp.last_eps11 - cp.stage_origin,
+    })
 }
 
 /// The end of a run: its last row, the summary, and its checkpoint removed

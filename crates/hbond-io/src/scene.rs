@@ -665,6 +665,28 @@ fn located(
             };
         }
     }
+    // A `type` set by `--set` changes which keys its mapping may have: an
+    // error at one of them comes from that override, not from a line of
+    // the file (which, for a built-in scene, the user has never seen).
+    for (k, v) in overrides {
+        let ks = segments(k);
+        let Some((Seg::Key(last), parent)) = ks.split_last() else {
+            continue;
+        };
+        if last == "type" && segs.len() > parent.len() && segs[..parent.len()] == *parent {
+            let at = render_path(parent);
+            return SceneError {
+                path,
+                line: None,
+                column: None,
+                message: format!(
+                    "{message} (from `--set {k}={v}`: it makes `{at}` of type `{v}` with the keys \
+                     it had, and a `--set` cannot remove a key; change a type in a scene file, \
+                     e.g. one written by `hbond example NAME > scene.yaml`)"
+                ),
+            };
+        }
+    }
     let loc = text.and_then(|t| locate::find(t, segs));
     SceneError {
         path,
@@ -736,6 +758,13 @@ pub fn from_path(path: &Path, overrides: &[(String, String)]) -> Result<Scene, S
     let text = std::fs::read_to_string(path)
         .map_err(|e| SceneError::plain("", format!("cannot read {}: {e}", path.display())))?;
     from_str_with(&text, overrides)
+}
+
+/// The canonical spelling of a scene path, `stages[1].steps` for
+/// `stages.1.steps` too: two `--set` keys name the same value when their
+/// canonical paths are equal.
+pub fn canonical_path(key: &str) -> String {
+    render_path(&segments(key))
 }
 
 /// Split `KEY=VALUE`.
