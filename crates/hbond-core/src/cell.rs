@@ -54,9 +54,14 @@
 //! [`crate::cells`] stores the cells as structure-of-arrays and advances
 //! them chunk by chunk (eqs. (6)–(8), (40), (58)–(59)), for [`crate::Model`]
 //! and [`crate::Points`] alike; [`crate::num`] holds the number types.
+//! The branch-free pieces (the cell system, the trial forces, the residual,
+//! the list of limits of eq. (49)) are written over [`Arith`], so that
+//! `lanes` runs them on several cells at once for the increments that meet
+//! no event, and falls back to [`Cell::advance_with`] for the others; a
+//! lane's result is the one-cell result bit for bit (docs/theory.md §9.1).
 
 use crate::contact::{ContactLaw, ContactState, FailureMode, Slip};
-use crate::num::Num;
+use crate::num::{Arith, Num};
 use crate::params::{Envelope, Scheme};
 
 /// The strengths of one cell's two bonds \[N\] (docs/theory.md §4.1 and
@@ -64,18 +69,19 @@ use crate::params::{Envelope, Scheme};
 /// by the cell's symmetry, so they share bond 1's strengths; the two axial
 /// contacts share bond 2's. Contact 2 carries no tangential force, so bond
 /// 2 has no shear limit here.
+/// Over the kernel's lanes (crate::cells), one strength per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits {
+pub struct Limits<T = f64> {
     /// `Rnc` of bond 1.
-    pub rnc1: f64,
+    pub rnc1: T,
     /// `Rnt` of bond 1.
-    pub rnt1: f64,
+    pub rnt1: T,
     /// `Rs` of bond 1.
-    pub rs1: f64,
+    pub rs1: T,
     /// `Rnc` of bond 2.
-    pub rnc2: f64,
+    pub rnc2: T,
     /// `Rnt` of bond 2.
-    pub rnt2: f64,
+    pub rnt2: T,
 }
 
 impl Limits {
@@ -276,18 +282,18 @@ pub struct Increment<T = f64> {
 
 /// `(kn1, kt1, kn2)`: the stiffnesses of the contacts in their states
 /// (docs/theory.md eqs. (11)–(12)).
-type Stiffness = (f64, f64, f64);
+pub(crate) type Stiffness = (f64, f64, f64);
 
 /// The form of row 3 of the cell system.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Form {
+pub(crate) enum Form {
     Stick,
     Slide(f64),
 }
 
 /// An event located inside a pass.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Event {
+pub(crate) enum Event {
     Fail(u8, FailureMode),
     Coulomb(f64),
     Lose(u8),
@@ -297,19 +303,20 @@ enum Event {
 /// up (docs/theory.md eq. (49)), with its derivative; infinity when it
 /// does not.
 #[inline(always)]
-fn up<T: Num>(a0: T, a1: T, thr: f64) -> T {
+fn up<T: Num>(a0: T, a1: T, thr: T) -> T {
     let (x0, x1) = (a0.v(), a1.v());
-    if x1 >= thr && x0 <= thr && x1 > x0 {
-        clamp01((T::c(thr) - a0) / (a1 - a0))
+    if crosses(x0, x1, thr.v()) {
+        clamp01((thr - a0) / (a1 - a0))
     } else {
         T::c(f64::INFINITY)
     }
 }
 
-/// Fraction at which `a0 + s (a1 − a0)` reaches `thr` going down.
+/// True when `x0 → x1` reaches `thr` going up within the pass: the
+/// condition under which [`up`] is a fraction in `[0, 1]`.
 #[inline(always)]
-fn down<T: Num>(a0: T, a1: T, thr: f64) -> T {
-    up(-a0, -a1, -thr)
+pub(crate) fn crosses(x0: f64, x1: f64, thr: f64) -> bool {
+    x1 >= thr && x0 <= thr && x1 > x0
 }
 
 /// [`up`] on values: the fraction recorded for a failure found at the end
@@ -326,7 +333,7 @@ fn downf(a0: f64, a1: f64, thr: f64) -> f64 {
 
 /// The form of row 3 for a cell whose contact 1 is in state `c1`.
 #[inline(always)]
-fn form_of(c1: ContactState) -> Form {
+pub(crate) fn form_of(c1: ContactState) -> Form {
     match c1 {
         ContactState::Broken(slip @ (Slip::Positive | Slip::Negative)) => Form::Slide(slip.xi()),
         _ => Form::Stick,
@@ -406,6 +413,198 @@ impl Cell<f64> {
     }
 }
 
+/// The branch-free mechanics of a cell, over every number type of the
+/// kernel, the lanes of [`crate::num::Lanes`] included.
+impl<T: Arith> Cell<T> {
+    /// Cell length along `n`: `l1 = d2 + 2 d1 cos α` (docs/theory.md eq. (4)).
+    #[inline(always)]
+    pub fn l1(&self) -> T {
+        self.d2 + self.d1 * 2.0 * self.ca
+    }
+
+    /// Cell length along `t`: `l2 = 2 d1 sin α` (docs/theory.md eq. (4)).
+    #[inline(always)]
+    pub fn l2(&self) -> T {
+        self.d1 * 2.0 * self.sa
+    }
+
+    /// Equilibrium residual `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)`
+    /// (docs/theory.md eq. (22)).
+    #[inline(always)]
+    pub fn residual(&self, law: &ContactLaw) -> T {
+        if self.collapsed {
+            return T::c(0.0);
+        }
+        let (s, c) = (self.sa, self.ca);
+        self.fn2 - self.fn1 * c - self.ft1 * (s + law.g)
+    }
+
+    #[inline(always)]
+    pub(crate) fn stiffness(&self, law: &ContactLaw) -> Stiffness {
+        let (kn1, kt1) = law.stiffness(self.c1);
+        let (kn2, _) = law.stiffness(self.c2);
+        (kn1, kt1, kn2)
+    }
+
+    /// Rows 1–2 of the system solved for `δd1 = p1 + q1 δα` and
+    /// `δd2 = p2 + q2 δα` (eqs. (27)–(28)): `(p1, q1, p2, q2)`, shared by
+    /// both forms of row 3.
+    #[inline(always)]
+    pub(crate) fn rows12(&self, dl1: T, dl2: T) -> [T; 4] {
+        let (s, c) = (self.sa, self.ca);
+        let inv_s = T::c(1.0) / s;
+        let p1 = dl2 * 0.5 * inv_s;
+        let q1 = -self.d1 * c * inv_s;
+        let p2 = dl1 - c * 2.0 * p1;
+        let q2 = self.d1 * 2.0 * inv_s;
+        [p1, q1, p2, q2]
+    }
+
+    /// Row 3 in its `form` (eqs. (25)–(26)) with rows 1–2 eliminated, as
+    /// `(den, num)` with `δα = num / den` ([`Cell::increment`]).
+    #[inline(always)]
+    pub(crate) fn row3(
+        &self,
+        law: &ContactLaw,
+        (kn1, kt1, kn2): Stiffness,
+        form: Form,
+        &[p1, q1, p2, q2]: &[T; 4],
+        corrected: bool,
+    ) -> (T, T) {
+        let (s, c) = (self.sa, self.ca);
+        let sg = s + law.g;
+        let (a31, a33, mut b3) = match form {
+            Form::Stick => (
+                c * kn1,
+                self.fn1 * s - self.ft1 * c - self.d1 * kt1 * sg,
+                T::c(0.0),
+            ),
+            Form::Slide(xi) => {
+                let extra = sg * (self.fn1 * (xi * law.mu) - self.ft1);
+                (
+                    (c + sg * (xi * law.mu)) * kn1,
+                    self.fn1 * s - self.ft1 * c,
+                    extra,
+                )
+            }
+        };
+        if !corrected {
+            b3 = T::c(0.0);
+        } else {
+            b3 = b3 - self.residual(law);
+        }
+        let den = a31 * q1 - q2 * kn2 + a33;
+        (den, b3 - a31 * p1 + p2 * kn2)
+    }
+
+    /// The solution of the system from rows 1–2 and row 3's `(den, num)`:
+    /// `δα = num / den` (meaningless where `den` is 0 or not finite).
+    #[inline(always)]
+    pub(crate) fn increment(&[p1, q1, p2, q2]: &[T; 4], (den, num): (T, T)) -> Increment<T> {
+        let da = num / den;
+        Increment {
+            dd1: p1 + q1 * da,
+            dd2: p2 + q2 * da,
+            da,
+        }
+    }
+
+    /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass (docs/theory.md eq. (13)).
+    #[inline(always)]
+    pub(crate) fn trial_forces(
+        &self,
+        law: &ContactLaw,
+        (kn1, kt1, kn2): Stiffness,
+        form: Form,
+        x: &Increment<T>,
+    ) -> (T, T, T) {
+        let fn1 = self.fn1 - x.dd1 * kn1;
+        let fn2 = self.fn2 - x.dd2 * kn2;
+        let ft1 = match form {
+            Form::Stick => self.ft1 + self.d1 * kt1 * x.da,
+            Form::Slide(xi) => fn1 * (xi * law.mu),
+        };
+        (fn1, ft1, fn2)
+    }
+
+    /// Every limit the pass can reach, in the order of precedence of
+    /// [`Cell::first_event`], each as an upward crossing of `thr` by
+    /// `a0 → a1` (a downward one is passed negated): `f(a0, a1, thr, event)`
+    /// (docs/theory.md §9.1, eq. (49)). The elliptic envelope of a bonded
+    /// contact 1 is left to the caller ([`crossing`]). `t` are the trial
+    /// forces `(Fn1, Ft1, Fn2)` at the end of the pass.
+    #[inline(always)]
+    pub(crate) fn for_each_limit(
+        &self,
+        law: &ContactLaw,
+        lim: &Limits<T>,
+        form: Form,
+        t: (T, T, T),
+        mut f: impl FnMut(T, T, T, Event),
+    ) {
+        let (fn1t, ft1t, fn2t) = t;
+        let zero = T::c(0.0);
+        match self.c1 {
+            ContactState::Bonded if matches!(law.envelope, Envelope::Elliptic) => {}
+            ContactState::Bonded => {
+                let shear = Event::Fail(1, FailureMode::Shear);
+                f(
+                    self.fn1,
+                    fn1t,
+                    lim.rnc1,
+                    Event::Fail(1, FailureMode::Compression),
+                );
+                f(
+                    -self.fn1,
+                    -fn1t,
+                    lim.rnt1,
+                    Event::Fail(1, FailureMode::Traction),
+                );
+                f(self.ft1, ft1t, lim.rs1, shear);
+                f(-self.ft1, -ft1t, lim.rs1, shear);
+            }
+            ContactState::Broken(_) => {
+                f(-self.fn1, -fn1t, -zero, Event::Lose(1));
+                if matches!(form, Form::Stick) {
+                    let mu = law.mu;
+                    let (a, b) = (self.ft1 - self.fn1 * mu, ft1t - fn1t * mu);
+                    f(a, b, zero, Event::Coulomb(1.0));
+                    let (a, b) = (-self.ft1 - self.fn1 * mu, -ft1t - fn1t * mu);
+                    f(a, b, zero, Event::Coulomb(-1.0));
+                }
+            }
+            ContactState::Open => {}
+        }
+        match self.c2 {
+            ContactState::Bonded => {
+                f(
+                    self.fn2,
+                    fn2t,
+                    lim.rnc2,
+                    Event::Fail(2, FailureMode::Compression),
+                );
+                f(
+                    -self.fn2,
+                    -fn2t,
+                    lim.rnt2,
+                    Event::Fail(2, FailureMode::Traction),
+                );
+            }
+            ContactState::Broken(_) => f(-self.fn2, -fn2t, -zero, Event::Lose(2)),
+            ContactState::Open => {}
+        }
+    }
+
+    /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with
+    /// `δα = 0` (docs/theory.md eq. (32)).
+    #[inline(always)]
+    pub(crate) fn collapsed_increment(&self, dl1: T, dl2: T) -> (T, T) {
+        let (s, c) = (self.sa, self.ca);
+        let dd1 = dl2 * 0.5 / s;
+        (dd1, dl1 - c * 2.0 * dd1)
+    }
+}
+
 impl<T: Num> Cell<T> {
     /// The cell `c` over the number type `T`, every derivative zero.
     #[inline(always)]
@@ -471,29 +670,6 @@ impl<T: Num> Cell<T> {
         }
     }
 
-    /// Cell length along `n`: `l1 = d2 + 2 d1 cos α` (docs/theory.md eq. (4)).
-    #[inline(always)]
-    pub fn l1(&self) -> T {
-        self.d2 + self.d1 * 2.0 * self.ca
-    }
-
-    /// Cell length along `t`: `l2 = 2 d1 sin α` (docs/theory.md eq. (4)).
-    #[inline(always)]
-    pub fn l2(&self) -> T {
-        self.d1 * 2.0 * self.sa
-    }
-
-    /// Equilibrium residual `R = Fn2 − Fn1 cos α − Ft1 (sin α + g)`
-    /// (docs/theory.md eq. (22)).
-    #[inline(always)]
-    pub fn residual(&self, law: &ContactLaw) -> T {
-        if self.collapsed {
-            return T::c(0.0);
-        }
-        let (s, c) = (self.sa, self.ca);
-        self.fn2 - self.fn1 * c - self.ft1 * (s + law.g)
-    }
-
     /// The largest force magnitude of the cell, the scale of its residual.
     #[inline(always)]
     pub fn force_scale(&self) -> f64 {
@@ -525,13 +701,6 @@ impl<T: Num> Cell<T> {
         (nn, tt)
     }
 
-    #[inline(always)]
-    fn stiffness(&self, law: &ContactLaw) -> Stiffness {
-        let (kn1, kt1) = law.stiffness(self.c1);
-        let (kn2, _) = law.stiffness(self.c2);
-        (kn1, kt1, kn2)
-    }
-
     /// Solve the 3×3 system for `(δl1, δl2)`, with the right-hand side of row
     /// 3 corrected by the residual when `corrected` is set. `None` when the
     /// system is singular (a mechanism). docs/theory.md eqs. (24)–(28).
@@ -548,62 +717,21 @@ impl<T: Num> Cell<T> {
         self.solve_row3(law, self.stiffness(law), form, &rows, corrected)
     }
 
-    /// Rows 1–2 of the system solved for `δd1 = p1 + q1 δα` and
-    /// `δd2 = p2 + q2 δα` (eqs. (27)–(28)): `(p1, q1, p2, q2)`, shared by
-    /// both forms of row 3.
-    #[inline(always)]
-    fn rows12(&self, dl1: T, dl2: T) -> [T; 4] {
-        let (s, c) = (self.sa, self.ca);
-        let inv_s = T::c(1.0) / s;
-        let p1 = dl2 * 0.5 * inv_s;
-        let q1 = -self.d1 * c * inv_s;
-        let p2 = dl1 - c * 2.0 * p1;
-        let q2 = self.d1 * 2.0 * inv_s;
-        [p1, q1, p2, q2]
-    }
-
-    /// Row 3 in its `form` (eqs. (25)–(26)) with rows 1–2 eliminated.
+    /// [`Cell::row3`] solved; `None` when the system is singular.
     #[inline(always)]
     fn solve_row3(
         &self,
         law: &ContactLaw,
-        (kn1, kt1, kn2): Stiffness,
+        k: Stiffness,
         form: Form,
-        &[p1, q1, p2, q2]: &[T; 4],
+        rows: &[T; 4],
         corrected: bool,
     ) -> Option<Increment<T>> {
-        let (s, c) = (self.sa, self.ca);
-        let sg = s + law.g;
-        let (a31, a33, mut b3) = match form {
-            Form::Stick => (
-                c * kn1,
-                self.fn1 * s - self.ft1 * c - self.d1 * kt1 * sg,
-                T::c(0.0),
-            ),
-            Form::Slide(xi) => {
-                let extra = sg * (self.fn1 * (xi * law.mu) - self.ft1);
-                (
-                    (c + sg * (xi * law.mu)) * kn1,
-                    self.fn1 * s - self.ft1 * c,
-                    extra,
-                )
-            }
-        };
-        if !corrected {
-            b3 = T::c(0.0);
-        } else {
-            b3 = b3 - self.residual(law);
-        }
-        let den = a31 * q1 - q2 * kn2 + a33;
+        let (den, num) = self.row3(law, k, form, rows, corrected);
         if den.v() == 0.0 || !den.v().is_finite() {
             return None;
         }
-        let da = (b3 - a31 * p1 + p2 * kn2) / den;
-        Some(Increment {
-            dd1: p1 + q1 * da,
-            dd2: p2 + q2 * da,
-            da,
-        })
+        Some(Self::increment(rows, (den, num)))
     }
 
     /// The form of row 3 for the next pass, and the solution. A sliding
@@ -637,26 +765,9 @@ impl<T: Num> Cell<T> {
         Some((Form::Stick, x))
     }
 
-    /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass (docs/theory.md eq. (13)).
-    #[inline(always)]
-    fn trial_forces(
-        &self,
-        law: &ContactLaw,
-        (kn1, kt1, kn2): Stiffness,
-        form: Form,
-        x: &Increment<T>,
-    ) -> (T, T, T) {
-        let fn1 = self.fn1 - x.dd1 * kn1;
-        let fn2 = self.fn2 - x.dd2 * kn2;
-        let ft1 = match form {
-            Form::Stick => self.ft1 + self.d1 * kt1 * x.da,
-            Form::Slide(xi) => fn1 * (xi * law.mu),
-        };
-        (fn1, ft1, fn2)
-    }
-
     /// The first event of the pass, as `(s, event)`, if any occurs in `[0, 1]`
-    /// (docs/theory.md §9.1, eq. (49)).
+    /// (docs/theory.md §9.1, eq. (49)): the earliest of [`Cell::for_each_limit`],
+    /// the first listed on a tie.
     #[inline(always)]
     fn first_event(
         &self,
@@ -665,77 +776,36 @@ impl<T: Num> Cell<T> {
         form: Form,
         t: (T, T, T),
     ) -> Option<(T, Event)> {
-        let (fn1t, ft1t, fn2t) = t;
+        let (fn1t, ft1t, _) = t;
         let mut best = (T::c(f64::INFINITY), Event::Lose(1));
-        let mut consider = |s: T, e: Event| {
+        if self.c1 == ContactState::Bonded && matches!(law.envelope, Envelope::Elliptic) {
+            let s = crossing(
+                (self.fn1, self.ft1),
+                (fn1t, ft1t),
+                lim.rnc1,
+                lim.rnt1,
+                lim.rs1,
+            );
+            if s.v() <= 1.0 {
+                let fnv = self.fn1.v() + s.v() * (fn1t.v() - self.fn1.v());
+                let ft = self.ft1.v() + s.v() * (ft1t.v() - self.ft1.v());
+                let mode = elliptic_mode(fnv, ft, lim.rnc1, lim.rnt1, lim.rs1);
+                best = (s, Event::Fail(1, mode));
+            }
+        }
+        let lim_t = Limits {
+            rnc1: T::c(lim.rnc1),
+            rnt1: T::c(lim.rnt1),
+            rs1: T::c(lim.rs1),
+            rnc2: T::c(lim.rnc2),
+            rnt2: T::c(lim.rnt2),
+        };
+        self.for_each_limit(law, &lim_t, form, t, |a0, a1, thr, e| {
+            let s = up(a0, a1, thr);
             if s.v() < best.0.v() {
                 best = (s, e);
             }
-        };
-        match self.c1 {
-            ContactState::Bonded if matches!(law.envelope, Envelope::Elliptic) => {
-                let s = crossing(
-                    (self.fn1, self.ft1),
-                    (fn1t, ft1t),
-                    lim.rnc1,
-                    lim.rnt1,
-                    lim.rs1,
-                );
-                if s.v() <= 1.0 {
-                    let fnv = self.fn1.v() + s.v() * (fn1t.v() - self.fn1.v());
-                    let ft = self.ft1.v() + s.v() * (ft1t.v() - self.ft1.v());
-                    let mode = elliptic_mode(fnv, ft, lim.rnc1, lim.rnt1, lim.rs1);
-                    consider(s, Event::Fail(1, mode));
-                }
-            }
-            ContactState::Bonded => {
-                consider(
-                    up(self.fn1, fn1t, lim.rnc1),
-                    Event::Fail(1, FailureMode::Compression),
-                );
-                consider(
-                    down(self.fn1, fn1t, -lim.rnt1),
-                    Event::Fail(1, FailureMode::Traction),
-                );
-                consider(
-                    up(self.ft1, ft1t, lim.rs1),
-                    Event::Fail(1, FailureMode::Shear),
-                );
-                consider(
-                    down(self.ft1, ft1t, -lim.rs1),
-                    Event::Fail(1, FailureMode::Shear),
-                );
-            }
-            ContactState::Broken(_) => {
-                consider(down(self.fn1, fn1t, 0.0), Event::Lose(1));
-                if matches!(form, Form::Stick) {
-                    let mu = law.mu;
-                    consider(
-                        up(self.ft1 - self.fn1 * mu, ft1t - fn1t * mu, 0.0),
-                        Event::Coulomb(1.0),
-                    );
-                    consider(
-                        up(-self.ft1 - self.fn1 * mu, -ft1t - fn1t * mu, 0.0),
-                        Event::Coulomb(-1.0),
-                    );
-                }
-            }
-            ContactState::Open => {}
-        }
-        match self.c2 {
-            ContactState::Bonded => {
-                consider(
-                    up(self.fn2, fn2t, lim.rnc2),
-                    Event::Fail(2, FailureMode::Compression),
-                );
-                consider(
-                    down(self.fn2, fn2t, -lim.rnt2),
-                    Event::Fail(2, FailureMode::Traction),
-                );
-            }
-            ContactState::Broken(_) => consider(down(self.fn2, fn2t, 0.0), Event::Lose(2)),
-            ContactState::Open => {}
-        }
+        });
         if best.0.v() <= 1.0 {
             Some(best)
         } else {
@@ -935,15 +1005,6 @@ impl<T: Num> Cell<T> {
                 fails[k as usize - 1] = done + s * span;
             }
         }
-    }
-
-    /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with
-    /// `δα = 0` (docs/theory.md eq. (32)).
-    #[inline(always)]
-    fn collapsed_increment(&self, dl1: T, dl2: T) -> (T, T) {
-        let (s, c) = (self.sa, self.ca);
-        let dd1 = dl2 * 0.5 / s;
-        (dd1, dl1 - c * 2.0 * dd1)
     }
 
     /// Zero-force length used by the re-contact test: `2r` for a Bonded
@@ -1211,6 +1272,8 @@ impl<T: Num> Cell<T> {
         }
     }
 }
+
+pub(crate) mod lanes;
 
 #[cfg(test)]
 mod tests;

@@ -14,10 +14,10 @@
 //! by eq. (40), and its tangent goes through the length derivatives of
 //! eq. (59).
 
-use crate::cell::{Cell, Failures, Limits, NO_FAILURES};
+use crate::cell::{lanes, Cell, Failures, Limits, NO_FAILURES};
 use crate::contact::{ContactLaw, ContactState, FailureMode};
 use crate::fabric::Orientations;
-use crate::num::Dual;
+use crate::num::{Dual, Lanes};
 use crate::params::Kinematics;
 use serde::{Deserialize, Serialize};
 
@@ -307,8 +307,45 @@ pub(crate) struct Update<'a> {
 /// increment into `out` at `off..off + len`, and sum them in order: the
 /// stress by eq. (40), the tangent by eq. (59) (module docs). The one loop
 /// over cells of [`crate::Model`] and [`crate::Points`].
-#[inline(always)]
+///
+/// On x86-64 processors with AVX2 the same code is compiled a second time
+/// for them, and chosen at run time: the lanes of [`crate::num::Lanes`] then
+/// fill the 256-bit registers. The arithmetic is the same IEEE arithmetic
+/// (nothing is fused), so the results are the same bit for bit.
+#[inline]
 pub(crate) fn advance_range(
+    u: &Update<'_>,
+    begin: &CellArrays,
+    out: &mut CellChunk<'_>,
+    off: usize,
+    start: usize,
+    len: usize,
+) -> Sums {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { advance_range_avx2(u, begin, out, off, start, len) };
+    }
+    advance_range_any(u, begin, out, off, start, len)
+}
+
+/// [`advance_range`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn advance_range_avx2(
+    u: &Update<'_>,
+    begin: &CellArrays,
+    out: &mut CellChunk<'_>,
+    off: usize,
+    start: usize,
+    len: usize,
+) -> Sums {
+    advance_range_any(u, begin, out, off, start, len)
+}
+
+/// [`advance_range`] for any target.
+#[inline(always)]
+fn advance_range_any(
     u: &Update<'_>,
     begin: &CellArrays,
     out: &mut CellChunk<'_>,
@@ -331,17 +368,40 @@ pub(crate) fn advance_range(
         &o.sin[start..start + len],
         &o.weight[start..start + len],
     );
+    let lim = |j: usize| match lims {
+        Some(l) => l[j].scaled(u.factor),
+        None => uniform,
+    };
+    let mut lengths = [(0.0, 0.0, 0.0, 0.0); CHUNK];
+    let mut dl = [(0.0, 0.0); CHUNK];
+    for j in 0..len {
+        let (l1, l2) = (buf[j].l1(), buf[j].l2());
+        dl[j] = length_increments(u.kin, l1, l2, cos[j], sin[j], &u.de);
+        lengths[j] = (l1, l2, dl[j].0, dl[j].1);
+    }
+    // The cells whose increment meets no event, a few at a time
+    // (crate::cell::lanes); the others one by one below.
+    let mut laned = [false; CHUNK];
+    let mut dsigma = [[[0.0; 2]; 2]; CHUNK];
+    if lanes::applies(law) {
+        let (dl, laned) = (&dl[..len], &mut laned[..len]);
+        if u.tangent == Tangent::Consistent {
+            let dsigma = &mut dsigma[..];
+            let mut out = lanes::WithTangent { law, dsigma };
+            lanes::advance::<Dual<Lanes>>(law, lim, buf, dl, laned, &mut out);
+        } else {
+            lanes::advance::<Lanes>(law, lim, buf, dl, laned, &mut lanes::State);
+        }
+    }
     for j in 0..len {
         let cell = &mut buf[j];
         let was_collapsed = cell.collapsed;
         let (c, s, w) = (cos[j], sin[j], weight[j]);
-        let (l1, l2) = (cell.l1(), cell.l2());
-        let (dl1, dl2) = length_increments(u.kin, l1, l2, c, s, &u.de);
-        let lim = match lims {
-            Some(l) => l[j].scaled(u.factor),
-            None => uniform,
-        };
-        let (f, m) = if u.tangent == Tangent::Consistent {
+        let (l1, l2, dl1, dl2) = lengths[j];
+        let lim = lim(j);
+        let (f, m) = if laned[j] {
+            (NO_FAILURES, dsigma[j])
+        } else if u.tangent == Tangent::Consistent {
             let mut g = Cell::<Dual>::lift(cell);
             let f = g.advance_with(law, &lim, Dual::var(dl1, 0), Dual::var(dl2, 1));
             let (nn, tt) = g.sigma_v(law);

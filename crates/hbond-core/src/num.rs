@@ -15,11 +15,15 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 mod sealed {
     pub trait Sealed {}
     impl Sealed for f64 {}
-    impl Sealed for super::Dual {}
+    impl<T: super::Arith> Sealed for super::Dual<T> {}
+    impl Sealed for super::Lanes {}
 }
 
-/// A number the kernel computes with: `f64`, or a [`Dual`].
-pub trait Num:
+/// The arithmetic every number type of the kernel has: `f64`, [`Dual`], and
+/// the lanes [`Lanes`] of cells advanced together. The branch-free pieces of
+/// the cell mechanics (the cell system, the trial forces, the residual, the
+/// limit tests' operands) are written once over this trait.
+pub trait Arith:
     sealed::Sealed
     + Copy
     + Add<Output = Self>
@@ -34,6 +38,13 @@ pub trait Num:
 {
     /// A constant.
     fn c(x: f64) -> Self;
+    /// Turn `(sin α, cos α)` by a small `d` (`|d| < 1e-2`), as
+    /// [`crate::cell::Cell::turn_alpha`] does.
+    fn turn(sa: Self, ca: Self, d: Self) -> (Self, Self);
+}
+
+/// A number the kernel branches on: `f64`, or a [`Dual`] (its value).
+pub trait Num: Arith {
     /// The value.
     fn v(self) -> f64;
     /// `(sin x, cos x)`.
@@ -42,9 +53,6 @@ pub trait Num:
     fn max(self, o: Self) -> Self;
     /// `f64::min` on the values (NaN loses).
     fn min(self, o: Self) -> Self;
-    /// Turn `(sin α, cos α)` by a small `d` (`|d| < 1e-2`), as
-    /// [`crate::cell::Cell::turn_alpha`] does.
-    fn turn(sa: Self, ca: Self, d: Self) -> (Self, Self);
     /// The square root.
     fn sqrt(self) -> Self;
 }
@@ -54,7 +62,7 @@ pub trait Num:
 /// Horner's form with the reciprocals of the integers as constants:
 /// multiplications only, no division in the hot path.
 #[inline(always)]
-fn small_sin_cos(d: f64) -> (f64, f64) {
+fn small_sin_cos<T: Arith>(d: T) -> (T, T) {
     const R: [f64; 7] = [
         1.0 / 6.0,
         1.0 / 20.0,
@@ -64,17 +72,26 @@ fn small_sin_cos(d: f64) -> (f64, f64) {
         1.0 / 56.0,
         0.5,
     ];
+    let one = T::c(1.0);
     let d2 = d * d;
-    let sd = d * (1.0 - d2 * R[0] * (1.0 - d2 * R[1] * (1.0 - d2 * R[2])));
-    let cd = 1.0 - d2 * R[6] * (1.0 - d2 * R[3] * (1.0 - d2 * R[4] * (1.0 - d2 * R[5])));
+    let sd = d * (one - d2 * R[0] * (one - d2 * R[1] * (one - d2 * R[2])));
+    let cd = one - d2 * R[6] * (one - d2 * R[3] * (one - d2 * R[4] * (one - d2 * R[5])));
     (sd, cd)
 }
 
-impl Num for f64 {
+impl Arith for f64 {
     #[inline(always)]
     fn c(x: f64) -> Self {
         x
     }
+    #[inline(always)]
+    fn turn(s: Self, c: Self, d: Self) -> (Self, Self) {
+        let (sd, cd) = small_sin_cos(d);
+        (s * cd + c * sd, c * cd - s * sd)
+    }
+}
+
+impl Num for f64 {
     #[inline(always)]
     fn v(self) -> f64 {
         self
@@ -92,60 +109,55 @@ impl Num for f64 {
         f64::min(self, o)
     }
     #[inline(always)]
-    fn turn(s: Self, c: Self, d: Self) -> (Self, Self) {
-        let (sd, cd) = small_sin_cos(d);
-        (s * cd + c * sd, c * cd - s * sd)
-    }
-    #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
 }
 
 /// A value and its derivatives with respect to the two length increments
-/// `(δl1, δl2)` of a cell.
+/// `(δl1, δl2)` of a cell; over [`Lanes`], one cell per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Dual {
+pub struct Dual<T = f64> {
     /// The value.
-    pub v: f64,
+    pub v: T,
     /// `∂/∂δl1`, `∂/∂δl2`.
-    pub d: [f64; 2],
+    pub d: [T; 2],
 }
 
-impl Dual {
+impl<T: Arith> Dual<T> {
     /// The independent variable `k` (0: `δl1`, 1: `δl2`) of value `v`.
     #[inline(always)]
-    pub fn var(v: f64, k: usize) -> Dual {
-        let mut d = [0.0; 2];
-        d[k] = 1.0;
+    pub fn var(v: T, k: usize) -> Self {
+        let mut d = [T::c(0.0); 2];
+        d[k] = T::c(1.0);
         Dual { v, d }
     }
 }
 
-impl Add for Dual {
-    type Output = Dual;
+impl<T: Arith> Add for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn add(self, o: Dual) -> Dual {
+    fn add(self, o: Self) -> Self {
         Dual {
             v: self.v + o.v,
             d: [self.d[0] + o.d[0], self.d[1] + o.d[1]],
         }
     }
 }
-impl Sub for Dual {
-    type Output = Dual;
+impl<T: Arith> Sub for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn sub(self, o: Dual) -> Dual {
+    fn sub(self, o: Self) -> Self {
         Dual {
             v: self.v - o.v,
             d: [self.d[0] - o.d[0], self.d[1] - o.d[1]],
         }
     }
 }
-impl Mul for Dual {
-    type Output = Dual;
+impl<T: Arith> Mul for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn mul(self, o: Dual) -> Dual {
+    fn mul(self, o: Self) -> Self {
         Dual {
             v: self.v * o.v,
             d: [
@@ -155,62 +167,62 @@ impl Mul for Dual {
         }
     }
 }
-impl Div for Dual {
-    type Output = Dual;
+impl<T: Arith> Div for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn div(self, o: Dual) -> Dual {
+    fn div(self, o: Self) -> Self {
         let v = self.v / o.v;
-        let r = 1.0 / o.v;
+        let r = T::c(1.0) / o.v;
         Dual {
             v,
             d: [(self.d[0] - v * o.d[0]) * r, (self.d[1] - v * o.d[1]) * r],
         }
     }
 }
-impl Neg for Dual {
-    type Output = Dual;
+impl<T: Arith> Neg for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn neg(self) -> Dual {
+    fn neg(self) -> Self {
         Dual {
             v: -self.v,
             d: [-self.d[0], -self.d[1]],
         }
     }
 }
-impl Add<f64> for Dual {
-    type Output = Dual;
+impl<T: Arith> Add<f64> for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn add(self, o: f64) -> Dual {
+    fn add(self, o: f64) -> Self {
         Dual {
             v: self.v + o,
             d: self.d,
         }
     }
 }
-impl Sub<f64> for Dual {
-    type Output = Dual;
+impl<T: Arith> Sub<f64> for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn sub(self, o: f64) -> Dual {
+    fn sub(self, o: f64) -> Self {
         Dual {
             v: self.v - o,
             d: self.d,
         }
     }
 }
-impl Mul<f64> for Dual {
-    type Output = Dual;
+impl<T: Arith> Mul<f64> for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn mul(self, o: f64) -> Dual {
+    fn mul(self, o: f64) -> Self {
         Dual {
             v: self.v * o,
             d: [self.d[0] * o, self.d[1] * o],
         }
     }
 }
-impl Div<f64> for Dual {
-    type Output = Dual;
+impl<T: Arith> Div<f64> for Dual<T> {
+    type Output = Self;
     #[inline(always)]
-    fn div(self, o: f64) -> Dual {
+    fn div(self, o: f64) -> Self {
         Dual {
             v: self.v / o,
             d: [self.d[0] / o, self.d[1] / o],
@@ -219,10 +231,6 @@ impl Div<f64> for Dual {
 }
 
 impl Num for Dual {
-    #[inline(always)]
-    fn c(x: f64) -> Self {
-        Dual { v: x, d: [0.0; 2] }
-    }
     #[inline(always)]
     fn v(self) -> f64 {
         self.v
@@ -260,21 +268,6 @@ impl Num for Dual {
         }
     }
     #[inline(always)]
-    fn turn(s: Self, c: Self, d: Self) -> (Self, Self) {
-        let (sd, cd) = small_sin_cos(d.v);
-        let sv = s.v * cd + c.v * sd;
-        let cv = c.v * cd - s.v * sd;
-        // d(sin(α + δ)) = cos(α + δ) (dα + dδ); the Taylor series are sin δ
-        // and cos δ to rounding.
-        let mut ds = [0.0; 2];
-        let mut dc = [0.0; 2];
-        for k in 0..2 {
-            ds[k] = s.d[k] * cd + c.d[k] * sd + cv * d.d[k];
-            dc[k] = c.d[k] * cd - s.d[k] * sd - sv * d.d[k];
-        }
-        (Dual { v: sv, d: ds }, Dual { v: cv, d: dc })
-    }
-    #[inline(always)]
     fn sqrt(self) -> Self {
         let v = self.v.sqrt();
         let r = 0.5 / v;
@@ -282,5 +275,97 @@ impl Num for Dual {
             v,
             d: [self.d[0] * r, self.d[1] * r],
         }
+    }
+}
+
+impl<T: Arith> Arith for Dual<T> {
+    #[inline(always)]
+    fn c(x: f64) -> Self {
+        Dual {
+            v: T::c(x),
+            d: [T::c(0.0); 2],
+        }
+    }
+    #[inline(always)]
+    fn turn(s: Self, c: Self, d: Self) -> (Self, Self) {
+        let (sd, cd) = small_sin_cos(d.v);
+        let sv = s.v * cd + c.v * sd;
+        let cv = c.v * cd - s.v * sd;
+        // d(sin(α + δ)) = cos(α + δ) (dα + dδ); the Taylor series are sin δ
+        // and cos δ to rounding.
+        let ds = std::array::from_fn(|k| s.d[k] * cd + c.d[k] * sd + cv * d.d[k]);
+        let dc = std::array::from_fn(|k| c.d[k] * cd - s.d[k] * sd - sv * d.d[k]);
+        (Dual { v: sv, d: ds }, Dual { v: cv, d: dc })
+    }
+}
+
+/// The number of cells a [`Lanes`] value holds.
+pub const LANES: usize = 4;
+
+/// One value per cell of [`LANES`] cells advanced together, operation by
+/// operation: every operation is the `f64` operation on each lane, so a lane
+/// computes exactly what [`f64`] computes for its cell (no fused
+/// multiply-add: Rust never contracts). The compiler maps the lanes onto the
+/// vector registers of the target (crate::cells's lane path).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lanes(pub [f64; LANES]);
+
+/// One flag per lane.
+pub type Mask = [bool; LANES];
+
+macro_rules! lanes_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, o: Lanes) -> Lanes {
+                Lanes(std::array::from_fn(|k| self.0[k] $op o.0[k]))
+            }
+        }
+        impl $tr<f64> for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, o: f64) -> Lanes {
+                Lanes(std::array::from_fn(|k| self.0[k] $op o))
+            }
+        }
+    };
+}
+lanes_op!(Add, add, +);
+lanes_op!(Sub, sub, -);
+lanes_op!(Mul, mul, *);
+lanes_op!(Div, div, /);
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        Lanes(self.0.map(|x| -x))
+    }
+}
+
+impl Arith for Lanes {
+    #[inline(always)]
+    fn c(x: f64) -> Self {
+        Lanes([x; LANES])
+    }
+    #[inline(always)]
+    fn turn(s: Self, c: Self, d: Self) -> (Self, Self) {
+        let (sd, cd) = small_sin_cos(d);
+        (s * cd + c * sd, c * cd - s * sd)
+    }
+}
+
+impl Lanes {
+    /// `|x|` lane by lane.
+    #[inline(always)]
+    pub fn abs(self) -> Lanes {
+        Lanes(self.0.map(f64::abs))
+    }
+
+    /// `f64::max` lane by lane.
+    #[inline(always)]
+    pub fn max(self, o: Lanes) -> Lanes {
+        Lanes(std::array::from_fn(|k| self.0[k].max(o.0[k])))
     }
 }

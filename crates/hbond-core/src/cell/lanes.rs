@@ -1,0 +1,609 @@
+//! Cells advanced [`LANES`] at a time: the common increment, with no event.
+//!
+//! Most increments of most cells cross no limit: a bonded or broken cell
+//! solves its system once (twice when sliding, for the re-stick test of
+//! docs/theory.md eq. (29)), moves, and restores its equilibrium in a few
+//! corrections (eqs. (30)–(31)); a collapsed cell follows its lengths
+//! (eq. (32)). Cells in the same discrete state (the states of their two
+//! contacts, or collapsed) run these steps together, one cell per lane of
+//! [`Lanes`], through the very functions of [`Cell`] that the one-cell path
+//! calls ([`Cell::rows12`], [`Cell::row3`], [`Cell::trial_forces`],
+//! [`Cell::for_each_limit`], [`Cell::residual`]). Each lane performs the
+//! `f64` operations of its cell in the same order, so its result is the
+//! one-cell result bit for bit.
+//!
+//! The path predicts that nothing happens, and checks it. A lane misses when
+//! its cell meets anything else: a limit crossed inside the increment
+//! (eq. (49)), a sliding contact that sticks again, a singular or
+//! inside-out system, a turn of `α` beyond the Taylor range of
+//! [`Cell::turn_alpha`], a correction that would cross a limit, or a
+//! collapsed cell whose contacts may close (§6.2). A missed cell is left
+//! untouched, and the caller advances it alone with [`Cell::advance_with`].
+//! The elliptic envelope and the plain scheme always take the one-cell path.
+
+use super::{crosses, form_of, Cell, Form, Limits, EQUILIBRIUM_TOL};
+use crate::contact::{ContactLaw, ContactState, Slip};
+use crate::num::{Arith, Dual, Lanes, Mask, Num, LANES};
+use crate::params::{Envelope, Scheme};
+use std::array::from_fn;
+use std::cmp::Ordering::{Equal, Less};
+use std::f64::consts::PI;
+
+/// The number types of the lanes: [`Lanes`] for the state, and
+/// `Dual<Lanes>` for the state with its derivatives (the consistent
+/// tangent, docs/theory.md eq. (58)).
+pub(crate) trait Lane: Arith {
+    /// The same number for one cell.
+    type One: Num;
+    /// The values.
+    fn value(self) -> Lanes;
+    /// Values with no derivative.
+    fn lift(v: Lanes) -> Self;
+    /// The independent variable `k` (0: `δl1`, 1: `δl2`) of values `v`.
+    fn input(v: Lanes, k: usize) -> Self;
+    /// Lane `l`.
+    fn at(self, l: usize) -> Self::One;
+    /// Set lane `l` to lane `l` of `o`.
+    fn take(&mut self, l: usize, o: Self);
+}
+
+impl Lane for Lanes {
+    type One = f64;
+    #[inline(always)]
+    fn value(self) -> Lanes {
+        self
+    }
+    #[inline(always)]
+    fn lift(v: Lanes) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn input(v: Lanes, _: usize) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn at(self, l: usize) -> f64 {
+        self.0[l]
+    }
+    #[inline(always)]
+    fn take(&mut self, l: usize, o: Self) {
+        self.0[l] = o.0[l];
+    }
+}
+
+impl Lane for Dual<Lanes> {
+    type One = Dual;
+    #[inline(always)]
+    fn value(self) -> Lanes {
+        self.v
+    }
+    #[inline(always)]
+    fn lift(v: Lanes) -> Self {
+        Dual {
+            v,
+            d: [Lanes::c(0.0); 2],
+        }
+    }
+    #[inline(always)]
+    fn input(v: Lanes, k: usize) -> Self {
+        Dual::var(v, k)
+    }
+    #[inline(always)]
+    fn at(self, l: usize) -> Dual {
+        Dual {
+            v: self.v.0[l],
+            d: [self.d[0].0[l], self.d[1].0[l]],
+        }
+    }
+    #[inline(always)]
+    fn take(&mut self, l: usize, o: Self) {
+        self.v.0[l] = o.v.0[l];
+        self.d[0].0[l] = o.d[0].0[l];
+        self.d[1].0[l] = o.d[1].0[l];
+    }
+}
+
+/// The discrete states the lanes handle: contact 1 bonded, sticking or
+/// sliding either way, times contact 2 bonded or broken; and collapsed.
+const CLASSES: usize = 9;
+
+/// The class of collapsed cells.
+const COLLAPSED: usize = 8;
+
+/// The most cells one call advances: a chunk of [`crate::cells`].
+const MAX_CELLS: usize = crate::cells::CHUNK;
+
+/// Whether the lane path serves the law: the event scheme, with events
+/// located (`max_events ≥ 1`).
+#[inline(always)]
+pub(crate) fn applies(law: &ContactLaw) -> bool {
+    matches!(law.scheme, Scheme::Event) && law.max_events >= 1
+}
+
+/// The contact states of a non-collapsed class.
+#[inline(always)]
+fn states(class: usize) -> (ContactState, ContactState) {
+    let c1 = match class / 2 {
+        0 => ContactState::Bonded,
+        1 => ContactState::Broken(Slip::Stick),
+        2 => ContactState::Broken(Slip::Positive),
+        _ => ContactState::Broken(Slip::Negative),
+    };
+    let c2 = if class % 2 == 0 {
+        ContactState::Bonded
+    } else {
+        ContactState::Broken(Slip::Stick)
+    };
+    (c1, c2)
+}
+
+/// The class of a cell, or `None` for the one-cell path.
+#[inline(always)]
+fn class(law: &ContactLaw, c: &Cell) -> Option<usize> {
+    if c.collapsed {
+        return Some(COLLAPSED);
+    }
+    let a = match c.c1 {
+        ContactState::Bonded if matches!(law.envelope, Envelope::Elliptic) => return None,
+        ContactState::Bonded => 0,
+        ContactState::Broken(Slip::Stick) => 1,
+        ContactState::Broken(Slip::Positive) => 2,
+        ContactState::Broken(Slip::Negative) => 3,
+        ContactState::Open => return None,
+    };
+    let b = match c.c2 {
+        ContactState::Bonded => 0,
+        ContactState::Broken(Slip::Stick) => 1,
+        _ => return None,
+    };
+    Some(2 * a + b)
+}
+
+/// Where the result of a lane goes.
+pub(crate) trait Store<L: Lane> {
+    /// Take the result of cell `j` (now `cell`) from lane `l` of `c`
+    /// ([`scatter`]).
+    fn store(&mut self, j: usize, cell: &mut Cell, c: &Cell<L>, l: usize);
+}
+
+/// The state only.
+pub(crate) struct State;
+
+impl Store<Lanes> for State {
+    #[inline(always)]
+    fn store(&mut self, _: usize, cell: &mut Cell, c: &Cell<Lanes>, l: usize) {
+        scatter(c, l, cell);
+    }
+}
+
+/// The state, and the derivatives `∂(σV)/∂(δl1, δl2)` of each cell's
+/// meso-stress (docs/theory.md eq. (58)).
+pub(crate) struct WithTangent<'a> {
+    /// The contact law.
+    pub(crate) law: &'a ContactLaw,
+    /// Per cell: rows nn, tt; columns δl1, δl2.
+    pub(crate) dsigma: &'a mut [[[f64; 2]; 2]],
+}
+
+impl Store<Dual<Lanes>> for WithTangent<'_> {
+    #[inline(always)]
+    fn store(&mut self, j: usize, cell: &mut Cell, c: &Cell<Dual<Lanes>>, l: usize) {
+        let mut g = Cell::<Dual>::lift(cell);
+        scatter(c, l, &mut g);
+        let (nn, tt) = g.sigma_v(self.law);
+        self.dsigma[j] = [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]];
+        *cell = g.value();
+    }
+}
+
+/// Advance the cells of `cells` that the lanes can, by the length
+/// increments `dl`, with strengths `lim(j)`, over the number type `L`.
+/// `out` takes each result, and `done[j]` is set for each cell advanced
+/// (with no bond failure and no collapse); the others are left as they
+/// were.
+#[inline(always)]
+pub(crate) fn advance<L: Lane>(
+    law: &ContactLaw,
+    lim: impl Fn(usize) -> Limits,
+    cells: &mut [Cell],
+    dl: &[(f64, f64)],
+    done: &mut [bool],
+    out: &mut impl Store<L>,
+) {
+    let n = cells.len();
+    debug_assert!(n <= MAX_CELLS && dl.len() == n && done.len() == n);
+    let mut members = [[0u8; MAX_CELLS]; CLASSES];
+    let mut count = [0usize; CLASSES];
+    for (j, c) in cells.iter().enumerate() {
+        if let Some(k) = class(law, c) {
+            members[k][count[k]] = j as u8;
+            count[k] += 1;
+        }
+    }
+    for k in 0..CLASSES {
+        for group in members[k][..count[k]].chunks(LANES) {
+            // A short group repeats its last cell; the copies are not stored.
+            let ix: [usize; LANES] = from_fn(|l| group[l.min(group.len() - 1)] as usize);
+            let dl1 = L::input(Lanes(from_fn(|l| dl[ix[l]].0)), 0);
+            let dl2 = L::input(Lanes(from_fn(|l| dl[ix[l]].1)), 1);
+            let mut c: Cell<L> = gather(cells, &ix);
+            let ok = if k == COLLAPSED {
+                let cl = |state: fn(&Cell) -> (ContactState, f64)| {
+                    Lanes(from_fn(|l| {
+                        let (s, d0) = state(&cells[ix[l]]);
+                        if s == ContactState::Bonded {
+                            2.0 * law.radius
+                        } else {
+                            d0
+                        }
+                    }))
+                };
+                let cl1 = cl(|c| (c.c1, c.d0_1));
+                let cl2 = cl(|c| (c.c2, c.d0_2));
+                collapsed(law, &mut c, (cl1, cl2), dl1, dl2)
+            } else {
+                (c.c1, c.c2) = states(k);
+                let l: [Limits; LANES] = from_fn(|l| lim(ix[l]));
+                let lanes = Limits {
+                    rnc1: L::lift(Lanes(l.map(|x| x.rnc1))),
+                    rnt1: L::lift(Lanes(l.map(|x| x.rnt1))),
+                    rs1: L::lift(Lanes(l.map(|x| x.rs1))),
+                    rnc2: L::lift(Lanes(l.map(|x| x.rnc2))),
+                    rnt2: L::lift(Lanes(l.map(|x| x.rnt2))),
+                };
+                bonded_or_broken(law, &lanes, &mut c, dl1, dl2)
+            };
+            for (l, &j) in ix.iter().enumerate().take(group.len()) {
+                if ok[l] {
+                    out.store(j, &mut cells[j], &c, l);
+                    done[j] = true;
+                }
+            }
+        }
+    }
+}
+
+/// The lengths, angle and forces of the cells `ix`, one per lane.
+#[inline(always)]
+fn gather<L: Lane>(cells: &[Cell], ix: &[usize; LANES]) -> Cell<L> {
+    let g = |f: fn(&Cell) -> f64| L::lift(Lanes(from_fn(|l| f(&cells[ix[l]]))));
+    Cell {
+        d1: g(|c| c.d1),
+        d2: g(|c| c.d2),
+        alpha: g(|c| c.alpha),
+        sa: g(|c| c.sa),
+        ca: g(|c| c.ca),
+        fn1: g(|c| c.fn1),
+        ft1: g(|c| c.ft1),
+        fn2: g(|c| c.fn2),
+        d0_1: g(|c| c.d0_1),
+        d0_2: g(|c| c.d0_2),
+        c1: ContactState::Open,
+        c2: ContactState::Open,
+        collapsed: false,
+        failed1: None,
+        failed2: None,
+    }
+}
+
+/// Store lane `l` of `c` into `cell`: the fields an increment without an
+/// event changes.
+#[inline(always)]
+pub(crate) fn scatter<L: Lane>(c: &Cell<L>, l: usize, cell: &mut Cell<L::One>) {
+    cell.d1 = c.d1.at(l);
+    cell.d2 = c.d2.at(l);
+    if !cell.collapsed {
+        cell.alpha = c.alpha.at(l);
+        cell.sa = c.sa.at(l);
+        cell.ca = c.ca.at(l);
+        cell.fn1 = c.fn1.at(l);
+        cell.ft1 = c.ft1.at(l);
+        cell.fn2 = c.fn2.at(l);
+    }
+}
+
+/// `a | b` lane by lane.
+#[inline(always)]
+fn or(a: Mask, b: Mask) -> Mask {
+    from_fn(|l| a[l] || b[l])
+}
+
+/// Lanes whose row-3 denominator makes the system singular.
+#[inline(always)]
+fn singular<L: Lane>(den: L) -> Mask {
+    den.value().0.map(|d| (d == 0.0) | !d.is_finite())
+}
+
+/// Lanes whose turn of `α` is beyond the Taylor range of [`Cell::turn_alpha`].
+#[inline(always)]
+fn wide_turn<L: Lane>(da: L) -> Mask {
+    da.value().0.map(|d| d.abs() >= 1e-2)
+}
+
+/// Lanes whose pass from `c` to the trial forces `t` reaches a limit.
+#[inline(always)]
+fn crossed<L: Lane>(
+    c: &Cell<L>,
+    law: &ContactLaw,
+    lim: &Limits<L>,
+    form: Form,
+    t: (L, L, L),
+) -> Mask {
+    let mut m = [false; LANES];
+    c.for_each_limit(law, lim, form, t, |a0, a1, thr, _| {
+        let (a0, a1, thr) = (a0.value(), a1.value(), thr.value());
+        for (l, m) in m.iter_mut().enumerate() {
+            *m |= crosses(a0.0[l], a1.0[l], thr.0[l]);
+        }
+    });
+    m
+}
+
+/// `c` moved by the increment `x` of its system, with the forces `t`:
+/// the update of a pass that meets no event.
+#[inline(always)]
+fn moved<L: Lane>(c: &Cell<L>, x: &super::Increment<L>, t: (L, L, L)) -> Cell<L> {
+    let mut m = *c;
+    m.d1 = c.d1 + x.dd1;
+    m.d2 = c.d2 + x.dd2;
+    (m.sa, m.ca) = L::turn(c.sa, c.ca, x.da);
+    m.alpha = c.alpha + x.da;
+    (m.fn1, m.ft1, m.fn2) = t;
+    m
+}
+
+/// A bonded or broken class: the first pass of [`Cell::advance_with`] with
+/// no event, then its equilibrium corrections. Returns the lanes that hit.
+#[inline(always)]
+fn bonded_or_broken<L: Lane>(
+    law: &ContactLaw,
+    lim: &Limits<L>,
+    c: &mut Cell<L>,
+    dl1: L,
+    dl2: L,
+) -> Mask {
+    let k = c.stiffness(law);
+    let form = form_of(c.c1);
+    let rows = c.rows12(dl1, dl2);
+    let mut miss = [false; LANES];
+    if let Form::Slide(xi) = form {
+        // The re-stick test of eq. (29) on the stick solution.
+        let stick = c.row3(law, k, Form::Stick, &rows, true);
+        let x = Cell::increment(&rows, stick);
+        let dft = Lanes::c(law.kt_broken) * c.d1.value() * x.da.value();
+        miss = or(singular(stick.0), dft.0.map(|d| xi * d < 0.0));
+    }
+    let sol = c.row3(law, k, form, &rows, true);
+    let x = Cell::increment(&rows, sol);
+    let a = c.alpha.value() + x.da.value();
+    let (d1, d2) = (c.d1.value() + x.dd1.value(), c.d2.value() + x.dd2.value());
+    let inside_out: Mask =
+        from_fn(|l| d1.0[l] <= 0.0 || d2.0[l] <= 0.0 || a.0[l] <= 0.0 || a.0[l] >= PI);
+    let t = c.trial_forces(law, k, form, &x);
+    miss = or(miss, or(singular(sol.0), inside_out));
+    miss = or(miss, or(crossed(c, law, lim, form, t), wide_turn(x.da)));
+    *c = moved(c, &x, t);
+
+    let mut active: Mask = from_fn(|l| !miss[l]);
+    for _ in 0..law.corrections {
+        let r = c.residual(law).value().abs();
+        let f = |x: L| x.value().abs();
+        let scale = f(c.fn1).max(f(c.ft1)).max(f(c.fn2));
+        // Converged lanes stop: `|R| ≤ tol max|F|` (a NaN goes on, as alone).
+        for (l, a) in active.iter_mut().enumerate() {
+            let tol = EQUILIBRIUM_TOL * scale.0[l];
+            *a &= !matches!(r.0[l].partial_cmp(&tol), Some(Less | Equal));
+        }
+        if !active.contains(&true) {
+            break;
+        }
+        let rows = c.rows12(L::c(0.0), L::c(0.0));
+        let sol = c.row3(law, k, form, &rows, true);
+        let x = Cell::increment(&rows, sol);
+        let t = c.trial_forces(law, k, form, &x);
+        let fails = or(
+            singular(sol.0),
+            or(crossed(c, law, lim, form, t), wide_turn(x.da)),
+        );
+        let next = moved(c, &x, t);
+        for l in 0..LANES {
+            if !active[l] {
+                continue;
+            }
+            if fails[l] {
+                // The one-cell path takes its general event loop here.
+                miss[l] = true;
+                active[l] = false;
+                continue;
+            }
+            let v = |x: L| x.value().0[l];
+            let (d1, d2, a) = (v(next.d1), v(next.d2), v(next.alpha));
+            if d1 > 0.0 && d2 > 0.0 && a > 0.0 && a < PI {
+                c.d1.take(l, next.d1);
+                c.d2.take(l, next.d2);
+                c.alpha.take(l, next.alpha);
+                c.sa.take(l, next.sa);
+                c.ca.take(l, next.ca);
+                c.fn1.take(l, next.fn1);
+                c.ft1.take(l, next.ft1);
+                c.fn2.take(l, next.fn2);
+            } else {
+                // An inadmissible correction is undone, and the cell stops.
+                active[l] = false;
+            }
+        }
+    }
+    from_fn(|l| !miss[l])
+}
+
+/// The collapsed class: the lengths followed with `δα = 0` (eq. (32)),
+/// where the contacts cannot close in the increment (§6.2). `cl` are the
+/// closing lengths of the two contacts. Returns the lanes that hit.
+#[inline(always)]
+fn collapsed<L: Lane>(
+    law: &ContactLaw,
+    c: &mut Cell<L>,
+    (cl1, cl2): (Lanes, Lanes),
+    dl1: L,
+    dl2: L,
+) -> Mask {
+    let (dd1, dd2) = c.collapsed_increment(dl1, dl2);
+    let (d1, d2) = (c.d1.value(), c.d2.value());
+    let (dd1v, dd2v) = (dd1.value(), dd2.value());
+    // Apart at both ends of the increment, by a margin far above rounding:
+    // the re-contact fraction of that contact is then outside [0, 1].
+    let apart = |d: f64, dd: f64, cl: f64| d - cl > 1e-9 * cl && (d + dd) - cl > 1e-9 * cl;
+    let ok: Mask = from_fn(|l| {
+        !law.recontact || apart(d1.0[l], dd1v.0[l], cl1.0[l]) || apart(d2.0[l], dd2v.0[l], cl2.0[l])
+    });
+    c.d1 = c.d1 + dd1;
+    c.d2 = c.d2 + dd2;
+    ok
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::driver::{self, Recorder};
+    use crate::params::{Fabric, Material, Numerics, Stage, Symmetry};
+    use crate::Model;
+    use proptest::prelude::*;
+
+    /// The cells of a bonded biaxial test past its peak: bonded, sticking,
+    /// sliding both ways and collapsed cells, with their law.
+    fn mixed() -> (ContactLaw, Vec<Cell>) {
+        let stages = [
+            Stage::Isotropic {
+                name: None,
+                steps: 20,
+                pressure: 1.0e5,
+            },
+            Stage::Biaxial {
+                name: None,
+                steps: 120,
+                lateral_stress: 1.0e5,
+                axial_strain: 0.03,
+            },
+        ];
+        let fabric = Fabric {
+            directions: 180,
+            ..Fabric::default()
+        };
+        let n = Numerics {
+            symmetry: Symmetry::Off,
+            threads: 1,
+            ..Numerics::default()
+        };
+        let mut m = Model::for_stages(Material::default(), fabric, n, &stages).unwrap();
+        driver::run(&mut m, &stages, &mut Recorder::default()).unwrap();
+        let a = m.cell_arrays();
+        (*m.law(), (0..a.len()).map(|i| a.get(i)).collect())
+    }
+
+    /// Each cell advanced alone, and through the lanes where they take it:
+    /// the same bits, the same derivatives. Returns the count of cells the
+    /// lanes advanced.
+    fn compare(law: &ContactLaw, cells: &[Cell], dl: &[(f64, f64)], lims: &[Limits]) -> usize {
+        let mut hits = 0;
+        for (k, chunk) in cells.chunks(MAX_CELLS).enumerate() {
+            let at = k * MAX_CELLS;
+            let dl = &dl[at..at + chunk.len()];
+            let lim = |j: usize| lims[at + j];
+            let mut lanes = chunk.to_vec();
+            let mut done = vec![false; chunk.len()];
+            advance::<Lanes>(law, lim, &mut lanes, dl, &mut done, &mut State);
+            let mut duals = chunk.to_vec();
+            let mut done_d = vec![false; chunk.len()];
+            let mut dsigma = vec![[[0.0; 2]; 2]; chunk.len()];
+            let mut out = WithTangent {
+                law,
+                dsigma: &mut dsigma,
+            };
+            advance::<Dual<Lanes>>(law, lim, &mut duals, dl, &mut done_d, &mut out);
+            assert_eq!(
+                done, done_d,
+                "the same cells take the lanes with the tangent"
+            );
+            for j in 0..chunk.len() {
+                let mut one = chunk[j];
+                let f = one.advance_with(law, &lim(j), dl[j].0, dl[j].1);
+                let mut g = Cell::<Dual>::lift(&chunk[j]);
+                let (x, y) = (Dual::var(dl[j].0, 0), Dual::var(dl[j].1, 1));
+                g.advance_with(law, &lim(j), x, y);
+                let (nn, tt) = g.sigma_v(law);
+                if done[j] {
+                    hits += 1;
+                    assert_eq!(f, crate::cell::NO_FAILURES);
+                    assert_eq!(lanes[j], one, "cell {}", at + j);
+                    assert_eq!(duals[j], one, "cell {} (tangent)", at + j);
+                    let want = [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]];
+                    assert_eq!(dsigma[j], want, "derivatives of cell {}", at + j);
+                } else {
+                    assert_eq!(lanes[j], chunk[j], "a missed cell is left as it was");
+                    assert_eq!(duals[j], chunk[j]);
+                }
+            }
+        }
+        hits
+    }
+
+    #[test]
+    fn lanes_are_the_one_cell_kernel_bit_for_bit() {
+        let (law, cells) = mixed();
+        let states = |f: fn(&Cell) -> bool| cells.iter().filter(|c| f(c)).count();
+        assert!(states(|c| c.collapsed) > 0);
+        assert!(states(|c| !c.collapsed && c.c1.is_sliding()) > 0);
+        assert!(states(|c| !c.collapsed && c.c1 == ContactState::Bonded) > 0);
+        let lims = vec![Limits::uniform(&law); cells.len()];
+        for scale in [1e-9, 1e-7, 1e-5, 1e-4] {
+            let dl: Vec<(f64, f64)> = (0..cells.len())
+                .map(|i| {
+                    let x = (i as f64 * 0.618).fract() - 0.5;
+                    (-scale * (1.0 + x), scale * (0.5 - x))
+                })
+                .collect();
+            let hits = compare(&law, &cells, &dl, &lims);
+            assert!(
+                hits > cells.len() / 4,
+                "{hits} of {} cells in lanes",
+                cells.len()
+            );
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// Any increments and drawn strengths: the lanes give the one-cell
+        /// result wherever they take a cell.
+        #[test]
+        fn lanes_agree_for_any_increment(
+            a in -1e-4f64..1e-4,
+            b in -1e-4f64..1e-4,
+            spread in 0.0f64..1.0,
+            seed in 0u64..1000,
+        ) {
+            let (law, cells) = mixed_cached();
+            let dl: Vec<(f64, f64)> = (0..cells.len())
+                .map(|i| {
+                    let x = ((i as u64 * 2654435761 + seed) % 1000) as f64 / 1000.0 - 0.5;
+                    (a * (1.0 + spread * x), b * (1.0 - spread * x))
+                })
+                .collect();
+            // Strengths that differ from cell to cell, as drawn ones do.
+            let lims: Vec<Limits> = (0..cells.len())
+                .map(|i| {
+                    let f = 0.3 + ((i as u64 * 40503 + seed) % 1000) as f64 / 700.0;
+                    Limits::uniform(&law).scaled(f)
+                })
+                .collect();
+            compare(&law, cells, &dl, &lims);
+        }
+    }
+
+    fn mixed_cached() -> (ContactLaw, &'static [Cell]) {
+        use std::sync::OnceLock;
+        static CELLS: OnceLock<(ContactLaw, Vec<Cell>)> = OnceLock::new();
+        let (law, cells) = CELLS.get_or_init(mixed);
+        (*law, cells)
+    }
+}
