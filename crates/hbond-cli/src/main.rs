@@ -391,7 +391,8 @@ fn progress_line(p: &Progress<'_>, elapsed: f64) -> String {
         String::new()
     };
     format!(
-        "hbond: step {}/{} ({:.1} %), stage {}, ε1 = {:.3} %, q = {:.1} kPa, {} bonds broken, {} elapsed{left}",
+        "hbond: {}step {}/{} ({:.1} %), stage {}, ε1 = {:.3} %, q = {:.1} kPa, {} bonds broken, {} elapsed{left}",
+        if p.pilot { "pilot of directions: auto, " } else { "" },
         p.step,
         p.total_steps,
         100.0 * frac,
@@ -469,6 +470,14 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
     } else {
         (de.relative_to_peak_q, "peak q")
     };
+    if let Some(c) = &s.directions_choice {
+        t.push_str(&format!(
+            "  directions  {} chosen by `auto` for a target of {} %: {}\n",
+            c.directions,
+            num(100.0 * c.target, 2),
+            c.reason
+        ));
+    }
     t.push_str(&format!(
         "  direction error ≈ {} % of {of} (the run's estimate of its error in the orientations, column q_error{marked})\n",
         num(100.0 * relative, 2)
@@ -634,7 +643,12 @@ fn execute(
         if let Some(b) = &bar {
             b.set_position(p.step as u64);
             b.set_message(format!(
-                "{}  ε1 = {:.3} %  q = {:.1} kPa  broken = {}",
+                "{}{}  ε1 = {:.3} %  q = {:.1} kPa  broken = {}",
+                if p.pilot {
+                    "pilot of directions: auto, "
+                } else {
+                    ""
+                },
                 p.stage,
                 100.0 * p.record.strain[0],
                 p.record.q / 1e3,
@@ -663,7 +677,10 @@ fn execute(
         if let Some(r) = &result {
             out(&summary_text(&r.summary, &dir))?;
             let de = &r.summary.direction_error;
-            if de.relative_to_peak_q > 0.02 {
+            let choice = r.summary.directions_choice.as_ref();
+            if let Some(w) = choice.and_then(|c| c.warning()) {
+                eprintln!("hbond: warning: {w}");
+            } else if choice.is_none() && de.relative_to_peak_q > 0.02 {
                 eprintln!(
                     "hbond: warning: the estimated direction error is {:.1} % of peak q; \
                      about {} directions would bring it under 0.5 % (--set fabric.directions={})",

@@ -2,6 +2,7 @@
 //! runs the real `hbond` executable:
 //!
 //! - [`cli`]: the commands, their files, messages and exit codes;
+//! - [`directions_auto`]: `fabric.directions: auto` from the command line;
 //! - [`first_hour`]: what a new user meets first: built-in names,
 //!   overwrites, the strain origin, honest summaries and figures;
 //! - [`golden`]: the outputs of the built-in scenes against the reference
@@ -17,6 +18,7 @@
 mod util;
 
 mod cli;
+mod directions_auto;
 mod first_hour;
 mod golden;
 mod issue26;

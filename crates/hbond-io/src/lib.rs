@@ -10,6 +10,8 @@
 //! - [`rows`]: one typed row per output file ([`HistoryRow`](rows::HistoryRow),
 //!   [`FailureRow`](rows::FailureRow), [`CellRow`](rows::CellRow)), with the
 //!   single column list used by every writer, reader and plot;
+//! - [`directions`]: `fabric.directions: auto`, the count of orientations
+//!   chosen by a pilot run for a target error;
 //! - [`dir`]: the rule of a run's directory (refuse another run's files
 //!   unless forced), shared by `hbond run` and `Result.save`;
 //! - [`output`]: the streaming CSV writers, `summary.json` and its
@@ -27,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod dir;
+pub mod directions;
 pub mod output;
 pub mod points;
 pub mod probe;

@@ -166,6 +166,10 @@ pub struct Summary {
     /// orientations (docs/theory.md §11).
     #[serde(default)]
     pub direction_error: DirectionError,
+    /// How `fabric.directions: auto` chose the count of the run
+    /// (docs/theory.md §11.1); absent for a count given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub directions_choice: Option<crate::directions::DirectionsChoice>,
     /// Steps computed.
     pub steps: usize,
     /// Newton statistics.
@@ -635,6 +639,7 @@ impl Tally {
             failures: self.counts.clone(),
             second_order_work_first_nonpositive: self.nonpositive.clone(),
             direction_error: self.direction_error(scene.fabric.directions),
+            directions_choice: None,
             steps: stats.steps,
             newton: NewtonSummary {
                 mean_iterations: stats.mean_iterations(),

@@ -178,6 +178,13 @@ pub fn probe_scene(scene: &Scene, req: &ProbeRequest) -> Result<ProbeResult, Pro
         scene.numerics.clone(),
         &scene.stages,
     )
+    // `fabric.directions: auto`: the count a run of the scene would choose.
+    let (scene, _) = crate::directions::resolve(scene, None, None).map_err(|e| match e {
+        crate::run::RunError::Scene(s) => ProbeError::Scene(s),
+        crate::run::RunError::Model(m) => ProbeError::Run(m),
+        other => ProbeError::Run(HbondError::Observer(other.to_string())),
+    })?;
+    let scene = &scene;
     .map_err(SceneError::from)?;
     let mut last = Last::default();
     {

@@ -16,6 +16,7 @@
 //! that ends, completed or failed, removes its checkpoint; an interrupted
 //! run, or one that could not write its files, keeps it.
 
+use crate::directions::DirectionsChoice;
 use crate::output::{Files, OutputError, RunResult, RunStatus, Tally};
 use crate::rows::{CellRow, FailureRow, HistoryRow};
 use crate::scene::{Scene, SceneError};
@@ -74,6 +75,9 @@ pub struct Progress<'a> {
     pub record: &'a StepRecord,
     /// Bond failures so far.
     pub failures: usize,
+    /// True for a step of the pilot run of `fabric.directions: auto`
+    /// ([`crate::directions`]), which precedes the run.
+    pub pilot: bool,
 }
 
 /// How to run a scene.
@@ -116,6 +120,9 @@ struct Checkpoint {
     reliability: Reliability,
     last_reliable: bool,
     tally: Tally,
+    /// How `directions: auto` chose the count (docs/theory.md §11.1).
+    #[serde(default)]
+    choice: Option<DirectionsChoice>,
 }
 
 struct Session<'a, 'b> {
@@ -149,6 +156,8 @@ struct Session<'a, 'b> {
     t0: Instant,
     /// Computing time before this process (a resumed run's first part).
     wall_before: f64,
+    /// How `directions: auto` chose the count, for the summary.
+    choice: Option<DirectionsChoice>,
 }
 
 impl<'a, 'b> Session<'a, 'b> {
@@ -196,6 +205,7 @@ impl<'a, 'b> Session<'a, 'b> {
             scene_yaml: scene.to_yaml(),
             t0: Instant::now(),
             wall_before: 0.0,
+            choice: None,
         }
     }
 }
@@ -220,6 +230,7 @@ impl Session<'_, '_> {
             reliability: self.reliability.clone(),
             last_reliable: self.last_reliable,
             tally: self.tally.clone(),
+            choice: self.choice.clone(),
         };
         let bytes = hbond_core::snapshot::seal_checkpoint(&cp);
         let path = files.dir().join(CHECKPOINT_FILE);
@@ -313,6 +324,7 @@ impl Observer for Session<'_, '_> {
                 total_steps: self.total,
                 record: r,
                 failures: self.tally.failures(),
+                pilot: false,
             });
         }
         Ok(())
@@ -345,10 +357,37 @@ impl Observer for Session<'_, '_> {
 
 /// Run a validated scene. The result holds everything computed, also when
 /// the run stopped early; the error says why it stopped.
-pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Result<(), RunError>) {
+///
+/// With `fabric.directions: auto` a pilot run first chooses the count
+/// ([`crate::directions::resolve`]); the result's scene, `scene.yaml` and
+/// the summary's scene have that count, and `summary.json` says how it was
+/// chosen (`directions_choice`). An interrupted pilot gives no result.
+pub fn run_scene(
+    scene: &Scene,
+    mut opts: RunOptions<'_>,
+) -> (Option<RunResult>, Result<(), RunError>) {
     if let Err(e) = crate::scene::validate(scene) {
         return (None, Err(e.into()));
     }
+    if scene.directions_auto.is_none() {
+        return run_count(scene, opts, None);
+    }
+    let progress = opts
+        .progress
+        .as_mut()
+        .map(|p| &mut **p as &mut dyn FnMut(&Progress<'_>));
+    match crate::directions::resolve(scene, opts.interrupt.clone(), progress) {
+        Ok((resolved, choice)) => run_count(&resolved, opts, choice),
+        Err(e) => (None, Err(e)),
+    }
+}
+
+/// Run a validated scene with a count of directions.
+fn run_count(
+    scene: &Scene,
+    opts: RunOptions<'_>,
+    choice: Option<DirectionsChoice>,
+) -> (Option<RunResult>, Result<(), RunError>) {
     let mut model = match Model::for_stages(
         scene.material.clone(),
         scene.fabric.clone(),
@@ -366,6 +405,7 @@ pub fn run_scene(scene: &Scene, opts: RunOptions<'_>) -> (Option<RunResult>, Res
         None => None,
     };
     let mut session = Session::new(scene, &model, files, opts);
+    session.choice = choice;
     let mut driver = Driver::new(&mut model);
     let outcome = driver.run(&scene.stages, &mut session);
     let stats = match &outcome {
@@ -428,6 +468,7 @@ pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Resul
     session.reliability = cp.reliability;
     session.last_reliable = cp.last_reliable;
     session.tally = cp.tally;
+    session.choice = cp.choice;
     let mut driver = Driver::new(&mut model);
     let outcome = driver.resume(&scene.stages, &cp.at, &mut session);
     let stats = match &outcome {
@@ -520,6 +561,10 @@ fn finish(
     let mut summary = session
         .tally
         .summary(scene, &stats, wall, model.orientations().mirrored);
+    if let Some(mut c) = session.choice.take() {
+        c.finish(&summary.direction_error, scene.fabric.cells_per_direction);
+        summary.directions_choice = Some(c);
+    }
     let err: Result<(), RunError> = match (outcome, session.error.take()) {
         (_, Some(e)) => Err(RunError::Output(e)),
         (Ok(_), None) => Ok(()),

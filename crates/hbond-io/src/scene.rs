@@ -59,6 +59,45 @@ pub struct Scene {
     /// Output settings.
     #[serde(default)]
     pub output: Output,
+    /// `fabric.directions: auto`: the run chooses `N` for the target
+    /// `fabric.error` from a pilot run (docs/theory.md §11.1,
+    /// [`crate::directions`]); `None` for a count. While it is set,
+    /// `fabric.directions` holds the pilot's count
+    /// ([`crate::directions::PILOT_DIRECTIONS`]); a run replaces both by the
+    /// count it chose. It is not a serde field: [`Scene::to_plain_value`]
+    /// writes it back as `directions: auto` (and `error`) in the fabric.
+    #[serde(skip)]
+    pub directions_auto: Option<AutoDirections>,
+}
+
+/// `fabric.directions: auto` and its target `fabric.error` (docs/theory.md
+/// §11.1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AutoDirections {
+    /// `fabric.error` as given: the target of the run's direction error,
+    /// relative to the peak `|q|`; `None` when left out
+    /// ([`crate::directions::DEFAULT_ERROR`]).
+    pub error: Option<f64>,
+}
+
+impl AutoDirections {
+    /// The target: `fabric.error`, or its default.
+    pub fn target(&self) -> f64 {
+        self.error.unwrap_or(crate::directions::DEFAULT_ERROR)
+    }
+
+    /// Check the target: a number in (0, 1).
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let Some(e) = self.error else { return Ok(()) };
+        let why = "must be a number in (0, 1): the target of `directions: auto`, a fraction of the peak |q| (0.01 is 1 %)";
+        if !e.is_finite() || e <= 0.0 || e >= 1.0 {
+            return Err(SceneError::plain(
+                "fabric.error",
+                format!("{e} is invalid: {why}"),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// An error in a scene, located as precisely as the parser allows.
@@ -624,8 +663,9 @@ fn whole_numbers(v: &mut serde_yaml::Value) {
 fn deserialize_scene(value: &serde_yaml::Value) -> Result<Scene, (Vec<Seg>, String)> {
     let mut value = value.clone();
     whole_numbers(&mut value);
+    let auto = take_auto(&mut value)?;
     let value = &value;
-    serde_path_to_error::deserialize::<_, Scene>(value.clone()).map_err(|e| {
+    let scene = serde_path_to_error::deserialize::<_, Scene>(value.clone()).map_err(|e| {
         let mut segs = segments(&e.path().to_string());
         let mut message = humanize_at(&e.into_inner().to_string(), &render_path(&segs));
         if let [Seg::Key(k), Seg::Index(i)] = segs.as_slice() {
@@ -641,7 +681,86 @@ fn deserialize_scene(value: &serde_yaml::Value) -> Result<Scene, (Vec<Seg>, Stri
             }
         }
         (segs, message)
+    })?;
+    Ok(Scene {
+        directions_auto: auto,
+        ..scene
     })
+}
+
+/// Take `fabric.directions: auto` and `fabric.error` out of a scene value,
+/// leaving the pilot's count in `fabric.directions` for the rest of the
+/// parse. `error` is refused without `directions: auto`, and when it is not
+/// a number; its range is checked by [`AutoDirections::validate`].
+fn take_auto(value: &mut serde_yaml::Value) -> Result<Option<AutoDirections>, (Vec<Seg>, String)> {
+    use serde_yaml::Value;
+    let Some(Value::Mapping(fabric)) = value.get_mut("fabric") else {
+        return Ok(None);
+    };
+    let at = |k: &str| vec![Seg::Key("fabric".into()), Seg::Key(k.into())];
+    let auto = matches!(fabric.get("directions"), Some(Value::String(s)) if s == "auto");
+    let Some(error) = fabric.remove("error") else {
+        if auto {
+            fabric.insert(
+                "directions".into(),
+                crate::directions::PILOT_DIRECTIONS.into(),
+            );
+            return Ok(Some(AutoDirections { error: None }));
+        }
+        return Ok(None);
+    };
+    let shown = |v: &Value| {
+        serde_yaml::to_string(v)
+            .map(|t| t.trim().to_string())
+            .unwrap_or_default()
+    };
+    if !auto {
+        let n = match fabric.get("directions") {
+            Some(d) => format!("`fabric.directions` is {}", shown(d)),
+            None => format!(
+                "`fabric.directions` is left out (so {})",
+                Fabric::default().directions
+            ),
+        };
+        return Err((
+            at("error"),
+            format!(
+                "{} is the target error of `fabric.directions: auto`, but {n}: \
+                 write `directions: auto` to have the run choose N for this target, \
+                 or remove `error` to run at the count given",
+                shown(&error)
+            ),
+        ));
+    }
+    let error = match &error {
+        Value::Number(n) => n.as_f64().unwrap_or(f64::NAN),
+        Value::Null => {
+            return Err((
+                at("error"),
+                "needs a value (a number in (0, 1), the target error relative to the peak |q|)"
+                    .into(),
+            ))
+        }
+        other => {
+            let what = match other {
+                Value::Sequence(_) => "a list".to_string(),
+                Value::Mapping(_) => "a mapping".to_string(),
+                v => format!("`{}`", shown(v)),
+            };
+            return Err((
+                at("error"),
+                format!(
+                    "{what} is not a number: the target of `directions: auto` is a number \
+                     in (0, 1), a fraction of the peak |q| such as 0.01 for 1 %"
+                ),
+            ));
+        }
+    };
+    fabric.insert(
+        "directions".into(),
+        crate::directions::PILOT_DIRECTIONS.into(),
+    );
+    Ok(Some(AutoDirections { error: Some(error) }))
 }
 
 /// Locate an error at `segs`: in `--set` when an override set that path
@@ -847,6 +966,9 @@ pub fn validate(s: &Scene) -> Result<(), SceneError> {
     }
     s.material.validate()?;
     s.fabric.validate()?;
+    if let Some(a) = &s.directions_auto {
+        a.validate()?;
+    }
     s.numerics.validate()?;
     hbond_core::params::validate_stages(&s.stages)?;
     hbond_core::params::validate_reachable(&s.material, &s.stages)?;
@@ -946,6 +1068,7 @@ pub fn sections_from_str(text: &str) -> Result<Sections, SceneError> {
         .map_err(|e| SceneError::plain("stages", e.to_string()))?;
     map.insert(Value::String("stages".into()), stages);
     let scene = resolve(&Value::Mapping(map), Some(text), &[])?;
+    scene.require_count("a material point")?;
     Ok(Sections {
         material: scene.material,
         fabric: scene.fabric,
@@ -1005,7 +1128,31 @@ impl Scene {
         }
         let mut v = serde_yaml::to_value(self).unwrap_or(serde_yaml::Value::Null);
         untag(&mut v);
+        if let (Some(a), Some(serde_yaml::Value::Mapping(f))) =
+            (&self.directions_auto, v.get_mut("fabric"))
+        {
+            f.insert("directions".into(), "auto".into());
+            if let Some(e) = a.error {
+                f.insert("error".into(), e.into());
+            }
+        }
         v
+    }
+
+    /// Refuse `fabric.directions: auto` where there is no loading path to
+    /// pilot on: `what` (a material point) must be given a count.
+    pub fn require_count(&self, what: &str) -> Result<(), SceneError> {
+        if self.directions_auto.is_none() {
+            return Ok(());
+        }
+        Err(SceneError::plain(
+            "fabric.directions",
+            format!(
+                "`auto` is invalid here: {what} has no loading path to run the pilot on \
+                 (docs/theory.md §11.1); give a count, e.g. the one `auto` chooses for a \
+                 scene with its stages (`hbond run`, `hbond.Scene(...).choose_directions()`)"
+            ),
+        ))
     }
 }
 

@@ -64,7 +64,8 @@ pub const KEYS: &[Key] = &[
     k("material.bond.seed", "unsigned integer", "", "-", "Seed of the draws; each draw is a pure function of the seed, the orientation, the replica and the bond (docs/theory.md §13.3)."),
     k("material.bond.envelope", "independent or elliptic", "", "-", "Bond failure criterion: the paper's three independent limits, or the coupled `(Fn/Rn)² + (Ft/Rs)² >= 1` with `Rn = Rnc` for `Fn >= 0` and `Rnt` for `Fn < 0` (docs/theory.md §13.4, eqs. (73)–(76))."),
     k("fabric.opening_angle_deg", "float in (30, 90)", "", "deg", "Initial opening angle `α0` of the cells."),
-    k("fabric.directions", "integer >= 2", "", "-", "Number `N` of cell orientations `θi = iπ/N`."),
+    k("fabric.directions", "integer >= 2 or auto", "", "-", "Number `N` of cell orientations `θi = iπ/N`. `auto`: a pilot run at 90 directions estimates its direction error `e` (of the peak \\|q\\|), and the run goes on at `N = 90 (3 e / error)^r`, `r = 1` (`r = 2` with drawn bonds), rounded up to a multiple of 4, at least 90 (docs/theory.md §11.1, eq. (64a)); `summary.json` says why (`directions_choice`), and the run warns, naming the N to use, when its own estimate ends above `error`."),
+    k("fabric.error", "float in (0, 1)", "0.01 (with `directions: auto` only)", "-", "Target of `directions: auto`: the run's direction error relative to the peak \\|q\\| (0.01 is 1 %); refused with a count of directions."),
     k("fabric.anisotropy.amplitude", "float in [0, 1)", "", "-", "Amplitude `a` of the orientation weights `1 + a cos 2(θ − θa)`."),
     k("fabric.anisotropy.direction_deg", "float", "", "deg", "Direction `θa` of the most populated orientation."),
     k("fabric.cell_volume", "hexagon, box_in, box_out or polygon", "", "-", "Cell-volume convention (docs/theory.md §8): the 2011 H-model's hexagon l1 (l2 − 2r cos α), which is not the hexagon's area, the box through the grain centres, the box around the grains, or the true area of the hexagon through the centres (hbond's variant)."),
@@ -248,7 +249,7 @@ mod tests {
         }
         let text = render();
         assert!(
-            text.contains("| `fabric.directions` | integer >= 2 | `360` |"),
+            text.contains("| `fabric.directions` | integer >= 2 or auto | `360` |"),
             "{text}"
         );
         assert!(text.contains(
@@ -328,6 +329,25 @@ mod tests {
             let accepted: Vec<String> = valid.split(", ").map(str::to_string).collect();
             assert_eq!(documented, accepted, "`{path}`: {e}");
         }
+    }
+
+    /// The default of `fabric.error` in the reference is the code's.
+    #[test]
+    fn the_default_target_of_auto_is_documented() {
+        let d = crate::directions::DEFAULT_ERROR;
+        assert!(render().contains(&format!("| `fabric.error` | float in (0, 1) | `{d}` (with")));
+        let s = crate::scene::from_str(
+            "fabric: {directions: auto}\nstages: [{type: isotropic, pressure: 1e5, steps: 1}]",
+        )
+        .unwrap();
+        assert_eq!(s.directions_auto.unwrap().target(), d);
+        // The rule as the reference states it is the code's.
+        use crate::directions::{MARGIN, MULTIPLE, PILOT_DIRECTIONS};
+        let rule = format!(
+            "`N = {PILOT_DIRECTIONS} ({MARGIN} e / error)^r`, `r = 1` (`r = 2` with drawn bonds), \
+             rounded up to a multiple of {MULTIPLE}, at least {PILOT_DIRECTIONS}"
+        );
+        assert!(render().contains(&rule), "{rule}");
     }
 
     #[test]

@@ -476,6 +476,10 @@ pub struct SweepRow {
     pub failures: [usize; 3],
     /// Steps computed.
     pub steps: usize,
+    /// The run's count of directions: the one `fabric.directions: auto`
+    /// chose (docs/theory.md §11.1), or the one given; 0 when an `auto`
+    /// run stopped before choosing.
+    pub directions: usize,
     /// Wall time of the run \[s\] (the only column that is not reproducible).
     pub wall_time_s: f64,
     /// Why the run did not complete; empty when it did.
@@ -484,7 +488,7 @@ pub struct SweepRow {
 
 /// The columns of `sweep.csv` after `run,dir,label` and the swept keys, in
 /// order; [`SweepRow::fields`] gives them.
-pub const SWEEP_COLUMNS: [&str; 15] = [
+pub const SWEEP_COLUMNS: [&str; 16] = [
     "status",
     "peak_q",
     "peak_eps11",
@@ -498,6 +502,7 @@ pub const SWEEP_COLUMNS: [&str; 15] = [
     "failed_shear",
     "failures_total",
     "steps",
+    "directions",
     "wall_time_s",
     "message",
 ];
@@ -542,6 +547,7 @@ impl SweepRow {
             final_bond_failure_ratio: None,
             failures: [0; 3],
             steps: 0,
+            directions: 0,
             wall_time_s: 0.0,
             message: String::new(),
         }
@@ -573,6 +579,7 @@ impl SweepRow {
                 s.failures.by_mode(FailureMode::Shear),
             ];
             row.steps = s.steps;
+            row.directions = r.scene.fabric.directions;
         }
         if let Err(e) = outcome {
             if result.is_none() {
@@ -604,6 +611,7 @@ impl SweepRow {
             Field::Int(self.failures[2]),
             Field::Int(self.failures.iter().sum()),
             Field::Int(self.steps),
+            Field::Int(self.directions),
             f(Some(self.wall_time_s)),
             Field::Text(&self.message),
         ];
@@ -693,6 +701,7 @@ impl SweepRow {
             )?,
             failures,
             steps: int(at("steps"), "steps")?,
+            directions: int(at("directions"), "directions")?,
             wall_time_s: float(at("wall_time_s"), "wall_time_s")?
                 .ok_or_else(|| "`wall_time_s`: empty".to_string())?,
             message: text(at("message")).to_string(),
@@ -712,6 +721,9 @@ pub fn run_one(
     let t0 = Instant::now();
     let (result, outcome) = run_scene(scene, opts);
     let mut row = SweepRow::of_run(combination.clone(), result.as_ref(), &outcome);
+    if result.is_none() && scene.directions_auto.is_none() {
+        row.directions = scene.fabric.directions;
+    }
     row.wall_time_s = t0.elapsed().as_secs_f64();
     (row, result)
 }

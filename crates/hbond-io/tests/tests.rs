@@ -4,7 +4,9 @@
 //! - [`never_lost`]: the writers refuse non-finite values and never write
 //!   them;
 //! - [`hard_cases`]: the hard cases that read a scene or write the files;
-//! - [`reliability`]: the steps whose error estimate dips are marked.
+//! - [`reliability`]: the steps whose error estimate dips are marked;
+//! - [`directions_auto`]: `fabric.directions: auto`, its estimate and its
+//!   bad targets.
 //!
 //! [`util`] holds the temporary directory, the scene builders and the
 //! invariant checker they share. The tests that run the `hbond` binary are
@@ -12,6 +14,7 @@
 
 mod util;
 
+mod directions_auto;
 mod hard_cases;
 mod loading;
 mod never_lost;

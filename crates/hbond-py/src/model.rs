@@ -17,7 +17,10 @@ use std::sync::Mutex;
 ///
 /// ``Model(material=None, fabric=None, numerics=None)`` takes the sections
 /// of a scene as dicts; a section left out (or a key left out of one) takes
-/// the default scene's value. Every orientation is simulated (no mirror
+/// the default scene's value. ``fabric.directions`` must be a count: a
+/// model has no loading path to run the pilot of ``"auto"`` on, so
+/// ``"auto"`` is refused; :meth:`hbond.Scene.choose_directions` gives the
+/// count ``auto`` chooses for a scene's path. Every orientation is simulated (no mirror
 /// reduction), so any strain path, shear included, may be applied.
 ///
 /// Components are ordered ``[11, 22, 12]`` (tensor shear component),
@@ -100,7 +103,10 @@ pub(crate) fn sections(
         "stages".into(),
         serde_yaml::from_str("[{type: isotropic, pressure: 0.0, steps: 1}]").unwrap_or_default(),
     );
-    scene::from_value(Value::Mapping(root)).map_err(|e| scene_error(&e))
+    let s = scene::from_value(Value::Mapping(root)).map_err(|e| scene_error(&e))?;
+    s.require_count("a material point (hbond.Model, hbond.MaterialPoints)")
+        .map_err(|e| scene_error(&e))?;
+    Ok(s)
 }
 
 /// Parse one stage dict; errors name its fields as `stage.…`.

@@ -150,6 +150,11 @@ impl PyRunResult {
 /// The GIL is released while the model runs, so runs in a
 /// ``ThreadPoolExecutor`` use several cores; Ctrl-C interrupts the run.
 ///
+/// With ``fabric.directions: "auto"`` a pilot run first chooses the count
+/// for the target ``fabric.error`` (docs/theory.md §11.1);
+/// ``summary["directions_choice"]`` says how, and a ``UserWarning`` names
+/// the count to use when the run's own estimate ends above the target.
+///
 /// Raises ``hbond.HbondError`` for an invalid scene, naming the field. When a
 /// stage cannot be held, the ``HbondError`` carries the results computed up
 /// to then as its ``result`` attribute.
@@ -190,6 +195,20 @@ pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunRe
     })?;
     if let Some(e) = signal.into_inner().ok().flatten() {
         return Err(e);
+    }
+    // `directions: auto` whose run ended above its target: say so, and the count to use.
+    if let Some(w) = result
+        .as_ref()
+        .and_then(|r| r.summary.directions_choice.as_ref())
+        .and_then(|c| c.warning())
+    {
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        PyErr::warn(
+            py,
+            &category,
+            &std::ffi::CString::new(format!("hbond: {w}")).unwrap_or_default(),
+            1,
+        )?;
     }
     match outcome {
         Ok(()) => match result {

@@ -141,9 +141,38 @@ impl PyScene {
 
     /// The scene as a dict of plain Python values, every default filled in.
     /// Infinite bond strengths are ``None``. ``Scene(scene.to_dict())``
-    /// gives the same scene back.
+    /// gives the same scene back. With ``fabric.directions: auto`` the
+    /// fabric has ``"directions": "auto"`` (and ``"error"`` when given).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        conv::to_python(py, &self.inner)
+        let d = conv::to_python(py, &self.inner)?;
+        if let Some(a) = &self.inner.directions_auto {
+            let fabric = d.get_item("fabric")?;
+            fabric.set_item("directions", "auto")?;
+            if let Some(e) = a.error {
+                fabric.set_item("error", e)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// ``fabric.directions: auto``: run the pilot and return how the count
+    /// is chosen, the ``directions_choice`` of ``summary.json`` as a dict
+    /// (``directions``, the count; ``target``; ``pilot_directions``;
+    /// ``pilot_estimate``; ``reason``; ...), without the run itself
+    /// (docs/theory.md §11.1). A scene with a count gives ``None``. This is
+    /// the way to give an :class:`hbond.Model`, which has no loading path to
+    /// pilot on, the count a scene's path needs:
+    /// ``hbond.Model(fabric={"directions": scene.choose_directions()["directions"]})``.
+    fn choose_directions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let inner = &self.inner;
+        let chosen = crate::errors::detached(py, || {
+            hbond_io::directions::resolve(inner, None, None).map(|(_, c)| c)
+        })?
+        .map_err(|e| crate::errors::run_error(&e))?;
+        match chosen {
+            Some(c) => conv::to_python(py, &c),
+            None => Ok(py.None().into_bound(py)),
+        }
     }
 
     /// The resolved scene as YAML text, as ``hbond validate`` prints it.
@@ -159,10 +188,14 @@ impl PyScene {
 
     fn __repr__(&self) -> String {
         let steps: usize = self.inner.stages.iter().map(|s| s.steps()).sum();
+        let directions = match &self.inner.directions_auto {
+            Some(a) => format!("'auto', error={}", a.target()),
+            None => self.inner.fabric.directions.to_string(),
+        };
         format!(
             "hbond.Scene(name={:?}, directions={}, stages={}, steps={})",
             self.inner.name,
-            self.inner.fabric.directions,
+            directions,
             self.inner.stages.len(),
             steps
         )
@@ -172,7 +205,8 @@ impl PyScene {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
         let py = slf.py();
-        let state = serde_json::to_vec(&slf.get().inner)
+        let inner = &slf.get().inner;
+        let state = serde_json::to_vec(&(inner, &inner.directions_auto))
             .map_err(|e| hbond_error(format!("cannot pickle the scene: {e}")))?;
         Ok((
             slf.get_type().getattr("_from_state")?,
@@ -183,8 +217,10 @@ impl PyScene {
     /// Rebuild a pickled scene (used by ``pickle``).
     #[classmethod]
     fn _from_state(_cls: &Bound<'_, PyType>, state: &[u8]) -> PyResult<Self> {
-        let inner: Scene = serde_json::from_slice(state)
-            .map_err(|e| hbond_error(format!("cannot unpickle the scene: {e}")))?;
+        let (mut inner, auto): (Scene, Option<scene::AutoDirections>) =
+            serde_json::from_slice(state)
+                .map_err(|e| hbond_error(format!("cannot unpickle the scene: {e}")))?;
+        inner.directions_auto = auto;
         scene::validate(&inner).map_err(|e| scene_error(&e))?;
         Ok(PyScene { inner })
     }

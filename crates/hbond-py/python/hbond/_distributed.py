@@ -261,7 +261,8 @@ def sweep(scene: Any, grid: Mapping[Any, Any], client: Any = None, keep: str = "
     ``peak_q`` [Pa], ``peak_eps11``, ``peak_eps11_stage``, ``final_q``,
     ``final_eps11``, ``final_eps_v``, ``final_bond_failure_ratio``,
     ``failed_compression``, ``failed_traction``, ``failed_shear``,
-    ``failures_total``, ``steps``, ``wall_time_s`` and ``message`` (a
+    ``failures_total``, ``steps``, ``directions`` (the count run, the one
+    ``fabric.directions: auto`` chose), ``wall_time_s`` and ``message`` (a
     figure a run does not have is NaN). ``keep="result"`` adds a column
     ``result`` of :class:`hbond.Result`. ``progress=True`` prints the runs
     done on standard error; a callable gets ``(done, total)``.

@@ -1,0 +1,145 @@
+//! `fabric.directions: auto` from the command line (docs/theory.md §11.1):
+//! `--set fabric.directions=auto` runs a pilot and the run at the count it
+//! chose, which the summary line, `summary.json`, `scene.yaml` and a
+//! sweep's `sweep.csv` give; bad targets exit with status 2, naming the
+//! field, the value and the reason.
+
+use crate::util::{rows, text, Sandbox};
+
+#[test]
+fn auto_chooses_the_count_and_says_why() {
+    let s = Sandbox::new();
+    let out = s.ok(&[
+        "run",
+        "proportional",
+        "--set",
+        "fabric.directions=auto",
+        "--set",
+        "fabric.error=0.02",
+        "-o",
+        "auto",
+    ]);
+    let stdout = text(&out.stdout);
+    let summary: serde_json::Value = serde_json::from_str(&s.read("auto/summary.json")).unwrap();
+    let c = &summary["directions_choice"];
+    let n = c["directions"].as_u64().unwrap() as usize;
+    assert!(n % 4 == 0 && n > 90, "{c}");
+    assert_eq!(c["pilot_directions"], 90);
+    assert_eq!(c["target"], 0.02);
+    assert!(c["pilot_estimate"].as_f64().unwrap() > 0.0);
+    assert!(c["run_estimate"].as_f64().unwrap() <= 0.02, "{c}");
+    assert_eq!(summary["scene"]["fabric"]["directions"], n);
+    assert!(
+        stdout.contains(&format!("directions  {n} chosen by `auto` for a target of 2.00 %: a pilot at 90 directions estimated")),
+        "{stdout}"
+    );
+    // scene.yaml has the count chosen: running it again is the same run.
+    assert!(s
+        .read("auto/scene.yaml")
+        .contains(&format!("directions: {n}")));
+    s.ok(&["run", "auto/scene.yaml", "-o", "again", "--quiet"]);
+    assert_eq!(s.read("auto/history.csv"), s.read("again/history.csv"));
+    // A count: no choice in the summary.
+    s.ok(&[
+        "run",
+        "proportional",
+        "--set",
+        "fabric.directions=90",
+        "-o",
+        "n90",
+        "--quiet",
+    ]);
+    assert!(!s.read("n90/summary.json").contains("directions_choice"));
+}
+
+#[test]
+fn a_sweep_records_the_count_each_run_chose() {
+    let s = Sandbox::new();
+    s.write(
+        "scene.yaml",
+        "fabric: {directions: auto}\nstages:\n  - {type: isotropic, pressure: 1.0e5, steps: 20}\n  - {type: proportional, lambda: -1.0, axial_strain: 0.02, steps: 100}\n",
+    );
+    s.ok(&[
+        "sweep",
+        "scene.yaml",
+        "--set",
+        "material.bond.strength.shear=3e5,9e5",
+        "-o",
+        "sw",
+        "--quiet",
+    ]);
+    let csv = s.read("sw/sweep.csv");
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = head
+        .iter()
+        .position(|h| *h == "directions")
+        .expect("a directions column");
+    for r in rows(&csv) {
+        let n: usize = r[col].parse().unwrap();
+        let dir = &r[1];
+        let summary: serde_json::Value =
+            serde_json::from_str(&s.read(&format!("sw/{dir}/summary.json"))).unwrap();
+        assert_eq!(summary["directions_choice"]["directions"], n, "{dir}");
+    }
+}
+
+#[test]
+fn bad_targets_exit_with_status_2_naming_field_value_and_reason() {
+    let s = Sandbox::new();
+    for (sets, expect) in [
+        (
+            vec!["fabric.directions=auto", "fabric.error=0"],
+            "`fabric.error`: 0 is invalid: must be a number in (0, 1)",
+        ),
+        (
+            vec!["fabric.directions=auto", "fabric.error=1"],
+            "`fabric.error`: 1 is invalid",
+        ),
+        (
+            vec!["fabric.directions=auto", "fabric.error=-0.5"],
+            "-0.5 is invalid",
+        ),
+        (
+            vec!["fabric.directions=auto", "fabric.error=.nan"],
+            "NaN is invalid",
+        ),
+        (
+            vec!["fabric.directions=auto", "fabric.error=tiny"],
+            "`tiny` is not a number",
+        ),
+        (
+            vec!["fabric.error=0.01"],
+            "is the target error of `fabric.directions: auto`, but `fabric.directions` is 360",
+        ),
+    ] {
+        let mut args = vec!["validate", "paper-biaxial-bonded"];
+        for a in &sets {
+            args.extend(["--set", a]);
+        }
+        let out = s.run(&args);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{sets:?}: {err}");
+        assert!(err.contains(expect), "{sets:?}: {err}");
+    }
+    // `auto` and its target in the file, a count from `--set`.
+    s.write(
+        "auto.yaml",
+        "fabric: {directions: auto, error: 0.01}\nstages: [{type: isotropic, pressure: 1e5, steps: 1}]\n",
+    );
+    let out = s.run(&["validate", "auto.yaml", "--set", "fabric.directions=180"]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("`fabric.error` (line 1") && err.contains("`fabric.directions` is 180"),
+        "{err}"
+    );
+    // In a file, located at its line.
+    s.write(
+        "bad.yaml",
+        "fabric:\n  directions: 180\n  error: 0.01\nstages: [{type: isotropic, pressure: 1e5, steps: 1}]\n",
+    );
+    let out = s.run(&["run", "bad.yaml", "--quiet"]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("`fabric.error` (line 3, column 3)"), "{err}");
+}
