@@ -39,9 +39,9 @@ pub const DEFAULT_ERROR: f64 = 0.01;
 
 /// The safety factor on the pilot's estimate. On the paper's seven scenes
 /// the largest true error of a run, against a run at four times its count,
-/// was up to 2.4 times its largest estimate (docs/accuracy.md); with 3 the
-/// chosen count met a target of 1 % there on six of the seven, and on the
-/// four validation scenes.
+/// was up to 2.4 times its largest estimate (docs/theory.md §11.1); with 3
+/// the chosen count met a target of 1 % on four of the seven (1.12–1.62 %
+/// on the other three) and on the four validation scenes.
 pub const MARGIN: f64 = 3.0;
 
 /// The chosen count is a multiple of this: even, so that the interleaved
