@@ -1,11 +1,7 @@
-"""The finite-element biaxial test of examples/fem/biaxial.py (scikit-fem
-with hbond.MaterialPoints), on small meshes: the patch test against one
-material point, the Newton convergence with the consistent tangent, and
-localization from an imperfection."""
-
-import importlib.util
-import pathlib
-import sys
+"""The finite-element biaxial test of examples/fem (the package hbond_fem:
+scikit-fem with hbond.MaterialPoints), on small meshes: the patch test
+against one material point, the Newton convergence with the consistent
+tangent, and localization from an imperfection."""
 
 import numpy as np
 import pytest
@@ -15,11 +11,9 @@ import hbond
 pytest.importorskip("skfem", reason="scikit-fem is not installed (pip install 'hbond[fem]', i.e. scikit-fem matplotlib)")
 pytest.importorskip("scipy", reason="scipy (a dependency of scikit-fem) is not installed")
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-_spec = importlib.util.spec_from_file_location("fem_biaxial", ROOT / "examples" / "fem" / "biaxial.py")
-fem = importlib.util.module_from_spec(_spec)
-sys.modules["fem_biaxial"] = fem
-_spec.loader.exec_module(fem)
+import hbond_fem as fem  # noqa: E402  (pip install -e examples/fem, as ./scripts/python-tests does)
+from hbond_fem import budgets  # noqa: E402
+from hbond_fem.cli import main as fem_main  # noqa: E402
 
 DIRECTIONS = 30
 CONSOLIDATION = 20
@@ -121,12 +115,8 @@ def test_a_relaxation_budget_ends_cascading_steps_unbalanced_and_says_so(tmp_pat
 def test_the_speed_against_accuracy_script_runs(tmp_path, capsys):
     # examples/fem/cascade.py, which makes the table of docs/fem.md "Cost",
     # on a tiny specimen: a balanced run and a budget run, one row each.
-    spec = importlib.util.spec_from_file_location("fem_cascade", ROOT / "examples" / "fem" / "cascade.py")
-    cascade = importlib.util.module_from_spec(spec)
-    sys.modules["fem_cascade"] = cascade
-    spec.loader.exec_module(cascade)
     args = ["--nx", "2", "--ny", "4", "--directions", "12", "--strain", "0.008", "--steps", "16", "--budgets", "1"]
-    assert cascade.main(args + ["--out", str(tmp_path)]) == 0
+    assert budgets.main(args + ["--out", str(tmp_path)]) == 0
     table = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ")]
     assert len(table) == 4, table  # header, rule, two runs
     assert table[2].startswith("| as needed (balanced) |") and table[3].startswith("| 1 |")
@@ -196,7 +186,7 @@ def test_issue26_15_the_final_message_says_what_was_committed_out_of_balance(tmp
             assert "then balanced again" not in msg, msg
     # The example's last line is that message.
     args = ["--nx", "2", "--ny", "4", "--directions", "12", "--strain", "0.008", "--steps", "16", "--figures", "--out", str(tmp_path)]
-    assert fem.main(args) == 0
+    assert fem_main(args) == 0
     last = capsys.readouterr().out.strip().splitlines()[-1]
     assert last.startswith("done in ") and ": 16 load steps, every one ended balanced (largest residual" in last, last
     assert "unbalanced commits" not in last, last
