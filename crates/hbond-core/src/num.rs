@@ -16,6 +16,8 @@ mod sealed {
     pub trait Sealed {}
     impl Sealed for f64 {}
     impl<T: super::Arith> Sealed for super::Dual<T> {}
+    #[cfg(test)]
+    impl Sealed for super::count::Flop {}
     impl Sealed for super::Lanes {}
 }
 
@@ -230,10 +232,10 @@ impl<T: Arith> Div<f64> for Dual<T> {
     }
 }
 
-impl Num for Dual {
+impl<T: Num> Num for Dual<T> {
     #[inline(always)]
     fn v(self) -> f64 {
-        self.v
+        self.v.v()
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
@@ -252,7 +254,7 @@ impl Num for Dual {
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         let v = self.v.max(o.v);
-        if self.v.is_nan() || (o.v > self.v) {
+        if self.v.v().is_nan() || (o.v.v() > self.v.v()) {
             Dual { v, d: o.d }
         } else {
             Dual { v, d: self.d }
@@ -261,7 +263,7 @@ impl Num for Dual {
     #[inline(always)]
     fn min(self, o: Self) -> Self {
         let v = self.v.min(o.v);
-        if self.v.is_nan() || (o.v < self.v) {
+        if self.v.v().is_nan() || (o.v.v() < self.v.v()) {
             Dual { v, d: o.d }
         } else {
             Dual { v, d: self.d }
@@ -270,7 +272,7 @@ impl Num for Dual {
     #[inline(always)]
     fn sqrt(self) -> Self {
         let v = self.v.sqrt();
-        let r = 0.5 / v;
+        let r = T::c(0.5) / v;
         Dual {
             v,
             d: [self.d[0] * r, self.d[1] * r],
@@ -367,5 +369,89 @@ impl Lanes {
     #[inline(always)]
     pub fn max(self, o: Lanes) -> Lanes {
         Lanes(std::array::from_fn(|k| self.0[k].max(o.0[k])))
+    }
+}
+
+/// A number that counts the floating-point operations done on it (tests:
+/// the operations per cell update of docs/theory.md §9.1).
+#[cfg(test)]
+pub(crate) mod count {
+    use super::{small_sin_cos, Arith, Num};
+    use std::ops::{Add, Div, Mul, Neg, Sub};
+
+    thread_local! {
+        /// Additions, subtractions, multiplications, divisions and square
+        /// roots so far (a sine and cosine count one each).
+        pub(crate) static OPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    }
+
+    fn tick() {
+        OPS.with(|o| o.set(o.get() + 1));
+    }
+
+    /// An `f64` whose operations are counted in [`OPS`].
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub(crate) struct Flop(pub(crate) f64);
+
+    macro_rules! counted {
+        ($tr:ident, $f:ident, $op:tt) => {
+            impl $tr for Flop {
+                type Output = Flop;
+                fn $f(self, o: Flop) -> Flop {
+                    tick();
+                    Flop(self.0 $op o.0)
+                }
+            }
+            impl $tr<f64> for Flop {
+                type Output = Flop;
+                fn $f(self, o: f64) -> Flop {
+                    tick();
+                    Flop(self.0 $op o)
+                }
+            }
+        };
+    }
+    counted!(Add, add, +);
+    counted!(Sub, sub, -);
+    counted!(Mul, mul, *);
+    counted!(Div, div, /);
+
+    impl Neg for Flop {
+        type Output = Flop;
+        fn neg(self) -> Flop {
+            Flop(-self.0)
+        }
+    }
+
+    impl Arith for Flop {
+        fn c(x: f64) -> Self {
+            Flop(x)
+        }
+        fn turn(s: Self, c: Self, d: Self) -> (Self, Self) {
+            let (sd, cd) = small_sin_cos(d);
+            (s * cd + c * sd, c * cd - s * sd)
+        }
+    }
+
+    impl Num for Flop {
+        fn v(self) -> f64 {
+            self.0
+        }
+        fn sin_cos(self) -> (Self, Self) {
+            tick();
+            tick();
+            let (s, c) = self.0.sin_cos();
+            (Flop(s), Flop(c))
+        }
+        fn max(self, o: Self) -> Self {
+            Flop(self.0.max(o.0))
+        }
+        fn min(self, o: Self) -> Self {
+            Flop(self.0.min(o.0))
+        }
+        fn sqrt(self) -> Self {
+            tick();
+            Flop(self.0.sqrt())
+        }
     }
 }

@@ -600,6 +600,38 @@ mod tests {
         }
     }
 
+    /// The floating-point operations of one cell update (the one-cell path,
+    /// whose operations the lanes repeat), on the cells of [`mixed`]: the
+    /// figure docs/theory.md §9.1 gives. Printed with `--nocapture`.
+    #[test]
+    fn operations_per_cell_update() {
+        use crate::num::count::{Flop, OPS};
+        let (law, cells) = mixed_cached();
+        let lim = Limits::uniform(&law);
+        let count = |f: &dyn Fn(&Cell)| {
+            OPS.with(|o| o.set(0));
+            cells.iter().for_each(f);
+            OPS.with(|o| o.get()) as f64 / cells.len() as f64
+        };
+        let (a, b) = (-2e-6, 1e-6);
+        let stress = count(&|c: &Cell| {
+            let mut g = Cell::<Flop>::lift(c);
+            g.advance_with(&law, &lim, Flop(a), Flop(b));
+            g.sigma_v(&law);
+        });
+        let tangent = count(&|c: &Cell| {
+            let mut g = Cell::<Dual<Flop>>::lift(c);
+            let (x, y) = (Dual::var(Flop(a), 0), Dual::var(Flop(b), 1));
+            g.advance_with(&law, &lim, x, y);
+            g.sigma_v(&law);
+        });
+        println!(
+            "operations per cell update: {stress:.0} (stress), {tangent:.0} (with the tangent)"
+        );
+        assert!((50.0..400.0).contains(&stress), "{stress}");
+        assert!((2.0 * stress..6.0 * stress).contains(&tangent), "{tangent}");
+    }
+
     fn mixed_cached() -> (ContactLaw, &'static [Cell]) {
         use std::sync::OnceLock;
         static CELLS: OnceLock<(ContactLaw, Vec<Cell>)> = OnceLock::new();
