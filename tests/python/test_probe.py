@@ -21,7 +21,20 @@ BONDED = dict(
     fabric={"directions": 90, "opening_angle_deg": 47.0},
 )
 ISOTROPIC = {"type": "isotropic", "pressure": 1.0e5, "steps": 20}
-COLUMNS = ["angle_deg", "de11", "de22", "de12", "ds11", "ds22", "ds12", "w2", "ok"]
+COLUMNS = [
+    "angle_deg",
+    "de11",
+    "de22",
+    "de12",
+    "ds11",
+    "ds22",
+    "ds12",
+    "w2",
+    "ok",
+    "status",
+    "failures",
+    "incremental",
+]
 
 
 @pytest.fixture
@@ -81,9 +94,34 @@ def test_past_the_peak_some_stress_probes_cannot_be_held(consolidated):
     p = m.probe(directions=36, size=1e6, control="stress")
     lost = ~p["ok"]
     assert 0 < lost.sum() < 36
+    assert (p["status"][lost] != "held").all()
     for k in COLUMNS[1:8]:
         assert (p[k][lost] == 0).all(), k
         assert np.isfinite(p[k]).all(), k
+
+
+def test_stress_probes_default_to_a_fraction_of_the_mean_stress(consolidated):
+    p = consolidated.probe(directions=4, control="stress")
+    size = 1e-4 * 0.5 * (consolidated.stress[0] + consolidated.stress[1])
+    assert p["ok"].all() and list(p["status"]) == ["held"] * 4
+    np.testing.assert_allclose(p["ds11"][0], size, rtol=1e-6)
+    np.testing.assert_allclose(p["ds22"][1], size, rtol=1e-6)
+    np.testing.assert_allclose(consolidated.probe(directions=4)["de11"][0], 1e-5, rtol=1e-9)
+
+
+def test_axial_unloading_past_the_peak_is_held_at_every_size(consolidated):
+    m = consolidated
+    m.run_stage({"type": "biaxial", "lateral_stress": 1.0e5, "axial_strain": 0.016, "steps": 80})
+    per_pa = []
+    for size in [10.0, 100.0, 1e3, 1e4]:
+        p = m.probe(directions=2, size=size, control="stress")
+        assert p["angle_deg"][1] == 180.0
+        assert p["ok"][1] and p["status"][1] == "held", (size, p)
+        assert p["incremental"][1] and p["failures"][1] == 0
+        np.testing.assert_allclose(p["ds11"][1], -size, rtol=1e-6)
+        per_pa.append(p["de11"][1] / size)
+    assert per_pa[0] < 0
+    np.testing.assert_allclose(per_pa, per_pa[0], rtol=1e-3)
 
 
 @pytest.mark.parametrize(

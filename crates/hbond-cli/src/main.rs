@@ -7,7 +7,7 @@
 use clap::{CommandFactory, Parser, Subcommand};
 use hbond_cli::plot;
 use hbond_cli::sweep::{self, Axis, SweepOptions, SweepRow, SweepStatus};
-use hbond_core::driver::probe::ProbeControl;
+use hbond_core::driver::probe::{ProbeControl, ProbeStatus};
 use hbond_core::FailureMode;
 use hbond_io::probe::{probe_scene, write_probe, ProbeRequest};
 use hbond_io::rows::Row;
@@ -144,14 +144,10 @@ enum Command {
         /// Number of directions ψ = 360° i / N.
         #[arg(long, value_name = "N", default_value_t = 36)]
         directions: usize,
-        /// Magnitude of a probe: a strain, or a stress in Pa with --control stress.
-        #[arg(
-            long,
-            value_name = "SIZE",
-            default_value_t = 1e-5,
-            allow_hyphen_values = true
-        )]
-        size: f64,
+        /// Magnitude of a probe: a strain, or a stress in Pa with --control stress [default:
+        /// 1e-5 for strain probes, 1e-4 |p| Pa for stress probes, p the mean stress probed].
+        #[arg(long, value_name = "SIZE", allow_hyphen_values = true)]
+        size: Option<f64>,
         /// strain: dε = size (cos ψ, sin ψ, 0); stress: dσ = size (cos ψ, sin ψ) [Pa], σ12 held.
         #[arg(long, value_name = "strain|stress", default_value = "strain", value_parser = parse_probe_control)]
         control: ProbeControl,
@@ -976,38 +972,98 @@ fn cmd_probe(
         Vec::new()
     };
     if !quiet {
-        let neg: Vec<String> = p
-            .rows
-            .iter()
-            .filter(|r| r.ok && r.w2 <= 0.0)
-            .map(|r| format!("{}°", r.angle_deg))
-            .collect();
-        let lost: Vec<String> = p
-            .rows
-            .iter()
-            .filter(|r| !r.ok)
-            .map(|r| format!("{}°", r.angle_deg))
-            .collect();
-        let lost = if lost.is_empty() {
+        let list = |keep: &dyn Fn(&hbond_io::rows::ProbeRow) -> bool| -> Vec<String> {
+            p.rows
+                .iter()
+                .filter(|r| keep(r))
+                .map(|r| format!("{}°", r.angle_deg))
+                .collect()
+        };
+        let none_or = |v: Vec<String>| {
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                v.join(", ")
+            }
+        };
+        let neg = list(&|r| r.ok && r.w2 <= 0.0);
+        let all_lost = list(&|r| !r.ok);
+        let mut lost = if all_lost.is_empty() {
             "none".to_string()
         } else {
-            format!("{} ({} of {})", lost.join(", "), lost.len(), p.rows.len())
+            format!(
+                "{} ({} of {})",
+                all_lost.join(", "),
+                all_lost.len(),
+                p.rows.len()
+            )
+        };
+        for (status, why) in [
+            (
+                ProbeStatus::Unreachable,
+                "no strain increment gives that stress direction: the state cannot be \
+                 controlled in it (a loss of controllability, not a numerical failure)",
+            ),
+            (
+                ProbeStatus::Jump,
+                "the stress direction lies in a jump of the response, at a strain direction \
+                 where a cell switches between sliding and sticking",
+            ),
+            (ProbeStatus::Unsolved, "not solved"),
+        ] {
+            let dirs = list(&|r| r.status == status);
+            if !dirs.is_empty() {
+                lost.push_str(&format!("\n  {}: {why}", dirs.join(", ")));
+            }
+        }
+        let beyond: Vec<String> = p
+            .rows
+            .iter()
+            .filter(|r| r.ok && !r.incremental)
+            .map(|r| {
+                let de = (r.de11 * r.de11 + r.de22 * r.de22 + 2.0 * r.de12 * r.de12).sqrt();
+                format!(
+                    "{}° (|dε| = {:.2e}, {} bond failures)",
+                    r.angle_deg, de, r.failures
+                )
+            })
+            .collect();
+        let beyond = if beyond.is_empty() {
+            "none".to_string()
+        } else {
+            format!(
+                "{}\n  (the probe crossed a bond failure or a cell collapse: its response is not the \
+                 incremental one and grows faster than the probe; take a smaller --size)",
+                beyond.join(", ")
+            )
+        };
+        let unit = match req.control {
+            ProbeControl::Strain => "",
+            ProbeControl::Stress => " Pa",
+        };
+        let default = match (p.default_size, req.control) {
+            (false, _) => String::new(),
+            (true, ProbeControl::Strain) => " (the default)".into(),
+            (true, ProbeControl::Stress) => format!(
+                " (the default: 1e-4 of the mean stress p = {:.4e} Pa)",
+                0.5 * (p.record.stress[0] + p.record.stress[1])
+            ),
         };
         out(&format!(
-            "probed stage `{}` at its step {} (global step {}, q = {:.4e} Pa): {} {} probes of {}\n\
-             w2 <= 0 in: {}\ncannot be held in: {lost}\nwrote {}\n",
+            "probed stage `{}` at its step {} (global step {}, q = {:.4e} Pa): {} {} probes of {}{unit}{default}\n\
+             w2 <= 0 in: {}\ncannot be held in: {lost}\nnot incremental in: {beyond}\nwrote {}\n",
             p.stage,
             p.stage_step,
             p.record.step,
             p.record.q,
             p.rows.len(),
             req.control.as_str(),
-            req.size,
-            if neg.is_empty() {
-                "none".into()
+            if (0.01..1e6).contains(&p.size) {
+                format!("{}", (p.size * 1e3).round() / 1e3)
             } else {
-                neg.join(", ")
+                format!("{:e}", p.size)
             },
+            none_or(neg),
             path.display()
         ))?;
         for f in &figures {

@@ -775,3 +775,202 @@ fn issue26_15_a_run_over_the_output_limit_needs_yes() {
     assert!(!err.contains("error"), "{err}");
     assert!(running, "it runs");
 }
+
+/// `hbond probe paper-biaxial-bonded --after 2 --step 150 --control stress`
+/// with `extra` arguments, into `dir`: its stdout, and `probe.csv` as
+/// `(header, rows)`.
+fn stress_probe(s: &Sandbox, dir: &str, extra: &[&str]) -> (String, Vec<String>, Vec<Vec<String>>) {
+    let mut a = vec![
+        "probe",
+        "paper-biaxial-bonded",
+        "--after",
+        "2",
+        "--step",
+        "150",
+        "--control",
+        "stress",
+        "-o",
+        dir,
+    ];
+    a.extend_from_slice(extra);
+    let out = s.ok(&a);
+    let csv = s.read(&format!("{dir}/probe.csv"));
+    let head: Vec<String> = crate::util::header(&csv)
+        .split(',')
+        .map(String::from)
+        .collect();
+    let body = rows(&csv)
+        .iter()
+        .map(|r| r.iter().map(String::from).collect())
+        .collect();
+    (text(&out.stdout), head, body)
+}
+
+/// The value of the column `name` of a `probe.csv` row.
+fn probe_value<'a>(head: &[String], row: &'a [String], name: &str) -> &'a str {
+    let i = head
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no column {name} in {head:?}"));
+    &row[i]
+}
+
+/// Item 3: at shear step 150 of the bonded biaxial test, stress probes of
+/// 100 Pa could not hold 17 of 36 directions, pure axial unloading (180°)
+/// among them, and held more at 1 kPa. The driver's Newton started from
+/// the loading tangent and cycled between the loading and unloading
+/// branches of the response. Now axial unloading is held at every size
+/// from 10 Pa to 10 kPa, with the elastic response (the same strain per
+/// pascal), and a smaller probe holds at least as many directions.
+#[test]
+fn issue26_item3_stress_probes_of_unloading_are_held_at_every_size() {
+    let s = Sandbox::new();
+    let mut held_before = usize::MAX;
+    let mut per_pa: Option<f64> = None;
+    for size in ["10", "100", "1000", "10000"] {
+        let dir = format!("p{size}");
+        let (stdout, head, body) = stress_probe(&s, &dir, &["--size", size]);
+        assert_eq!(body.len(), 36);
+        let size: f64 = size.parse().unwrap();
+        let unload = body
+            .iter()
+            .find(|r| probe_value(&head, r, "angle_deg") == "180")
+            .expect("a row at 180°");
+        let num = |name: &str| -> f64 { probe_value(&head, unload, name).parse().unwrap() };
+        assert_eq!(
+            probe_value(&head, unload, "ok"),
+            "true",
+            "{size} Pa: {unload:?}"
+        );
+        assert_eq!(probe_value(&head, unload, "status"), "held");
+        assert_eq!(probe_value(&head, unload, "incremental"), "true");
+        assert!((num("ds11") + size).abs() <= 1e-6 * size, "{unload:?}");
+        assert!(num("ds22").abs() <= 1e-6 * size, "{unload:?}");
+        assert!(num("de11") < 0.0 && num("de22") > 0.0 && num("w2") > 0.0);
+        let k = num("de11") / size;
+        let first = *per_pa.get_or_insert(k);
+        assert!(
+            (k - first).abs() <= 1e-4 * first.abs(),
+            "{k} against {first}"
+        );
+        let held = body
+            .iter()
+            .filter(|r| probe_value(&head, r, "ok") == "true")
+            .count();
+        eprintln!("stress probes of {size} Pa: {held} of 36 held");
+        assert!(held >= 35, "{size} Pa: {held} held\n{stdout}");
+        assert!(
+            held <= held_before,
+            "{size} Pa holds {held}, a smaller probe {held_before}"
+        );
+        held_before = held;
+        assert!(!stdout.contains("180°"), "{stdout}");
+    }
+}
+
+/// Item 3: at 1 kPa, 30° returned dε = (0.0758, −0.111) with `ok = true`:
+/// the driver's Newton had converged on a state past a cascade of 58 bond
+/// failures. The stress direction 30° lies in a jump of the incremental
+/// response (a cell switching between sliding and sticking), which the
+/// probe now reports as such; the probes that break bonds are held but
+/// flagged `incremental = false`, in the CSV and in the summary.
+#[test]
+fn issue26_item3_a_large_response_is_flagged_not_incremental() {
+    let s = Sandbox::new();
+    let (stdout, head, body) = stress_probe(&s, "out", &["--size", "1000"]);
+    let num = |r: &[String], name: &str| -> f64 { probe_value(&head, r, name).parse().unwrap() };
+    let at30 = body
+        .iter()
+        .find(|r| probe_value(&head, r, "angle_deg") == "30")
+        .unwrap();
+    assert_eq!(probe_value(&head, at30, "ok"), "false", "{at30:?}");
+    assert_eq!(probe_value(&head, at30, "status"), "jump");
+    assert!(
+        stdout.contains("30°: the stress direction lies in a jump of the response"),
+        "{stdout}"
+    );
+    let mut flagged = Vec::new();
+    for r in body
+        .iter()
+        .filter(|r| probe_value(&head, r, "ok") == "true")
+    {
+        let de = num(r, "de11").hypot(num(r, "de22"));
+        assert!(de < 1e-2, "a probe of 1 kPa with |dε| = {de}: {r:?}");
+        let failures = num(r, "failures");
+        let incremental = probe_value(&head, r, "incremental") == "true";
+        assert_eq!(incremental, failures == 0.0, "{r:?}");
+        if !incremental {
+            flagged.push(format!("{}°", probe_value(&head, r, "angle_deg")));
+        }
+    }
+    assert!(
+        !flagged.is_empty(),
+        "the test needs a probe that breaks bonds"
+    );
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("not incremental in: "))
+        .unwrap_or_else(|| panic!("no line `not incremental in:` in\n{stdout}"));
+    for d in &flagged {
+        assert!(line.contains(&format!("{d} (|dε| = ")), "{d} in {line}");
+    }
+    assert!(stdout.contains("take a smaller --size"), "{stdout}");
+    // At 100 Pa no bond fails: every held probe is incremental.
+    let (stdout, head, body) = stress_probe(&s, "small", &["--size", "100"]);
+    assert!(body
+        .iter()
+        .filter(|r| probe_value(&head, r, "ok") == "true")
+        .all(|r| probe_value(&head, r, "incremental") == "true"));
+    assert!(stdout.contains("not incremental in: none"), "{stdout}");
+}
+
+/// Item 3: `--size` defaulted to 1e-5 under stress control too, a probe of
+/// 1e-5 Pa. A stress probe's default is now 1e-4 of the mean stress p of
+/// the state probed, and the summary prints the size used.
+#[test]
+fn issue26_item3_the_default_stress_probe_is_scaled_to_p_and_printed() {
+    let s = Sandbox::new();
+    s.ok(&["run", "paper-biaxial-bonded", "-o", "run", "--quiet"]);
+    let history = s.read("run/history.csv");
+    let i = |name: &str| {
+        crate::util::header(&history)
+            .split(',')
+            .position(|c| c == name)
+            .unwrap()
+    };
+    let state = rows(&history)
+        .into_iter()
+        .find(|r| &r[i("step")] == "250")
+        .expect("global step 250");
+    let p: f64 = state[i("p")].parse().unwrap();
+    let (stdout, head, body) = stress_probe(&s, "out", &[]);
+    let size = 1e-4 * p;
+    let first = stdout.lines().next().unwrap();
+    assert!(
+        first.contains(&format!(
+            "36 stress probes of {} Pa (the default: 1e-4 of the mean stress p = {:.4e} Pa)",
+            (size * 1e3).round() / 1e3,
+            p
+        )),
+        "{first}"
+    );
+    let at0 = &body[0];
+    let ds11: f64 = probe_value(&head, at0, "ds11").parse().unwrap();
+    assert!((ds11 - size).abs() <= 1e-6 * size, "{ds11} against {size}");
+    // A strain probe keeps its default of 1e-5, and says so.
+    let out = s.ok(&[
+        "probe",
+        "paper-biaxial-bonded",
+        "--after",
+        "2",
+        "--step",
+        "150",
+        "-o",
+        "strain",
+    ]);
+    assert!(
+        text(&out.stdout).contains("36 strain probes of 1e-5 (the default)"),
+        "{}",
+        text(&out.stdout)
+    );
+}

@@ -25,7 +25,7 @@ fn probe_writes_one_row_per_direction_and_names_bad_flags() {
     let csv = s.read("out/probe.csv");
     assert_eq!(
         header(&csv),
-        "angle_deg,de11,de22,de12,ds11,ds22,ds12,w2,ok"
+        "angle_deg,de11,de22,de12,ds11,ds22,ds12,w2,ok,status,failures,incremental"
     );
     assert_eq!(rows(&csv).len(), 12);
     let bad = s.run(&[

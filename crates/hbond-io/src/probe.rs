@@ -24,20 +24,23 @@ pub struct ProbeRequest {
     pub step: Option<usize>,
     /// Number of directions `ψ_i = 360° i / directions` (`--directions`).
     pub directions: usize,
-    /// Magnitude of a probe (`--size`): a strain, or a stress \[Pa\].
-    pub size: f64,
+    /// Magnitude of a probe (`--size`): a strain, or a stress \[Pa\];
+    /// `None`: [`hbond_core::driver::probe::default_size`] of the state
+    /// probed (`1e-5`, or `1e-4 |p|` Pa for stress probes).
+    pub size: Option<f64>,
     /// Strain or stress probes (`--control`).
     pub control: ProbeControl,
 }
 
 impl ProbeRequest {
-    /// Probes after the stage `after`: 36 strain probes of 1e-5 at its last step.
+    /// Probes after the stage `after`: 36 strain probes of the default size
+    /// (1e-5) at its last step.
     pub fn after(after: impl Into<String>) -> Self {
         ProbeRequest {
             after: after.into(),
             step: None,
             directions: 36,
-            size: 1e-5,
+            size: None,
             control: ProbeControl::Strain,
         }
     }
@@ -54,6 +57,10 @@ pub struct ProbeResult {
     pub stage_step: usize,
     /// The state probed (its global step, strain and stress).
     pub record: StepRecord,
+    /// The size of the probes: [`ProbeRequest::size`], or its default.
+    pub size: f64,
+    /// True when the size is the default of the state.
+    pub default_size: bool,
     /// One row per direction.
     pub rows: Vec<ProbeRow>,
 }
@@ -157,27 +164,20 @@ pub fn probe_scene(scene: &Scene, req: &ProbeRequest) -> Result<ProbeResult, Pro
             ),
         ));
     }
-    if !(req.size.is_finite() && req.size > 0.0) {
-        return Err(argument(
-            "--size",
-            format!("{} is invalid: must be a finite number > 0", req.size),
-        ));
+    if let Some(size) = req.size {
+        if !(size.is_finite() && size > 0.0) {
+            return Err(argument(
+                "--size",
+                format!("{size} is invalid: must be a finite number > 0"),
+            ));
+        }
+        if req.control == ProbeControl::Strain && size >= 0.5 {
+            return Err(argument(
+                "--size",
+                format!("{size} is invalid: a strain probe must lie in (0, 0.5)"),
+            ));
+        }
     }
-    if req.control == ProbeControl::Strain && req.size >= 0.5 {
-        return Err(argument(
-            "--size",
-            format!(
-                "{} is invalid: a strain probe must lie in (0, 0.5)",
-                req.size
-            ),
-        ));
-    }
-    let mut model = Model::for_stages(
-        scene.material.clone(),
-        scene.fabric.clone(),
-        scene.numerics.clone(),
-        &scene.stages,
-    )
     // `fabric.directions: auto`: the count a run of the scene would choose.
     let (scene, _) = crate::directions::resolve(scene, None, None).map_err(|e| match e {
         crate::run::RunError::Scene(s) => ProbeError::Scene(s),
@@ -185,6 +185,12 @@ pub fn probe_scene(scene: &Scene, req: &ProbeRequest) -> Result<ProbeResult, Pro
         other => ProbeError::Run(HbondError::Observer(other.to_string())),
     })?;
     let scene = &scene;
+    let mut model = Model::for_stages(
+        scene.material.clone(),
+        scene.fabric.clone(),
+        scene.numerics.clone(),
+        &scene.stages,
+    )
     .map_err(SceneError::from)?;
     let mut last = Last::default();
     {
@@ -197,8 +203,11 @@ pub fn probe_scene(scene: &Scene, req: &ProbeRequest) -> Result<ProbeResult, Pro
             .map_err(ProbeError::Run)?;
     }
     let record = last.0.unwrap_or_else(|| model.record(index, 0, 0));
+    let size = req
+        .size
+        .unwrap_or_else(|| hbond_core::driver::probe::default_size(&model, req.control));
     let probes = model
-        .probe(req.directions, req.size, req.control)
+        .probe(req.directions, size, req.control)
         .map_err(|e| match e {
             HbondError::InvalidParameter { field, reason, .. } => argument(
                 if field == "size" {
@@ -215,6 +224,8 @@ pub fn probe_scene(scene: &Scene, req: &ProbeRequest) -> Result<ProbeResult, Pro
         stage_index: index,
         stage_step: steps,
         record,
+        size,
+        default_size: req.size.is_none(),
         rows: probes.iter().map(ProbeRow::new).collect(),
     })
 }

@@ -16,7 +16,7 @@
 //! the known names is an error, never a default.
 
 use crate::output::OutputError;
-use hbond_core::driver::probe::Probe;
+use hbond_core::driver::probe::{Probe, ProbeStatus};
 use hbond_core::record::{CellView, FailureEvent, StepRecord};
 use hbond_core::{ContactState, FailureMode};
 use serde::de::DeserializeOwned;
@@ -122,6 +122,13 @@ impl Column for String {
 }
 
 impl Column for FailureMode {
+    const KIND: Kind = Kind::Text;
+    fn value(&self) -> Value<'_> {
+        Value::Text(self.as_str())
+    }
+}
+
+impl Column for ProbeStatus {
     const KIND: Kind = Kind::Text;
     fn value(&self) -> Value<'_> {
         Value::Text(self.as_str())
@@ -382,9 +389,20 @@ row! {
         pub ds12: f64,
         /// The normalised second-order work `dσ:dε / (|dσ| |dε|)`.
         pub w2: f64,
-        /// False when the increment could not be solved (a stress probe
-        /// past a limit point); the increments and `w2` are then 0.
+        /// False when the increment could not be held; the increments and
+        /// `w2` are then 0, and `status` says why.
         pub ok: bool,
+        /// `held`; or why not: `unreachable` (no strain increment gives
+        /// that stress direction: the state cannot be controlled in it),
+        /// `jump` (the stress direction lies in a jump of the response),
+        /// `unsolved` ([`hbond_core::driver::probe::ProbeStatus`]).
+        pub status: ProbeStatus,
+        /// Bond failures the probe triggered.
+        pub failures: usize,
+        /// True when the response is the incremental one (no bond failed,
+        /// no cell collapsed or re-formed, a stress probe's strain within
+        /// twice its incremental bound); false: take a smaller probe.
+        pub incremental: bool,
     }
 }
 
@@ -401,6 +419,9 @@ impl ProbeRow {
             ds12: p.stress[2],
             w2: p.second_order_work,
             ok: p.ok,
+            status: p.status,
+            failures: p.failures,
+            incremental: p.incremental,
         }
     }
 }

@@ -309,12 +309,15 @@ fn probes_at_the_first_peak_of_the_default_scene() {
             "ds22",
             "ds12",
             "w2",
-            "ok"
+            "ok",
+            "status",
+            "failures",
+            "incremental"
         ]
     );
     // Stress probes of 10 kPa there: those that load past the peak cannot be held.
     let req = ProbeRequest {
-        size: 1e4,
+        size: Some(1e4),
         control: ProbeControl::Stress,
         ..req
     };
@@ -348,7 +351,7 @@ fn bad_probe_arguments_name_the_flag() {
     );
     assert_eq!(flag(ProbeRequest::after("3")).0, "--after");
     let e = flag(ProbeRequest {
-        size: -1e-5,
+        size: Some(-1e-5),
         ..ProbeRequest::after("shear")
     });
     assert_eq!(e.0, "--size");

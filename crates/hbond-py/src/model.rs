@@ -217,30 +217,39 @@ impl PyModel {
     ///
     /// ``control="strain"`` imposes ``dε = size (cos psi, sin psi, 0)``
     /// (``e12`` held); ``control="stress"`` imposes ``dσ = size (cos psi,
-    /// sin psi)`` [Pa] on ``(s11, s22)`` with ``s12`` held, solved by the
-    /// mixed-control Newton of the driver. Returns ``{column:
+    /// sin psi)`` [Pa] on ``(s11, s22)`` with ``s12`` held, solved in the
+    /// directions of the incremental response (docs/theory.md §12).
+    /// ``size=None`` takes the default: 1e-5 for strain probes, 1e-4 of the
+    /// mean stress ``|p|`` [Pa] for stress probes. Returns ``{column:
     /// numpy.ndarray}`` with ``angle_deg``, the increments ``de11``,
     /// ``de22``, ``de12``, ``ds11``, ``ds22``, ``ds12``, the normalised
     /// second-order work ``w2 = dσ:dε / (|dσ| |dε|)`` (``<= 0``: a direction
-    /// of possible instability) and ``ok``, false for a stress probe that
-    /// cannot be held (past a limit point in that direction; its values
-    /// are then 0).
+    /// of possible instability), ``ok``, false for a stress probe that
+    /// cannot be held (its values are then 0), ``status`` (``held``, or
+    /// why not: ``unreachable``, a loss of controllability; ``jump``, the
+    /// stress direction lies in a jump of the response; ``unsolved``),
+    /// ``failures`` (bonds the probe broke) and ``incremental`` (false when
+    /// the probe broke bonds or collapsed cells: take a smaller size).
     ///
     /// >>> p = hbond.Model(fabric={"directions": 90}).probe(directions=8)
-    /// >>> sorted(p) == sorted(["angle_deg", "de11", "de22", "de12", "ds11", "ds22", "ds12", "w2", "ok"])
+    /// >>> sorted(p) == sorted(["angle_deg", "de11", "de22", "de12", "ds11", "ds22", "ds12", "w2", "ok", "status", "failures", "incremental"])
     /// True
-    #[pyo3(signature = (directions = 36, size = 1e-5, control = "strain"))]
+    #[pyo3(signature = (directions = 36, size = None, control = "strain"))]
     fn probe<'py>(
         &self,
         py: Python<'py>,
         directions: usize,
-        size: f64,
+        size: Option<f64>,
         control: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let control: hbond_core::driver::probe::ProbeControl =
             control.parse().map_err(|e| core_error(&e))?;
         let probes = self
-            .with(py, |st| st.inner.probe(directions, size, control))?
+            .with(py, |st| {
+                let size = size
+                    .unwrap_or_else(|| hbond_core::driver::probe::default_size(&st.inner, control));
+                st.inner.probe(directions, size, control)
+            })?
             .map_err(|e| core_error(&e))?;
         let rows: Vec<hbond_io::rows::ProbeRow> =
             probes.iter().map(hbond_io::rows::ProbeRow::new).collect();

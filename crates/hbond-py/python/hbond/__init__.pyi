@@ -139,15 +139,21 @@ class Model:
     def replica_error(self) -> tuple[float, float]:
         """The standard error ``(q_replica_se, p_replica_se)`` [Pa] over the replica sets; ``(0, 0)`` without replicas."""
         ...
-    def probe(self, directions: int = 36, size: float = 1e-5, control: str = "strain") -> _Table:
+    def probe(
+        self, directions: int = 36, size: Optional[float] = None, control: str = "strain"
+    ) -> _Table:
         """Probe the response in ``directions`` directions of the (11, 22) plane.
 
         Strain probes ``dε = size (cos ψ, sin ψ, 0)`` or stress probes
         ``dσ = size (cos ψ, sin ψ)`` [Pa], each from a copy of the state (the
-        model is unchanged). Columns ``angle_deg``, ``de11``, ``de22``,
+        model is unchanged); ``size=None``: 1e-5, or 1e-4 of the mean stress
+        ``|p|`` for stress probes. Columns ``angle_deg``, ``de11``, ``de22``,
         ``de12``, ``ds11``, ``ds22``, ``ds12``, ``w2`` (the normalised
-        second-order work) and ``ok`` (false for a stress probe that cannot
-        be held; its values are then 0).
+        second-order work), ``ok`` (false for a stress probe that cannot
+        be held; its values are then 0), ``status`` (``held``,
+        ``unreachable``, ``jump`` or ``unsolved``), ``failures`` (bonds the
+        probe broke) and ``incremental`` (false when it broke bonds or
+        collapsed cells).
         """
         ...
     def run_stage(self, stage: Mapping[str, Any]) -> _Table:
