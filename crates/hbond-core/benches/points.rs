@@ -79,11 +79,11 @@ fn describe(p: &Points) {
         let a = p.cell_arrays(i);
         for k in 0..a.len() {
             total += 1;
-            if a.collapsed[k] {
+            if a.get(k).collapsed {
                 collapsed += 1;
-            } else if a.c1[k].is_sliding() {
+            } else if a.get(k).c1.is_sliding() {
                 sliding += 1;
-            } else if a.failed1[k].is_some() || a.failed2[k].is_some() {
+            } else if a.get(k).failed1.is_some() || a.get(k).failed2.is_some() {
                 broken += 1;
             } else {
                 bonded += 1;

@@ -342,7 +342,7 @@ pub(crate) fn form_of(c1: ContactState) -> Form {
 
 impl Cell<f64> {
     /// The initial cell: `d1 = d2 = 2r`, `α = α0`, no force (docs/theory.md eq. (5)).
-    pub fn initial(law: &ContactLaw, alpha0: f64) -> Cell {
+    pub(crate) fn initial(law: &ContactLaw, alpha0: f64) -> Cell {
         let two_r = 2.0 * law.radius;
         let state = if law.bonded {
             ContactState::Bonded
@@ -371,7 +371,7 @@ impl Cell<f64> {
     /// Local tangent `∂((σV)nn, (σV)tt)/∂(l1, l2)` of the current state,
     /// with the secondary contacts (docs/theory.md §9.7, eqs. (60)–(61)).
     /// Rows: nn, tt; columns: l1, l2.
-    pub fn local_tangent(&self, law: &ContactLaw) -> [[f64; 2]; 2] {
+    pub(crate) fn local_tangent(&self, law: &ContactLaw) -> [[f64; 2]; 2] {
         let mut m = [[0.0; 2]; 2];
         if !self.collapsed {
             let form = form_of(self.c1);
@@ -608,7 +608,7 @@ impl<T: Arith> Cell<T> {
 impl<T: Num> Cell<T> {
     /// The cell `c` over the number type `T`, every derivative zero.
     #[inline(always)]
-    pub fn lift(c: &Cell) -> Self {
+    pub(crate) fn lift(c: &Cell) -> Self {
         Cell {
             d1: T::c(c.d1),
             d2: T::c(c.d2),
@@ -630,7 +630,7 @@ impl<T: Num> Cell<T> {
 
     /// The values, as a [`Cell`].
     #[inline(always)]
-    pub fn value(&self) -> Cell {
+    pub(crate) fn value(&self) -> Cell {
         Cell {
             d1: self.d1.v(),
             d2: self.d2.v(),
@@ -652,7 +652,7 @@ impl<T: Num> Cell<T> {
 
     /// Set `α` and its sine and cosine.
     #[inline(always)]
-    pub fn set_alpha(&mut self, a: T) {
+    pub(crate) fn set_alpha(&mut self, a: T) {
         self.alpha = a;
         (self.sa, self.ca) = a.sin_cos();
     }
@@ -661,7 +661,7 @@ impl<T: Num> Cell<T> {
     /// formulas (a Taylor series for small `δ`: exact to rounding for
     /// `|δ| < 1e-2`, and no call to `sin_cos` in the hot path).
     #[inline(always)]
-    pub fn turn_alpha(&mut self, d: T) {
+    pub(crate) fn turn_alpha(&mut self, d: T) {
         if d.v().abs() < 1e-2 {
             (self.sa, self.ca) = T::turn(self.sa, self.ca, d);
             self.alpha = self.alpha + d;
@@ -1076,14 +1076,21 @@ impl<T: Num> Cell<T> {
     /// With `corrections = 0` this is exactly the one-shot scheme of
     /// docs/theory.md §5.2 (eq. (23)), whose residual is corrected by the next
     /// increment instead.
-    pub fn advance(&mut self, law: &ContactLaw, dl1: T, dl2: T) -> Failures {
+    #[cfg(test)]
+    pub(crate) fn advance(&mut self, law: &ContactLaw, dl1: T, dl2: T) -> Failures {
         self.advance_with(law, &Limits::uniform(law), dl1, dl2)
     }
 
     /// [`Cell::advance`] with the cell's own bond strengths `lim`
     /// (docs/theory.md §13).
     #[inline(always)]
-    pub fn advance_with(&mut self, law: &ContactLaw, lim: &Limits, dl1: T, dl2: T) -> Failures {
+    pub(crate) fn advance_with(
+        &mut self,
+        law: &ContactLaw,
+        lim: &Limits,
+        dl1: T,
+        dl2: T,
+    ) -> Failures {
         let mut fails = NO_FAILURES;
         self.passes(law, lim, dl1, dl2, &mut fails, false);
         for _ in 0..law.corrections {

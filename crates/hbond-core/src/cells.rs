@@ -38,8 +38,8 @@ macro_rules! soa {
         $(#[$m])*
         #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
         pub struct $name {
-            $($(#[$fm])* pub $f: Vec<$t>,)*
-            $(#[$xm])* pub $x: Vec<$xt>,
+            $($(#[$fm])* pub(crate) $f: Vec<$t>,)*
+            $(#[$xm])* pub(crate) $x: Vec<$xt>,
         }
 
         /// Mutable views of one chunk of every array.
@@ -178,7 +178,7 @@ const BLANK: Cell = Cell {
 
 impl CellArrays {
     /// `n` copies of one cell.
-    pub fn filled(n: usize, c: Cell) -> Self {
+    pub(crate) fn filled(n: usize, c: Cell) -> Self {
         let mut a = CellArrays::default();
         for _ in 0..n {
             a.push(c);
@@ -186,12 +186,17 @@ impl CellArrays {
         a
     }
 
-    /// Load cell `i`.
+    /// Cell `i`, as plain data.
     #[inline(always)]
     pub fn get(&self, i: usize) -> Cell {
         let mut c = [BLANK];
         self.load(i, &mut c);
         c[0]
+    }
+
+    /// Every cell in order, as plain data.
+    pub fn iter(&self) -> impl Iterator<Item = Cell> + '_ {
+        (0..self.len()).map(|i| self.get(i))
     }
 }
 

@@ -55,7 +55,7 @@
 #![warn(missing_docs)]
 
 pub mod cell;
-pub mod cells;
+mod cells;
 pub mod contact;
 pub mod contract;
 pub mod driver;
@@ -63,13 +63,14 @@ pub mod error;
 pub mod estimate;
 pub mod fabric;
 pub mod model;
-pub mod num;
+mod num;
 pub mod params;
 pub mod points;
 pub mod record;
 pub mod scatter;
 pub mod snapshot;
 
+pub use cells::CellArrays;
 pub use contact::{ContactState, FailureMode, Slip};
 pub use contract::Integrator;
 pub use error::{HbondError, Result};

@@ -123,7 +123,7 @@ fn dilatant_traction_cascade_continues_at_zero_stress() {
     let peak = h.iter().map(|r| r.q).fold(0.0, f64::max);
     assert!(peak > 1e5, "a peak before the collapse: {peak}");
     assert!(h.last().unwrap().failed[1] > 0.0, "traction failures");
-    assert!(r.model.cell_arrays().collapsed.iter().all(|c| *c));
+    assert!(r.model.cell_arrays().iter().all(|c| c.collapsed));
     let end = h.last().unwrap().strain[0] - h[20].strain[0];
     assert!(
         (end - 0.1).abs() < 1e-12,
@@ -157,17 +157,17 @@ fn stored_energy(m: &Model) -> f64 {
     let law = m.law();
     let mut e = 0.0;
     for (i, w) in m.orientations().weight.iter().enumerate() {
-        if a.collapsed[i] {
+        if a.get(i).collapsed {
             continue;
         }
-        let (kn1, kt1) = law.stiffness(a.c1[i]);
-        let (kn2, _) = law.stiffness(a.c2[i]);
+        let (kn1, kt1) = law.stiffness(a.get(i).c1);
+        let (kn2, _) = law.stiffness(a.get(i).c2);
         let mut c = 0.0;
         if kn1 > 0.0 {
-            c += 4.0 * (a.fn1[i].powi(2) / (2.0 * kn1) + a.ft1[i].powi(2) / (2.0 * kt1));
+            c += 4.0 * (a.get(i).fn1.powi(2) / (2.0 * kn1) + a.get(i).ft1.powi(2) / (2.0 * kt1));
         }
         if kn2 > 0.0 {
-            c += 2.0 * a.fn2[i].powi(2) / (2.0 * kn2);
+            c += 2.0 * a.get(i).fn2.powi(2) / (2.0 * kn2);
         }
         e += w * c;
     }
@@ -509,8 +509,8 @@ fn shortest(m: &Model) -> (f64, f64) {
     let two_r = 2.0 * m.material().radius;
     let mut out = (f64::INFINITY, f64::INFINITY);
     for i in 0..a.len() {
-        let l1 = a.d2[i] + 2.0 * a.d1[i] * a.alpha[i].cos();
-        let l2 = 2.0 * a.d1[i] * a.alpha[i].sin();
+        let l1 = a.get(i).d2 + 2.0 * a.get(i).d1 * a.get(i).alpha.cos();
+        let l2 = 2.0 * a.get(i).d1 * a.get(i).alpha.sin();
         out.0 = out.0.min(l1 / two_r);
         out.1 = out.1.min(l2 / two_r);
     }

@@ -66,12 +66,12 @@ impl Observer for Invariants {
         }
         let a = m.cell_arrays();
         for i in 0..a.len() {
-            if a.collapsed[i] {
+            if a.get(i).collapsed {
                 continue;
             }
-            if let ContactState::Broken(_) = a.c1[i] {
-                if a.fn1[i] > 0.0 {
-                    let ratio = a.ft1[i].abs() / (self.mu * a.fn1[i]);
+            if let ContactState::Broken(_) = a.get(i).c1 {
+                if a.get(i).fn1 > 0.0 {
+                    let ratio = a.get(i).ft1.abs() / (self.mu * a.get(i).fn1);
                     self.worst_coulomb = self.worst_coulomb.max(ratio);
                 }
             }

@@ -299,7 +299,8 @@ fn discrete_after(pts: &Points, de: [f64; 3]) -> Vec<u64> {
         .map(|i| {
             let mut h = std::collections::hash_map::DefaultHasher::new();
             use std::hash::{Hash, Hasher};
-            (a.c1[i], a.c2[i], a.collapsed[i], a.failed1[i], a.failed2[i]).hash(&mut h);
+            let c = a.get(i);
+            (c.c1, c.c2, c.collapsed, c.failed1, c.failed2).hash(&mut h);
             h.finish()
         })
         .collect()
@@ -334,7 +335,7 @@ fn tangent_errors(kin: Kinematics, h: f64) -> [Errors; 3] {
         let err = rel_err(&d, &f);
         let sliding = {
             let a = pts.cell_arrays(0);
-            a.c1.iter().any(|c| c.is_sliding())
+            a.iter().any(|c| c.c1.is_sliding())
         };
         let bonded = pts.bond_failure_ratio(0) == 0.0 && !sliding;
         let class = if failed_last {

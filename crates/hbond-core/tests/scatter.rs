@@ -501,7 +501,15 @@ fn points_with_scatter_envelope_and_replicas_equal_model() {
                 p.update();
                 let a = p.cell_arrays(0);
                 (0..a.len())
-                    .map(|i| (a.c1[i], a.c2[i], a.collapsed[i], a.failed1[i], a.failed2[i]))
+                    .map(|i| {
+                        (
+                            a.get(i).c1,
+                            a.get(i).c2,
+                            a.get(i).collapsed,
+                            a.get(i).failed1,
+                            a.get(i).failed2,
+                        )
+                    })
                     .collect::<Vec<_>>()
             };
             let mut fd = [[0.0; 3]; 3];
@@ -537,8 +545,8 @@ fn points_with_scatter_envelope_and_replicas_equal_model() {
             "cells at step {k}"
         );
         let a = pts.cell_arrays(0);
-        failed |= a.failed1.iter().any(Option::is_some);
-        sliding |= a.c1.iter().any(|c| c.is_sliding());
+        failed |= a.iter().any(|c| c.failed1.is_some());
+        sliding |= a.iter().any(|c| c.c1.is_sliding());
     }
     assert!(failed && sliding, "the path must break bonds and slide");
     println!("{clean} clean tangent steps, largest relative error {worst:.2e}");

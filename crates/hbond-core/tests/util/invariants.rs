@@ -112,7 +112,14 @@ pub fn check_state(model: &Model, r: &StepRecord, tol: &Tolerance) -> Result<(),
     for i in 0..a.len() {
         let c = a.get(i);
         for v in [
-            a.d1[i], a.d2[i], a.alpha[i], a.fn1[i], a.ft1[i], a.fn2[i], a.d0_1[i], a.d0_2[i],
+            a.get(i).d1,
+            a.get(i).d2,
+            a.get(i).alpha,
+            a.get(i).fn1,
+            a.get(i).ft1,
+            a.get(i).fn2,
+            a.get(i).d0_1,
+            a.get(i).d0_2,
         ] {
             ensure!(v.is_finite(), "step {step}: cell {i} is not finite: {c:?}");
         }
@@ -132,24 +139,24 @@ pub fn check_state(model: &Model, r: &StepRecord, tol: &Tolerance) -> Result<(),
             res <= limit,
             "step {step}: cell {i}: equilibrium residual {res:e} (slide/stick {softening:?}) {c:?}"
         );
-        if let ContactState::Broken(_) = a.c1[i] {
+        if let ContactState::Broken(_) = a.get(i).c1 {
             ensure!(
-                a.ft1[i].abs() <= mu * a.fn1[i] * (1.0 + 1e-12),
+                a.get(i).ft1.abs() <= mu * a.get(i).fn1 * (1.0 + 1e-12),
                 "step {step}: cell {i} outside the Coulomb cone: Ft1 = {:e}, mu Fn1 = {:e}",
-                a.ft1[i],
-                mu * a.fn1[i]
+                a.get(i).ft1,
+                mu * a.get(i).fn1
             );
         }
-        if a.collapsed[i] {
+        if a.get(i).collapsed {
             ensure!(
-                a.fn1[i] == 0.0 && a.ft1[i] == 0.0 && a.fn2[i] == 0.0,
+                a.get(i).fn1 == 0.0 && a.get(i).ft1 == 0.0 && a.get(i).fn2 == 0.0,
                 "step {step}: collapsed cell {i} carries a force: {c:?}"
             );
         } else {
-            let hexagon = a.d1[i] > 0.0
-                && a.d2[i] > 0.0
-                && a.alpha[i] > 0.0
-                && a.alpha[i] < std::f64::consts::PI;
+            let hexagon = a.get(i).d1 > 0.0
+                && a.get(i).d2 > 0.0
+                && a.get(i).alpha > 0.0
+                && a.get(i).alpha < std::f64::consts::PI;
             ensure!(hexagon, "step {step}: cell {i} is not a hexagon: {c:?}");
         }
     }
