@@ -128,6 +128,15 @@ enum Command {
         /// sweep is refused).
         #[arg(long)]
         yes: bool,
+        /// Replace the sweep (or run) in the sweep directory: its sweep.csv, sweep.yaml,
+        /// figures and run directories go first (no other file is touched).
+        #[arg(long, conflicts_with = "resume")]
+        force: bool,
+        /// Go on with the interrupted sweep in the sweep directory: the grid and the scene must
+        /// be those of its sweep.yaml; the finished runs are kept and only the others run.
+        /// A new directory just starts.
+        #[arg(long)]
+        resume: bool,
     },
     /// Probe a scene's state: run it up to a stage (and a step of it), impose small strain or
     /// stress increments in every direction of the (11, 22) plane, each from a copy of that
@@ -727,6 +736,7 @@ fn cmd_sweep(
     quiet: bool,
     with_plot: bool,
     yes: bool,
+    existing: sweep::Existing,
 ) -> Result<(), Fail> {
     let (text, origin) = scene_text(path.as_ref())?;
     // Each key once, whether fixed or swept, by --set or by --link.
@@ -784,6 +794,31 @@ fn cmd_sweep(
         ),
         yes,
     )?;
+    let interrupt = interrupt_flag();
+    let opts = SweepOptions {
+        dir: dir.clone(),
+        jobs,
+        interrupt: Some(interrupt.clone()),
+        existing,
+    };
+    let resuming =
+        existing == sweep::Existing::Resume && dir.join(hbond_io::sweep_dir::CSV_FILE).exists();
+    // An earlier sweep or run in `dir` is refused here, before anything is
+    // written, unless --force or --resume.
+    let open = sweep::open_sweep(&text, &fixed, &plan, &opts).map_err(|e| match e {
+        sweep::RunSweepError::Sweep(
+            e @ (sweep::SweepError::Dir(_) | sweep::SweepError::Mismatch { .. }),
+        ) => Fail::new(e.to_string()),
+        e => Fail::new(format!("{origin}: {e}")),
+    })?;
+    let kept = open.done().len();
+    if !quiet && resuming {
+        eprintln!(
+            "hbond: resuming the sweep in {}: {kept} of {runs} runs finished before, {} to run",
+            dir.display(),
+            open.to_run()
+        );
+    }
     if !quiet && (cost.0 > 600.0 || cost.1 > OUTPUT_LIMIT) {
         eprintln!(
             "hbond: this sweep is large: about {} of computing and {} of output in all ({runs} runs); \
@@ -792,9 +827,9 @@ fn cmd_sweep(
             size(cost.1)
         );
     }
-    let interrupt = interrupt_flag();
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(runs as u64);
+        b.set_position(kept as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "[{elapsed_precise}] {bar:30.cyan/blue} {pos}/{len} runs, {eta} left {msg}",
@@ -810,7 +845,12 @@ fn cmd_sweep(
         .and_then(|v| v.parse::<f64>().ok())
         .unwrap_or(5.0);
     // (runs done, runs not completed, seconds at the last log line)
-    let tally = std::sync::Mutex::new((0usize, 0usize, 0.0f64));
+    let kept_bad = open
+        .done()
+        .iter()
+        .filter(|r| r.status != SweepStatus::Completed)
+        .count();
+    let tally = std::sync::Mutex::new((kept, kept_bad, 0.0f64));
     let on_done = |r: &SweepRow| {
         let Ok(mut t) = tally.lock() else { return };
         t.0 += 1;
@@ -826,7 +866,7 @@ fn cmd_sweep(
             let el = t0.elapsed().as_secs_f64();
             if el - t.2 >= log_every && t.0 < runs {
                 t.2 = el;
-                let left = el * (runs - t.0) as f64 / t.0 as f64;
+                let left = el * (runs - t.0) as f64 / (t.0 - kept) as f64;
                 eprintln!(
                     "hbond: sweep: {}/{} runs done ({} did not complete), {} elapsed, about {} left",
                     t.0,
@@ -838,12 +878,8 @@ fn cmd_sweep(
             }
         }
     };
-    let opts = SweepOptions {
-        dir: dir.clone(),
-        jobs,
-        interrupt: Some(interrupt.clone()),
-    };
-    let rows = sweep::run_sweep(&text, &fixed, &plan, &opts, &on_done)
+    let rows = open
+        .run(&opts, &on_done)
         .map_err(|e| Fail::new(format!("{origin}: {e}")))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
@@ -854,11 +890,19 @@ fn cmd_sweep(
         .count();
     if !quiet {
         let mut t = format!(
-            "sweep {}: {} runs, {} completed, in {:.2} s\n",
+            "sweep {}: {} runs, {} completed, in {:.2} s{}\n",
             base.name,
             rows.len(),
             done,
-            t0.elapsed().as_secs_f64()
+            t0.elapsed().as_secs_f64(),
+            if kept > 0 {
+                format!(
+                    " ({kept} runs kept from before, {} run now)",
+                    rows.len() - kept
+                )
+            } else {
+                String::new()
+            }
         );
         // ε1 at the peak as `hbond run` gives it: from the start of the
         // peak's stage first, then the total.
@@ -1148,7 +1192,16 @@ fn main() -> ExitCode {
             quiet,
             plot,
             yes,
-        } => cmd_sweep(scene, set, link, output, jobs, quiet, plot, yes),
+            force,
+            resume,
+        } => {
+            let existing = match (force, resume) {
+                (true, _) => sweep::Existing::Replace,
+                (_, true) => sweep::Existing::Resume,
+                _ => sweep::Existing::Refuse,
+            };
+            cmd_sweep(scene, set, link, output, jobs, quiet, plot, yes, existing)
+        }
         Command::Probe {
             scene,
             after,

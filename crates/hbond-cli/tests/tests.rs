@@ -10,7 +10,9 @@
 //! - [`validation`]: bad scenes and output directories refused with
 //!   status 2;
 //! - [`never_lost`]: a run killed with SIGKILL leaves complete rows;
-//! - [`resume`]: a run killed after a checkpoint and resumed equals one never stopped.
+//! - [`resume`]: a run killed after a checkpoint and resumed equals one never stopped;
+//! - [`sweep_resume`]: a sweep directory refused, replaced (`--force`) or
+//!   resumed (`--resume`).
 //!
 //! [`util`] holds the [`util::Sandbox`] they run the binary in. The paper's
 //! regression tests are a test binary of their own, `--test paper`.
@@ -26,5 +28,6 @@ mod loading;
 mod never_lost;
 mod probe;
 mod resume;
+mod sweep_resume;
 mod sweeps;
 mod validation;

@@ -75,7 +75,8 @@ impl SweepSpec {
             serde_yaml::to_string(self).map_err(|e| io(std::io::Error::other(e.to_string())))?;
         let text = format!(
             "# The sweep of this directory: its axes and its base scene. A resumed sweep\n\
-             # (hbond.sweep(..., out=DIR, resume=True)) must have the same.\n{body}"
+             # (hbond sweep ... -o DIR --resume, or hbond.sweep(..., out=DIR, resume=True))\n\
+             # must have the same.\n{body}"
         );
         std::fs::write(path, text).map_err(io)
     }
