@@ -21,7 +21,7 @@
 //! `fabric.cells_per_direction` apply to the pilot and to the run as to any
 //! count.
 
-use crate::output::RunStatus;
+use crate::output::{RunResult, RunStatus};
 use crate::run::{run_scene, Progress, RunError, RunOptions};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -186,20 +186,61 @@ pub fn resolve(
     interrupt: Option<Arc<AtomicBool>>,
     progress: Option<&mut dyn FnMut(&Progress<'_>)>,
 ) -> Result<(Scene, Option<DirectionsChoice>), RunError> {
+    resolve_with(scene, interrupt, progress, false).map(|r| (r.scene, r.choice))
+}
+
+/// What [`resolve_reusing`] gives: the scene to run and how its count was
+/// chosen, or the run itself when the pilot was it.
+pub(crate) struct Resolved {
+    /// The scene at the count chosen.
+    pub scene: Scene,
+    /// How `auto` chose it (`None` for a count).
+    pub choice: Option<DirectionsChoice>,
+    /// The pilot's result, with its rows, when the count chosen is the
+    /// pilot's and the pilot ran the whole scene: the run at that count, bit
+    /// for bit, so that it is not run a second time. Its summary has no
+    /// `directions_choice` yet.
+    pub pilot: Option<RunResult>,
+}
+
+/// [`resolve`] for [`run_scene`]: the pilot keeps its rows and tracks the
+/// scene's orientations, so that when the count chosen is the pilot's and
+/// the pilot completed, the pilot is the run ([`Resolved::pilot`]).
+pub(crate) fn resolve_reusing(
+    scene: &Scene,
+    interrupt: Option<Arc<AtomicBool>>,
+    progress: Option<&mut dyn FnMut(&Progress<'_>)>,
+) -> Result<Resolved, RunError> {
+    resolve_with(scene, interrupt, progress, true)
+}
+
+fn resolve_with(
+    scene: &Scene,
+    interrupt: Option<Arc<AtomicBool>>,
+    progress: Option<&mut dyn FnMut(&Progress<'_>)>,
+    reuse: bool,
+) -> Result<Resolved, RunError> {
     let Some(auto) = scene.directions_auto else {
-        return Ok((scene.clone(), None));
+        return Ok(Resolved {
+            scene: scene.clone(),
+            choice: None,
+            pilot: None,
+        });
     };
     let target = auto.target();
     let mut pilot = scene.clone();
     pilot.directions_auto = None;
     pilot.fabric.directions = PILOT_DIRECTIONS;
-    pilot.output.track_orientations_deg.clear();
+    if !reuse {
+        pilot.output.track_orientations_deg.clear();
+    }
     let mut forward = progress.map(|p| move |q: &Progress<'_>| p(&Progress { pilot: true, ..*q }));
     let t0 = Instant::now();
     let (result, outcome) = run_scene(
         &pilot,
         RunOptions {
             interrupt,
+            keep_rows: reuse,
             progress: forward.as_mut().map(|f| f as &mut dyn FnMut(&Progress<'_>)),
             ..RunOptions::default()
         },
@@ -210,7 +251,8 @@ pub fn resolve(
             return Err(outcome.unwrap_err());
         }
     }
-    let summary = result.map(|r| r.summary).expect("a pilot with a result");
+    let result = result.expect("a pilot with a result");
+    let summary = &result.summary;
     let (estimate, relative_to) = relative(&summary.direction_error);
     let random = scene.material.bond.as_ref().is_some_and(|b| b.is_random());
     let exponent = if random { 2 } else { 1 };
@@ -226,8 +268,11 @@ pub fn resolve(
     } else {
         "margin × e / target, the error falling as 1/N"
     };
+    let reused = reuse && n == PILOT_DIRECTIONS && summary.status == RunStatus::Completed;
     let bound = if capped {
         ", capped at the largest fabric the core accepts".to_string()
+    } else if reused {
+        ", the pilot's own count; the pilot ran the whole scene at it and is the run".to_string()
     } else if n == PILOT_DIRECTIONS {
         ", the pilot's own count".to_string()
     } else {
@@ -265,7 +310,11 @@ pub fn resolve(
         suggested_directions: None,
         reason,
     };
-    Ok((run, Some(choice)))
+    Ok(Resolved {
+        scene: run,
+        choice: Some(choice),
+        pilot: reused.then_some(result),
+    })
 }
 
 #[cfg(test)]

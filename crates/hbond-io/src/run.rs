@@ -361,7 +361,9 @@ impl Observer for Session<'_, '_> {
 /// With `fabric.directions: auto` a pilot run first chooses the count
 /// ([`crate::directions::resolve`]); the result's scene, `scene.yaml` and
 /// the summary's scene have that count, and `summary.json` says how it was
-/// chosen (`directions_choice`). An interrupted pilot gives no result.
+/// chosen (`directions_choice`). When the count chosen is the pilot's own
+/// and the pilot ran the whole scene, the pilot is the run: it is not run
+/// again. An interrupted pilot gives no result.
 pub fn run_scene(
     scene: &Scene,
     mut opts: RunOptions<'_>,
@@ -376,10 +378,41 @@ pub fn run_scene(
         .progress
         .as_mut()
         .map(|p| &mut **p as &mut dyn FnMut(&Progress<'_>));
-    match crate::directions::resolve(scene, opts.interrupt.clone(), progress) {
-        Ok((resolved, choice)) => run_count(&resolved, opts, choice),
+    match crate::directions::resolve_reusing(scene, opts.interrupt.clone(), progress) {
+        Ok(r) => match r.pilot {
+            Some(pilot) => pilot_as_run(pilot, r.choice, &opts),
+            None => run_count(&r.scene, opts, r.choice),
+        },
         Err(e) => (None, Err(e)),
     }
+}
+
+/// The pilot of `directions: auto` as the run, when the count chosen is the
+/// pilot's and the pilot completed: its summary takes the choice, and its
+/// rows are written into `opts.dir` ([`crate::output::write_result`], the
+/// bytes of the streaming writer) and kept when `opts.keep_rows`.
+fn pilot_as_run(
+    mut pilot: RunResult,
+    choice: Option<DirectionsChoice>,
+    opts: &RunOptions<'_>,
+) -> (Option<RunResult>, Result<(), RunError>) {
+    if let Some(mut c) = choice {
+        c.finish(
+            &pilot.summary.direction_error,
+            pilot.scene.fabric.cells_per_direction,
+        );
+        pilot.summary.directions_choice = Some(c);
+    }
+    let written = match &opts.dir {
+        Some(dir) => crate::output::write_result(dir, &pilot).map_err(RunError::from),
+        None => Ok(()),
+    };
+    if !opts.keep_rows {
+        pilot.history = Vec::new();
+        pilot.failures = Vec::new();
+        pilot.cells = Vec::new();
+    }
+    (Some(pilot), written)
 }
 
 /// Run a validated scene with a count of directions.

@@ -79,28 +79,27 @@ fn coverage(h: &[HistoryRow], reference: &[f64]) -> (f64, usize) {
 /// N = 90: a step of the driver is not one strain increment there.)
 #[test]
 fn the_estimate_covers_the_true_error_on_the_proportional_path_replayed() {
-    for (name, floor) in [("proportional", 0.9)] {
-        let s = at(&builtin(name), 90);
-        let h = run(&s).history;
-        let reference = replayed(&s, &h, 720);
-        assert_eq!(reference.len(), h.len());
-        // The replay is the same path: at N = 90 it gives the run's own q.
-        let same = replayed(&s, &h, 90);
-        let peak = h.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
-        let drift = h
-            .iter()
-            .zip(&same)
-            .map(|(r, q)| (r.q - q).abs())
-            .fold(0.0, f64::max);
-        assert!(
-            drift < 1e-6 * peak,
-            "{name}: the replay drifts by {drift} Pa"
-        );
-        let (c, n) = coverage(&h, &reference);
-        println!("{name}: q_error at least half the true error at {c:.3} of {n} steps");
-        assert!(n > 300, "{name}: {n} steps");
-        assert!(c >= floor, "{name}: coverage {c:.3} < {floor}");
-    }
+    let (name, floor) = ("proportional", 0.9);
+    let s = at(&builtin(name), 90);
+    let h = run(&s).history;
+    let reference = replayed(&s, &h, 720);
+    assert_eq!(reference.len(), h.len());
+    // The replay is the same path: at N = 90 it gives the run's own q.
+    let same = replayed(&s, &h, 90);
+    let peak = h.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
+    let drift = h
+        .iter()
+        .zip(&same)
+        .map(|(r, q)| (r.q - q).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        drift < 1e-6 * peak,
+        "{name}: the replay drifts by {drift} Pa"
+    );
+    let (c, n) = coverage(&h, &reference);
+    println!("{name}: q_error at least half the true error at {c:.3} of {n} steps");
+    assert!(n > 300, "{name}: {n} steps");
+    assert!(c >= floor, "{name}: coverage {c:.3} < {floor}");
 }
 
 /// `auto` on the anisotropic fabric of the validation scenes (a = 0.3,
@@ -192,6 +191,70 @@ fn auto_keeps_the_mirror_and_the_replicas_and_a_loose_target_keeps_the_pilot() {
     let c = run(&loose).summary.directions_choice.unwrap();
     assert_eq!(c.directions, PILOT_DIRECTIONS);
     assert!(c.reason.contains("the pilot's own count"), "{}", c.reason);
+}
+
+/// When the count chosen is the pilot's own and the pilot ran the whole
+/// scene, the pilot is the run: the scene is run once (the progress calls of
+/// one run), and its files, rows and tracked cells are those of a run at that
+/// count, byte for byte (`summary.json` but for its wall time and the
+/// choice).
+#[test]
+fn a_pilot_at_the_count_chosen_is_the_run() {
+    let loose = scene::from_str_with(
+        scene::builtin("proportional").unwrap(),
+        &[
+            ("fabric.directions".into(), "auto".into()),
+            ("fabric.error".into(), "0.5".into()),
+            ("output.track_orientations_deg".into(), "[45, 90]".into()),
+        ],
+    )
+    .unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let run_in = |s: &Scene, name: &str, keep_rows: bool| {
+        let mut calls = 0usize;
+        let mut count = |_: &hbond_io::run::Progress<'_>| calls += 1;
+        let (r, outcome) = run_scene(
+            s,
+            RunOptions {
+                dir: Some(tmp.path().join(name)),
+                keep_rows,
+                progress: Some(&mut count),
+                ..RunOptions::default()
+            },
+        );
+        outcome.expect("the scene runs");
+        (r.expect("a result"), calls)
+    };
+    let (auto, calls) = run_in(&loose, "auto", true);
+    let c = auto.summary.directions_choice.clone().unwrap();
+    assert_eq!(c.directions, PILOT_DIRECTIONS);
+    assert!(c.reason.contains("is the run"), "{}", c.reason);
+    assert_eq!(c.run_estimate, Some(c.pilot_estimate));
+    let (fixed, once) = run_in(&at(&loose, PILOT_DIRECTIONS), "fixed", true);
+    assert_eq!(calls, once, "the scene was run more than once");
+    assert!(!auto.cells.is_empty());
+    assert_eq!(auto.history, fixed.history);
+    assert_eq!(auto.failures, fixed.failures);
+    assert_eq!(auto.cells, fixed.cells);
+    assert_eq!(auto.scene, fixed.scene);
+    for f in ["history.csv", "failures.csv", "cells.csv", "scene.yaml"] {
+        let read = |d: &str| std::fs::read(tmp.path().join(d).join(f)).unwrap();
+        assert!(read("auto") == read("fixed"), "{f} differs");
+    }
+    let summary = |d: &str| -> serde_json::Value {
+        let t = std::fs::read_to_string(tmp.path().join(d).join("summary.json")).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&t).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("wall_time_s");
+        o.remove("directions_choice");
+        v
+    };
+    assert_eq!(summary("auto"), summary("fixed"));
+    // Without keep_rows the files are written all the same, and no rows kept.
+    let (bare, _) = run_in(&loose, "bare", false);
+    assert!(bare.history.is_empty() && bare.cells.is_empty());
+    let read = |d: &str| std::fs::read(tmp.path().join(d).join("history.csv")).unwrap();
+    assert!(read("bare") == read("fixed"));
 }
 
 /// In a sweep each run chooses its own count, and the row records it.
