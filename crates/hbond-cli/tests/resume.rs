@@ -221,3 +221,67 @@ fn resume_refuses_a_run_without_checkpoint() {
         text(&e.stderr)
     );
 }
+
+/// FNV-1a, 64 bits: the checksum of the snapshot frame.
+fn fnv1a(parts: &[&[u8]]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in parts {
+        for b in *p {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// A checkpoint of a build before `fabric.directions: auto`, which had no
+/// `choice` at the end of its state, still resumes, to the files of a run
+/// never stopped. It is made from a fresh one of a run with a count: its
+/// last payload byte (the `None` of the choice) cut, the frame's length and
+/// checksum (header: magic 8, kind 1, version 2, length 8, checksum 8
+/// bytes) made again.
+#[test]
+fn a_checkpoint_without_the_directions_choice_resumes() {
+    let tmp = Sandbox::new();
+    tmp.write("s.yaml", SCENE);
+    tmp.ok(&["run", "s.yaml", "-o", "whole", "--quiet"]);
+    let mut child = tmp
+        .cmd(&[
+            "run",
+            "s.yaml",
+            "-o",
+            "old",
+            "--quiet",
+            "--checkpoint-every",
+            "500",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let old = tmp.path().join("old");
+    after_first_checkpoint(&mut child, &old);
+    child.kill().unwrap(); // SIGKILL on Unix
+    assert!(!child.wait().unwrap().success());
+    let path = old.join("checkpoint.bin");
+    let mut cp = std::fs::read(&path).unwrap();
+    assert_eq!(
+        cp.last(),
+        Some(&0),
+        "a run with a count ends with no choice"
+    );
+    cp.pop();
+    let len = (cp.len() - 27) as u64;
+    cp[11..19].copy_from_slice(&len.to_le_bytes());
+    let sum = fnv1a(&[&cp[..19], &cp[27..]]);
+    cp[19..27].copy_from_slice(&sum.to_le_bytes());
+    std::fs::write(&path, &cp).unwrap();
+    let out = tmp.ok(&["resume", "old"]);
+    assert!(
+        text(&out.stdout).contains("completed"),
+        "{}",
+        text(&out.stdout)
+    );
+    assert_same_run(&old, &tmp.path().join("whole"));
+    assert!(!tmp.read("old/summary.json").contains("directions_choice"));
+}

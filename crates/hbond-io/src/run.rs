@@ -98,9 +98,26 @@ pub struct RunOptions<'a> {
     pub checkpoint_every: usize,
 }
 
-/// What a checkpoint holds besides the model: the session's running state.
+/// What a checkpoint holds besides the model: the session's running state,
+/// and how `directions: auto` chose the count.
+///
+/// The sealed format (postcard) is a sequence, not a map: a field added at
+/// the end is not optional to the decoder, whatever serde says. A
+/// checkpoint of a build before `directions: auto` is the [`State`] alone,
+/// and [`read_checkpoint`] reads it as a checkpoint without a choice.
 #[derive(Serialize, Deserialize)]
 struct Checkpoint {
+    /// The session's running state.
+    state: State,
+    /// How `directions: auto` chose the count (docs/theory.md §11.1); `None`
+    /// for a count, and in a checkpoint of a build before `auto`.
+    choice: Option<DirectionsChoice>,
+}
+
+/// The session's running state in a [`Checkpoint`]: everything a
+/// checkpoint held before `directions: auto`, in that order.
+#[derive(Serialize, Deserialize)]
+struct State {
     /// `scene.yaml` as the run wrote it: a resume refuses a changed scene.
     scene: String,
     /// [`Model::to_bytes`] of the committed state.
@@ -120,9 +137,6 @@ struct Checkpoint {
     reliability: Reliability,
     last_reliable: bool,
     tally: Tally,
-    /// How `directions: auto` chose the count (docs/theory.md §11.1).
-    #[serde(default)]
-    choice: Option<DirectionsChoice>,
 }
 
 struct Session<'a, 'b> {
@@ -216,7 +230,7 @@ impl Session<'_, '_> {
         let Some(files) = &self.files else {
             return Ok(());
         };
-        let cp = Checkpoint {
+        let state = State {
             scene: self.scene_yaml.clone(),
             model: model.to_bytes(),
             at: at.clone(),
@@ -230,6 +244,9 @@ impl Session<'_, '_> {
             reliability: self.reliability.clone(),
             last_reliable: self.last_reliable,
             tally: self.tally.clone(),
+        };
+        let cp = Checkpoint {
+            state,
             choice: self.choice.clone(),
         };
         let bytes = hbond_core::snapshot::seal_checkpoint(&cp);
@@ -461,8 +478,8 @@ pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Resul
             }),
         )
     };
-    let cp = match read_checkpoint(dir) {
-        Ok(c) => c,
+    let (cp, choice) = match read_checkpoint(dir) {
+        Ok(c) => (c.state, c.choice),
         Err(reason) => return fail(reason),
     };
     match std::fs::read_to_string(dir.join("scene.yaml")) {
@@ -501,7 +518,7 @@ pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Resul
     session.reliability = cp.reliability;
     session.last_reliable = cp.last_reliable;
     session.tally = cp.tally;
-    session.choice = cp.choice;
+    session.choice = choice;
     let mut driver = Driver::new(&mut model);
     let outcome = driver.resume(&scene.stages, &cp.at, &mut session);
     let stats = match &outcome {
@@ -524,7 +541,18 @@ fn read_checkpoint(dir: &Path) -> Result<Checkpoint, String> {
         }
         Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
     };
-    hbond_core::snapshot::open_checkpoint(&bytes).map_err(|e| format!("{CHECKPOINT_FILE}: {e}"))
+    use hbond_core::snapshot::open_checkpoint;
+    open_checkpoint::<Checkpoint>(&bytes)
+        .or_else(|e| {
+            // A build before `directions: auto` wrote the state alone.
+            open_checkpoint::<State>(&bytes)
+                .map(|state| Checkpoint {
+                    state,
+                    choice: None,
+                })
+                .map_err(|_| e)
+        })
+        .map_err(|e| format!("{CHECKPOINT_FILE}: {e}"))
 }
 
 /// Where [`resume_run`] continues a run: the last step its checkpoint holds.
@@ -556,7 +584,7 @@ pub fn resume_from(dir: &Path) -> Result<ResumeFrom, RunError> {
         dir: dir.to_path_buf(),
         reason,
     };
-    let cp = read_checkpoint(dir).map_err(fail)?;
+    let cp = read_checkpoint(dir).map_err(fail)?.state;
     let scene = crate::scene::from_str(&cp.scene)?;
     let names = scene.stage_names();
     let i = cp.at.stage.min(scene.stages.len().saturating_sub(1));
