@@ -701,6 +701,15 @@ fn execute(
     }
     match outcome {
         Ok(()) => Ok(()),
+        Err(e) if e.is_interrupt() && result.is_none() => Err(Fail(
+            // Only the pilot of `directions: auto` stops with no result.
+            format!(
+                "{e} in the pilot of `fabric.directions: auto`, before the run began: \
+                 nothing was written to {}",
+                dir.display()
+            ),
+            130,
+        )),
         Err(e) if e.is_interrupt() => {
             let resume = if dir.join(hbond_io::run::CHECKPOINT_FILE).exists() {
                 format!("; `hbond resume {}` continues it", dir.display())

@@ -143,3 +143,58 @@ fn bad_targets_exit_with_status_2_naming_field_value_and_reason() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("`fabric.error` (line 3, column 3)"), "{err}");
 }
+
+/// Ctrl-C during the pilot of `auto` stops before the run began: status
+/// 130, a message that says so and that nothing was written (not that the
+/// results so far were), and no files in the output directory.
+#[test]
+fn ctrl_c_in_the_pilot_says_nothing_was_written() {
+    use std::io::{BufRead, BufReader, Read};
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+    let s = Sandbox::new();
+    // A pilot of a few seconds at 90 directions.
+    s.write(
+        "long.yaml",
+        "fabric: {directions: auto}\nstages:\n  - {type: isotropic, pressure: 1.0e5, steps: 20}\n  - {type: proportional, lambda: -1.0, axial_strain: 0.02, steps: 400000}\n",
+    );
+    let mut child = s
+        .cmd(&["run", "long.yaml", "-o", "out", "--yes"])
+        .env("HBOND_PROGRESS_SECONDS", "0.02")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let t = Instant::now();
+    let mut seen = String::new();
+    loop {
+        let mut line = String::new();
+        assert!(err.read_line(&mut line).unwrap() > 0, "ended: {seen}");
+        seen.push_str(&line);
+        if line.contains("pilot of directions: auto, step") {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(60), "{seen}");
+    }
+    let pid = child.id().to_string();
+    assert!(std::process::Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap()
+        .success());
+    err.read_to_string(&mut seen).unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{seen}");
+    assert!(
+        seen.contains("in the pilot of `fabric.directions: auto`, before the run began: nothing was written to"),
+        "{seen}"
+    );
+    assert!(!seen.contains("computed so far"), "{seen}");
+    assert!(!seen.contains("hbond: step "), "the run began: {seen}");
+    let out = s.path().join("out");
+    let files: Vec<_> = std::fs::read_dir(&out)
+        .map(|d| d.filter_map(|e| e.ok()).map(|e| e.file_name()).collect())
+        .unwrap_or_default();
+    assert!(files.is_empty(), "{files:?}");
+}
