@@ -3,6 +3,10 @@ scikit-fem with hbond.MaterialPoints), on small meshes: the patch test
 against one material point, the Newton convergence with the consistent
 tangent, and localization from an imperfection."""
 
+import pathlib
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -190,3 +194,49 @@ def test_issue26_15_the_final_message_says_what_was_committed_out_of_balance(tmp
     last = capsys.readouterr().out.strip().splitlines()[-1]
     assert last.startswith("done in ") and ": 16 load steps, every one ended balanced (largest residual" in last, last
     assert "unbalanced commits" not in last, last
+
+
+SMALL = ["--nx", "2", "--ny", "4", "--directions", "12", "--strain", "0.008", "--steps", "16", "--figures"]
+
+
+def run_script(args, cwd):
+    """examples/fem/biaxial.py as a user runs it, in a fresh process."""
+    script = pathlib.Path(__file__).resolve().parents[2] / "examples" / "fem" / "biaxial.py"
+    r = subprocess.run([sys.executable, str(script), *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return r.stdout
+
+
+def test_the_example_on_two_dask_workers_gives_the_local_response_csv(tmp_path, capsys):
+    # --workers 2: the Gauss points are hbond.DistributedMaterialPoints on a
+    # LocalCluster of two worker processes; response.csv (which has no
+    # wall-time column) is byte-identical to the local run's, through the
+    # brittle cascades of this run (relaxations) included.
+    pytest.importorskip("distributed", reason="--workers needs distributed: pip install hbond[distributed]")
+    assert fem_main(SMALL + ["--out", str(tmp_path / "local")]) == 0
+    local = (tmp_path / "local" / "response.csv").read_bytes()
+    assert sum(int(line.split(b",")[7]) for line in local.splitlines()[1:]) > 0, "a cascade on the way"
+    out = run_script(SMALL + ["--workers", "2", "--partitions", "3", "--out", str(tmp_path / "w2")], tmp_path)
+    assert "Dask LocalCluster of 2 worker processes" in out, out
+    assert (tmp_path / "w2" / "response.csv").read_bytes() == local
+
+
+def test_the_example_on_a_dask_scheduler_gives_the_local_response_csv(tmp_path):
+    distributed = pytest.importorskip("distributed", reason="--scheduler needs distributed: pip install hbond[distributed]")
+    args = SMALL[:-2] + ["4", "--figures"]  # 4 load steps
+    assert fem_main(args + ["--out", str(tmp_path / "local")]) == 0
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        out = run_script(args + ["--scheduler", cluster.scheduler_address, "--out", str(tmp_path / "remote")], tmp_path)
+    assert f"Dask scheduler {cluster.scheduler_address}: 1 worker" in out, out
+    assert (tmp_path / "remote" / "response.csv").read_bytes() == (tmp_path / "local" / "response.csv").read_bytes()
+
+
+def test_partitions_without_a_cluster_are_refused_by_name(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        fem_main(SMALL + ["--partitions", "2", "--out", str(tmp_path)])
+    assert "--partitions: needs --workers or --scheduler" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        fem_main(SMALL + ["--workers", "0", "--out", str(tmp_path)])
+    assert "--workers 0: must be 1 or more" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="partitions=2: partitions are those of a Dask client"):
+        fem.Biaxial(nx=2, ny=4, directions=12, consolidation_steps=CONSOLIDATION, partitions=2)

@@ -29,9 +29,10 @@ the wheel's ``fem`` extra: ``pip install scikit-fem matplotlib``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import pathlib
 import sys
-from typing import Optional, Sequence
+from typing import Any, Iterator, Optional, Sequence
 
 from . import post
 from .loading import Biaxial
@@ -67,7 +68,29 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     )
     ap.add_argument("--figures", type=int, nargs="*", default=None, help="steps with figures (default: a few)")
     ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("fem-out"))
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="integrate the points on a dask.distributed LocalCluster of N worker processes "
+        "(hbond.DistributedMaterialPoints; the same response.csv as without)",
+    )
+    where.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="integrate the points on the workers of the Dask scheduler at ADDRESS (e.g. tcp://10.0.0.1:8786)",
+    )
+    ap.add_argument(
+        "--partitions", type=int, default=None, help="partitions of the points with --workers or --scheduler (default: one per worker)"
+    )
     a = ap.parse_args(argv)
+    if a.workers is not None and a.workers < 1:
+        ap.error(f"--workers {a.workers}: must be 1 or more")
+    if a.partitions is not None and a.workers is None and a.scheduler is None:
+        ap.error("--partitions: needs --workers or --scheduler")
     imperfection = None if a.imperfection == 1.0 else (a.weak_at[0], a.weak_at[1], a.imperfection)
     # --fast fills in what was not given explicitly.
     fast = {"relaxations": 1, "bisections": 4, "max_iterations": 8} if a.fast else {"bisections": 12, "max_iterations": 30}
@@ -80,7 +103,38 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         ap.error(f"--bisections {a.bisections}: must be 1 or more")
     if a.max_iterations < 1:
         ap.error(f"--max-iterations {a.max_iterations}: must be 1 or more")
+    with dask_client(a.workers, a.scheduler) as client:
+        return _run(a, imperfection, client)
+
+
+@contextlib.contextmanager
+def dask_client(workers: Optional[int], scheduler: Optional[str]) -> Iterator[Optional[Any]]:
+    """A ``dask.distributed`` client on a new ``LocalCluster`` of ``workers``
+    one-thread worker processes, or on the scheduler at ``scheduler``; ``None``
+    (the points stay in this process) with neither. Closed on exit."""
+    if workers is None and scheduler is None:
+        yield None
+        return
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise SystemExit("--workers and --scheduler need dask.distributed: pip install 'hbond[distributed]'") from None
+    if scheduler is not None:
+        with Client(scheduler) as client:
+            n = len(client.scheduler_info()["workers"])
+            print(f"Dask scheduler {scheduler}: {n} worker{'s' if n != 1 else ''}", flush=True)
+            yield client
+        return
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            print(f"Dask LocalCluster of {workers} worker process{'es' if workers != 1 else ''} ({cluster.scheduler_address})", flush=True)
+            yield client
+
+
+def _run(a: argparse.Namespace, imperfection, client: Optional[Any]) -> int:
     spec = Biaxial(
+        client=client,
+        partitions=a.partitions,
         nx=a.nx,
         ny=a.ny,
         directions=a.directions,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pathlib
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -41,6 +41,11 @@ class Biaxial:
     bond strengths of the element containing the point ``(x, y)`` (in
     fractions of the width and height) by ``factor``. ``strength_field``
     gives a factor to every Gauss point instead (an array of ``n`` values).
+
+    With a ``dask.distributed`` ``client``, the Gauss points are
+    ``hbond.DistributedMaterialPoints`` on its workers (``partitions`` of
+    them, by default one per worker) instead of one local
+    ``hbond.MaterialPoints``: the same results bit for bit (docs/distributed.md).
     """
 
     def __init__(
@@ -62,6 +67,8 @@ class Biaxial:
         bisections: int = 12,
         relaxations: Optional[int] = None,
         early_cascade: Optional[bool] = None,
+        client: Optional[Any] = None,
+        partitions: Optional[int] = None,
     ) -> None:
         self.specimen = spec = Specimen(nx, ny, width, height, pressure)
         self.asm = Assembly(spec)
@@ -83,14 +90,19 @@ class Biaxial:
         self.early_cascade = relaxations is not None if early_cascade is None else early_cascade
         self.unbalanced = 0  # load steps that ended unbalanced (residual above tol)
         fabric = {"directions": directions, "opening_angle_deg": OPENING_ANGLE_DEG}
-        self.points = hbond.MaterialPoints(
-            self.n,
+        kw = dict(
             material=MATERIAL if material is None else material,
             fabric=fabric,
             numerics=numerics,
             pressure=pressure,
             steps=consolidation_steps,
         )
+        if client is None:
+            if partitions is not None:
+                raise ValueError(f"partitions={partitions!r}: partitions are those of a Dask client, and none is given")
+            self.points = hbond.MaterialPoints(self.n, **kw)
+        else:
+            self.points = hbond.DistributedMaterialPoints(client, self.n, partitions=partitions, **kw)
         factors = np.ones(self.n)
         if strength_field is not None:
             factors = np.asarray(strength_field, dtype=float).copy()
