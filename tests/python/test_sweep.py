@@ -404,6 +404,36 @@ def test_issue26_11_the_directory_is_that_of_the_cli_sweep_and_python_resumes_a_
     assert_frames_equal(again, df)
 
 
+def test_the_cli_resumes_a_python_sweep_when_the_values_are_the_same_text(cli, tmp_path):
+    s = small(shear_steps=30)
+    path = tmp_path / "small.yaml"
+    path.write_text(hbond.Scene(s).to_yaml())
+    p = tmp_path / "p"
+    # Integers are written as the command has them typed.
+    hbond.sweep(path, {"fabric.opening_angle_deg": [45, 47, 50]}, out=p, keep="result")
+    full = read_sweep_csv(p / "sweep.csv")
+    lines = (p / "sweep.csv").read_text().splitlines(keepends=True)
+    (p / "sweep.csv").write_text("".join(lines[:2]) + lines[2][:15])  # killed while writing run 1
+    r = subprocess.run([str(cli), "sweep", str(path), "-o", str(p), "--resume",
+                        "--set=fabric.opening_angle_deg=45,47,50"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "resuming the sweep in" in r.stderr and "1 of 3 runs finished before, 2 to run" in r.stderr
+    resumed = read_sweep_csv(p / "sweep.csv")
+    assert resumed[0] == full[0], "run 0 was not run again"
+    strip = lambda rows: [{k: v for k, v in x.items() if k != "wall_time_s"} for x in rows]
+    assert strip(resumed) == strip(full)
+
+    # A Python float is written `600000.0`: the command's `6e5` is another sweep.
+    f = tmp_path / "f"
+    hbond.sweep(path, {"material.bond.strength.shear": [6e5, 8e5]}, out=f, keep="result")
+    before = (f / "sweep.csv").read_bytes()
+    r = subprocess.run([str(cli), "sweep", str(path), "-o", str(f), "--resume",
+                        "--set=material.bond.strength.shear=6e5,8e5"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2
+    assert "`material.bond.strength.shear`: the values are 600000.0, 800000.0 there, 6e5, 8e5 now" in r.stderr
+    assert (f / "sweep.csv").read_bytes() == before
+
+
 def test_issue26_11_an_existing_sweep_is_refused_without_force_or_resume(tmp_path):
     s = small(shear_steps=20)
     out = tmp_path / "sw"

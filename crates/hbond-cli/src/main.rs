@@ -475,6 +475,10 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
     } else {
         (de.relative_to_peak_q, "peak q")
     };
+    t.push_str(&format!(
+        "  direction error ≈ {} % of {of} (the run's estimate of its error in the orientations, column q_error{marked})\n",
+        num(100.0 * relative, 2)
+    ));
     if let Some(c) = &s.directions_choice {
         t.push_str(&format!(
             "  directions  {} chosen by `auto` for a target of {} %: {}\n",
@@ -483,10 +487,6 @@ fn summary_text(s: &hbond_io::output::Summary, dir: &Path) -> String {
             c.reason
         ));
     }
-    t.push_str(&format!(
-        "  direction error ≈ {} % of {of} (the run's estimate of its error in the orientations, column q_error{marked})\n",
-        num(100.0 * relative, 2)
-    ));
     t.push_str(&format!(
         "  wall time   {:.3} s ({} steps)\n",
         s.wall_time_s, s.steps
