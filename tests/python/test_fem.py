@@ -240,3 +240,53 @@ def test_partitions_without_a_cluster_are_refused_by_name(tmp_path, capsys):
     assert "--workers 0: must be 1 or more" in capsys.readouterr().err
     with pytest.raises(ValueError, match="partitions=2: partitions are those of a Dask client"):
         fem.Biaxial(nx=2, ny=4, directions=12, consolidation_steps=CONSOLIDATION, partitions=2)
+
+
+class CountingPoints:
+    """The material points of a specimen, counting the calls the FE code makes."""
+
+    def __init__(self, points):
+        self._points = points
+        self.calls = {"integrate": 0, "locate_jump": 0}
+
+    def integrate(self, *args, **kw):
+        self.calls["integrate"] += 1
+        return self._points.integrate(*args, **kw)
+
+    def locate_jump(self, *args, **kw):
+        self.calls["locate_jump"] += 1
+        return self._points.locate_jump(*args, **kw)
+
+    def __getattr__(self, name):
+        return getattr(self._points, name)
+
+
+def test_the_fe_code_locates_its_jumps_with_the_library():
+    # The jump of a cascade is located by MaterialPoints.locate_jump, the
+    # library's one algorithm (docs/theory.md §9.5), in one call per
+    # relaxation; the FE code's own bisection made `bisections` (12)
+    # integrations of every point per relaxation.
+    spec = fem.Biaxial(nx=2, ny=4, directions=12, consolidation_steps=CONSOLIDATION, imperfection=(0.05, 0.3, 0.9))
+    spec.points = CountingPoints(spec.points)
+    calls = []
+    relax, first = fem.cascade.relax, fem.cascade.first_events
+
+    def counted(f):
+        def g(points, *args, **kw):
+            before = dict(points.calls)
+            out = f(points, *args, **kw)
+            calls.append({k: points.calls[k] - before[k] for k in before})
+            return out
+
+        return g
+
+    fem.cascade.relax, fem.cascade.first_events = counted(relax), counted(first)
+    try:
+        rows = spec.run(0.008, 16, progress=False)
+    finally:
+        fem.cascade.relax, fem.cascade.first_events = relax, first
+    assert sum(r.relaxations for r in rows) > 0 and sum(c["locate_jump"] for c in calls) > 0, calls
+    for c in calls:
+        # The two sides' events come from Newton, or two integrations (and
+        # two sides with the same events are not a jump: no location).
+        assert c["locate_jump"] <= 1 and c["integrate"] <= 2, calls

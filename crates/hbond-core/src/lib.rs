@@ -75,5 +75,5 @@ pub use contact::{ContactState, FailureMode, Slip};
 pub use contract::Integrator;
 pub use error::{HbondError, Result};
 pub use model::Model;
-pub use points::{FailureKind, Integration, PointFailure, Points};
+pub use points::{FailureKind, Integration, JumpEdge, PointFailure, Points};
 pub use snapshot::SnapshotError;

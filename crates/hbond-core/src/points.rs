@@ -126,6 +126,19 @@ pub enum FailureKind {
     WrongLength,
 }
 
+/// Which edge of each point's jump [`Points::locate_jump`] locates along its
+/// path of increments `de(s)`, `s ∈ [0, 1]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum JumpEdge {
+    /// Just past the first new event: `de(s)` sets off more events than
+    /// `de(0)`. Where an increment's first event, or a cascade, starts.
+    First,
+    /// Just past the whole jump: `de(s)` sets off at least the events of
+    /// `de(1)`. The side past the jump between two Newton iterates.
+    Last,
+}
+
 /// The failure of one point in [`Points::integrate`]: the MGIS error report.
 #[derive(Clone, Debug, PartialEq, Error)]
 #[error("material point {point}: {message} (proposed step factor {step})", step = sci(*step_factor))]
@@ -480,6 +493,113 @@ impl Point {
         }
         self.stress = self.trial_stress;
     }
+
+    /// The events (cells with a bond failure or a collapse) that the
+    /// increment `de` sets off from `s0`, or why it cannot be integrated.
+    fn events_of(
+        &mut self,
+        sh: Shared<'_>,
+        de: &[f64; 3],
+        count: &mut u64,
+    ) -> Result<usize, Failed> {
+        *count += 1;
+        let (mut s, mut t) = ([0.0; 3], [[0.0; 3]; 3]);
+        self.integrate(sh, de, false, &mut s, &mut t, false);
+        match self.failed.take() {
+            Some(f) => Err(f),
+            None => Ok(self.trial_events),
+        }
+    }
+
+    /// [`Points::locate_jump`] for this point, and the integrations it
+    /// took; its trial cells are overwritten, its `trial_events` kept.
+    fn locate_jump(
+        &mut self,
+        sh: Shared<'_>,
+        to: &[f64; 3],
+        start: Option<&[f64; 3]>,
+        bisections: u32,
+        edge: JumpEdge,
+    ) -> (Result<Option<f64>, Failed>, u64) {
+        let kept = (self.trial_de, self.trial_stress, self.trial_events);
+        let mut count = 0;
+        let found = self.search_jump(sh, to, start, bisections, edge, &mut count);
+        (self.trial_de, self.trial_stress, self.trial_events) = kept;
+        self.failed = None;
+        (found, count)
+    }
+
+    fn search_jump(
+        &mut self,
+        sh: Shared<'_>,
+        to: &[f64; 3],
+        start: Option<&[f64; 3]>,
+        bisections: u32,
+        edge: JumpEdge,
+        count: &mut u64,
+    ) -> Result<Option<f64>, Failed> {
+        let at = |s: f64| -> [f64; 3] {
+            match start {
+                None => [s * to[0], s * to[1], s * to[2]],
+                Some(a) => [
+                    a[0] + s * (to[0] - a[0]),
+                    a[1] + s * (to[1] - a[1]),
+                    a[2] + s * (to[2] - a[2]),
+                ],
+            }
+        };
+        let e0 = match start {
+            None => 0,
+            Some(a) => self.events_of(sh, a, count)?,
+        };
+        let e1 = self.events_of(sh, to, count)?;
+        if e1 <= e0 {
+            return Ok(None);
+        }
+        let past = |e: usize| match edge {
+            JumpEdge::First => e > e0,
+            JumpEdge::Last => e >= e1,
+        };
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        if start.is_none() {
+            // From `s0`, the cells located their failures inside the
+            // increment (docs/theory.md eq. (49)): the earliest (or the
+            // latest) is the first guess, checked on both sides (a collapse
+            // has no fraction, and under the exponential kinematics of
+            // eq. (8) the fraction of the length increments is not quite
+            // that of the strain increment).
+            let fractions = self.trial.fails.iter().flatten().copied();
+            let inside = fractions.filter(|f| *f > 0.0 && *f < 1.0);
+            let guess = match edge {
+                JumpEdge::First => inside.fold(f64::INFINITY, f64::min),
+                JumpEdge::Last => inside.fold(f64::NEG_INFINITY, f64::max),
+            };
+            if guess.is_finite() {
+                for m in [guess * (1.0 - 1e-6), (guess * (1.0 + 1e-6)).min(1.0)] {
+                    if m > lo && m < hi {
+                        if past(self.events_of(sh, &at(m), count)?) {
+                            hi = m;
+                        } else {
+                            lo = m;
+                        }
+                    }
+                }
+            }
+        }
+        let width = 0.5f64.powi(bisections.min(1100) as i32);
+        while hi - lo > width {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if past(self.events_of(sh, &at(mid), count)?) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok(Some(hi))
+    }
 }
 
 impl Points {
@@ -763,6 +883,103 @@ impl Points {
     /// or reverted yet.
     pub fn has_trial(&self) -> bool {
         self.trial_valid
+    }
+
+    /// Locate the brittle jump of each point along a path of increments
+    /// (docs/theory.md §9.5): the increments `de(s) = start + s (to − start)`,
+    /// `s ∈ [0, 1]`, each integrated from the committed state `s0` as
+    /// [`Points::integrate`] does (`start` absent: `de(s) = s to`, from `s0`
+    /// itself). For each point, the fraction `s ∈ (0, 1]` just past its
+    /// jump's `edge`: with [`JumpEdge::First`], its first new event, the
+    /// increment `de(s)` setting off more events (cells with a bond failure
+    /// or a collapse, [`Points::trial_events`]) than `de(0)`; with
+    /// [`JumpEdge::Last`], its whole jump, `de(s)` setting off at least the
+    /// events of `de(1)`. `de(s − w)` does not, to a bracket width
+    /// `w ≤ 2^−bisections`. `None` for a point whose `de(1)` sets off no
+    /// more events than `de(0)`.
+    ///
+    /// Without `start`, the fractions at which the cells' bonds failed
+    /// inside the increment `to` (eq. (49)) give the first bracket, so that
+    /// a few integrations locate it; otherwise the path is bisected. It is
+    /// the location of the jump between the two sides of an oscillating
+    /// global Newton iteration (`start` and `to` its two iterates,
+    /// [`JumpEdge::Last`]), or of the first event of a step
+    /// ([`JumpEdge::First`]), that a finite-element code commits before
+    /// restoring the equilibrium by relaxation.
+    ///
+    /// Only the points with new events are searched (every integration
+    /// counts in [`Points::cell_updates`]); the trial state is
+    /// discarded (as by [`Points::revert`]) and [`Points::trial_events`]
+    /// keeps the counts of the last [`Points::integrate`]. An increment that
+    /// cannot be integrated (see [`Points::integrate`]) is reported as
+    /// [`Points::integrate`] reports it, for the first such point.
+    pub fn locate_jump(
+        &mut self,
+        to: &[[f64; 3]],
+        start: Option<&[[f64; 3]]>,
+        bisections: u32,
+        edge: JumpEdge,
+    ) -> Result<Vec<Option<f64>>, PointFailure> {
+        self.trial_valid = false;
+        let n = self.points.len();
+        for (name, len) in [("to", Some(to.len())), ("start", start.map(<[_]>::len))] {
+            if let Some(len) = len.filter(|&l| l != n) {
+                return Err(PointFailure {
+                    point: len.min(n),
+                    kind: FailureKind::WrongLength,
+                    message: format!("{len} strain increments `{name}` for {n} points"),
+                    step_factor: 0.5,
+                });
+            }
+        }
+        let sh = Shared {
+            kin: self.numerics.kinematics,
+            orient: &self.orient,
+            limits: self.draws.as_deref().map(|d| d.limits.as_slice()),
+            v0: self.v0,
+        };
+        let mut out: Vec<(Result<Option<f64>, Failed>, u64)> = vec![(Ok(None), 0); n];
+        type Found = (Result<Option<f64>, Failed>, u64);
+        let one = |(i, (p, o)): (usize, (&mut Point, &mut Found))| {
+            *o = p.locate_jump(sh, &to[i], start.map(|a| &a[i]), bisections, edge);
+        };
+        let points = &mut self.points;
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            let threads = self.numerics.threads;
+            let mut run = || {
+                if threads == 1 || rayon::current_num_threads() == 1 {
+                    points
+                        .iter_mut()
+                        .zip(out.iter_mut())
+                        .enumerate()
+                        .for_each(one);
+                } else {
+                    points
+                        .par_iter_mut()
+                        .zip(out.par_iter_mut())
+                        .enumerate()
+                        .for_each(one);
+                }
+            };
+            match &self.pool {
+                Some(pool) => pool.install(run),
+                None => run(),
+            }
+        }
+        #[cfg(not(feature = "parallel"))]
+        points
+            .iter_mut()
+            .zip(out.iter_mut())
+            .enumerate()
+            .for_each(one);
+        let integrations: u64 = out.iter().map(|o| o.1).sum();
+        self.cell_updates += integrations * self.orient.len() as u64;
+        out.into_iter()
+            .enumerate()
+            .map(|(i, (r, _))| r.map_err(|f| f.at(i)))
+            .collect()
     }
 
     /// Scale the three bond strengths (`Rnc`, `Rnt`, `Rs`, docs/theory.md

@@ -6,7 +6,7 @@
 use crate::util::{biaxial_test, fabric, iso, material};
 use hbond_core::driver::{self, Recorder};
 use hbond_core::params::*;
-use hbond_core::{FailureKind, Integrator, Model, Points, SnapshotError};
+use hbond_core::{FailureKind, Integrator, JumpEdge, Model, Points, SnapshotError};
 
 type M3 = [[f64; 3]; 3];
 
@@ -758,4 +758,214 @@ fn model_and_points_share_the_integrator_contract() {
     }
     let e = Integrator::integrate(&mut model, &[[0.0; 3]; 2], false).unwrap_err();
     assert_eq!(e.kind, FailureKind::WrongLength);
+}
+
+// ---------------------------------------------------------------- jumps
+
+/// Points consolidated to 100 kPa and one increment per point, growing from
+/// point to point: the first ones set off no event, the last ones several.
+fn jump_setup(threads: usize) -> (Points, Vec<[f64; 3]>) {
+    let model = consolidated(60, numerics(threads));
+    let pts = Points::from_model(&model, 6).unwrap();
+    let de = (0..6)
+        .map(|i| {
+            let k = 0.2 + 0.8 * i as f64;
+            [2e-3 * k, -6e-4 * k, 1e-4 * k]
+        })
+        .collect();
+    (pts, de)
+}
+
+/// The events of point `i` for the increment `de_i` (every other point at 0).
+fn events_of(pts: &mut Points, i: usize, de_i: [f64; 3]) -> usize {
+    let mut de = vec![[0.0; 3]; pts.len()];
+    de[i] = de_i;
+    pts.integrate(&de, false).unwrap();
+    pts.revert();
+    pts.trial_events(i)
+}
+
+fn along(start: Option<[f64; 3]>, to: [f64; 3], s: f64) -> [f64; 3] {
+    match start {
+        None => [s * to[0], s * to[1], s * to[2]],
+        Some(a) => [
+            a[0] + s * (to[0] - a[0]),
+            a[1] + s * (to[1] - a[1]),
+            a[2] + s * (to[2] - a[2]),
+        ],
+    }
+}
+
+#[test]
+fn locate_jump_gives_the_fraction_just_past_each_points_first_event() {
+    let (mut pts, de) = jump_setup(1);
+    let before = pts.to_bytes();
+    let counts: Vec<usize> = {
+        pts.integrate(&de, false).unwrap();
+        (0..6).map(|i| pts.trial_events(i)).collect()
+    };
+    println!("events of the whole increments: {counts:?}");
+    assert_eq!(counts[0], 0, "the smallest increment sets off no event");
+    assert!(counts[5] > 1, "the largest sets off several");
+    let b = 30;
+    let w = 0.5f64.powi(b as i32);
+    let found = pts.locate_jump(&de, None, b, JumpEdge::First).unwrap();
+    println!("fractions: {found:?}");
+    assert!(!pts.update(), "the trial is discarded");
+    assert_eq!(pts.to_bytes(), before, "s0 untouched");
+    for (i, c) in counts.iter().enumerate() {
+        assert_eq!(pts.trial_events(i), *c, "trial_events kept");
+    }
+    for (i, s) in found.iter().enumerate() {
+        let Some(s) = *s else {
+            assert_eq!(counts[i], 0, "point {i}: events, but no jump located");
+            continue;
+        };
+        assert!(counts[i] > 0 && s > 0.0 && s <= 1.0, "point {i}: {s}");
+        // Just past the first event: it is set off at s, not a bracket
+        // width before, and the later points meet it sooner.
+        assert!(
+            events_of(&mut pts, i, along(None, de[i], s)) > 0,
+            "point {i}"
+        );
+        assert_eq!(
+            events_of(&mut pts, i, along(None, de[i], s - w)),
+            0,
+            "point {i}"
+        );
+    }
+    let s: Vec<f64> = found.iter().flatten().copied().collect();
+    assert!(s.len() >= 4 && s.windows(2).all(|p| p[1] < p[0]), "{s:?}");
+    assert_eq!(pts.to_bytes(), before);
+}
+
+#[test]
+fn locate_jump_between_two_increments_is_a_bisection_of_each_point() {
+    // A path that does not start at s0 (two iterates of a global Newton
+    // iteration on the two sides of a jump): each point is bisected on its
+    // own, the bracket halved `bisections` times from [0, 1], exactly as a
+    // caller would bisect it with `integrate` and `trial_events`.
+    let (mut pts, to) = jump_setup(1);
+    let start: Vec<[f64; 3]> = to.iter().map(|d| [0.6 * d[0], 0.5 * d[1], 0.0]).collect();
+    let b = 12;
+    let found = pts
+        .locate_jump(&to, Some(&start), b, JumpEdge::First)
+        .unwrap();
+    let mut located = 0;
+    for i in 0..6 {
+        let e0 = events_of(&mut pts, i, start[i]);
+        let e1 = events_of(&mut pts, i, to[i]);
+        let expect = (e1 > e0).then(|| {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..b {
+                let mid = 0.5 * (lo + hi);
+                if events_of(&mut pts, i, along(Some(start[i]), to[i], mid)) > e0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            hi
+        });
+        assert_eq!(
+            found[i].map(f64::to_bits),
+            expect.map(f64::to_bits),
+            "point {i}"
+        );
+        located += expect.is_some() as usize;
+    }
+    assert!(located >= 3, "{found:?}");
+    // The last edge: just past the whole jump, every event of `to` reached.
+    let last = pts
+        .locate_jump(&to, Some(&start), b, JumpEdge::Last)
+        .unwrap();
+    let w = 0.5f64.powi(b as i32);
+    for i in 0..6 {
+        let e1 = events_of(&mut pts, i, to[i]);
+        assert_eq!(last[i].is_some(), found[i].is_some(), "point {i}");
+        if let (Some(l), Some(f)) = (last[i], found[i]) {
+            assert!(
+                l >= f,
+                "point {i}: the whole jump ends past its first event"
+            );
+            assert!(events_of(&mut pts, i, along(Some(start[i]), to[i], l)) >= e1);
+            assert!(events_of(&mut pts, i, along(Some(start[i]), to[i], l - w)) < e1);
+        }
+    }
+    let several = (0..6).any(|i| last[i] > found[i]);
+    assert!(
+        several,
+        "a point whose jump is several events: {found:?} {last:?}"
+    );
+    // From s0 itself, the bracket of the cells' failure fractions locates
+    // the same first event as the bisection of the path from zero.
+    let zero = vec![[0.0; 3]; 6];
+    let cells = pts.cells_per_point() as u64;
+    let c0 = pts.cell_updates();
+    let guessed = pts.locate_jump(&to, None, 40, JumpEdge::First).unwrap();
+    let c1 = pts.cell_updates();
+    let bisected = pts
+        .locate_jump(&to, Some(&zero), 40, JumpEdge::First)
+        .unwrap();
+    let c2 = pts.cell_updates();
+    let searched = guessed.iter().flatten().count() as u64;
+    // Bisected: 2 integrations per point and 40 per located jump; with the
+    // failure fractions, 1 per point, 2 checks and the ~20 halvings from the
+    // bracket of width 2e-6 to 2^-40 per jump.
+    assert_eq!(c2 - c1, (2 * 6 + 40 * searched) * cells);
+    assert!(
+        c1 - c0 <= (6 + 24 * searched) * cells,
+        "{} integrations",
+        (c1 - c0) / cells
+    );
+    println!(
+        "integrations: {} with the fractions, {} bisected",
+        (c1 - c0) / cells,
+        (c2 - c1) / cells
+    );
+    let close = |guessed: &[Option<f64>], bisected: &[Option<f64>]| {
+        for (g, s) in guessed.iter().zip(bisected) {
+            assert_eq!(g.is_some(), s.is_some());
+            if let (Some(g), Some(s)) = (g, s) {
+                assert!((g - s).abs() <= 2.0 * 0.5f64.powi(40), "{g} against {s}");
+            }
+        }
+    };
+    close(&guessed, &bisected);
+    let guessed = pts.locate_jump(&to, None, 40, JumpEdge::Last).unwrap();
+    let bisected = pts
+        .locate_jump(&to, Some(&zero), 40, JumpEdge::Last)
+        .unwrap();
+    close(&guessed, &bisected);
+}
+
+#[test]
+fn locate_jump_refuses_what_integrate_refuses_and_is_the_same_on_any_thread_count() {
+    let (mut pts, de) = jump_setup(1);
+    let e = pts
+        .locate_jump(&de[..4], None, 20, JumpEdge::First)
+        .unwrap_err();
+    assert_eq!((e.point, e.kind), (4, FailureKind::WrongLength));
+    assert!(e.message.contains("`to`"), "{}", e.message);
+    let e = pts
+        .locate_jump(&de, Some(&de[..2]), 20, JumpEdge::First)
+        .unwrap_err();
+    assert_eq!((e.point, e.kind), (2, FailureKind::WrongLength));
+    assert!(e.message.contains("`start`"), "{}", e.message);
+    let mut bad = de.clone();
+    bad[2] = [0.7, 0.0, 0.0];
+    let e = pts
+        .locate_jump(&bad, None, 20, JumpEdge::First)
+        .unwrap_err();
+    assert_eq!((e.point, e.kind), (2, FailureKind::IncrementTooLarge));
+    let one = pts.locate_jump(&de, None, 50, JumpEdge::First).unwrap();
+    for threads in [2, 4] {
+        let (mut p, de) = jump_setup(threads);
+        let many = p.locate_jump(&de, None, 50, JumpEdge::First).unwrap();
+        assert_eq!(
+            one.iter().map(|s| s.map(f64::to_bits)).collect::<Vec<_>>(),
+            many.iter().map(|s| s.map(f64::to_bits)).collect::<Vec<_>>(),
+            "{threads} threads"
+        );
+    }
 }

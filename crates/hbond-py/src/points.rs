@@ -4,7 +4,7 @@
 use crate::conv;
 use crate::errors::{core_error, detached, hbond_error, HbondError};
 use crate::model::sections;
-use hbond_core::{Model, PointFailure, Points};
+use hbond_core::{JumpEdge, Model, PointFailure, Points};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
@@ -116,6 +116,54 @@ fn non_finite_increment(py: Python<'_>, incs: &[[f64; 3]]) -> Option<PyErr> {
     ));
     let _ = err.value(py).setattr("point", i);
     Some(err)
+}
+
+/// The `(n, 3)` float array `name`, its rows as increments, refused by
+/// name when its shape is not `(n, 3)` or a component is not finite.
+fn read_increments(
+    py: Python<'_>,
+    de: &Bound<'_, PyAny>,
+    name: &str,
+    n: usize,
+) -> PyResult<Vec<[f64; 3]>> {
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (de, "float64"))
+        .map_err(|e| hbond_error(format!("`{name}`: expected an ({n}, 3) float array: {e}")))?;
+    let shape = arr
+        .getattr("shape")
+        .map(|s| s.to_string())
+        .unwrap_or_default();
+    let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| {
+        hbond_error(format!(
+            "`{name}`: expected an ({n}, 3) float array, got shape {shape}"
+        ))
+    })?;
+    if arr.shape() != [n, 3] {
+        return Err(hbond_error(format!(
+            "`{name}`: expected an ({n}, 3) float array, got shape {shape}"
+        )));
+    }
+    let incs: Vec<[f64; 3]> = arr
+        .as_array()
+        .rows()
+        .into_iter()
+        .map(|r| [r[0], r[1], r[2]])
+        .collect();
+    if let Some((i, k)) = incs
+        .iter()
+        .enumerate()
+        .find_map(|(i, d)| (0..3).find(|&k| !d[k].is_finite()).map(|k| (i, k)))
+    {
+        let err = hbond_error(format!(
+            "invalid value for `{name}[{i}, {k}]`: {}: the strain increment of material point {i} \
+             must be finite (an argument error: cutting the step does not help)",
+            incs[i][k]
+        ));
+        let _ = err.value(py).setattr("point", i);
+        return Err(err);
+    }
+    Ok(incs)
 }
 
 fn snapshot_error(e: &hbond_core::SnapshotError) -> PyErr {
@@ -240,6 +288,66 @@ impl PyMaterialPoints {
     /// Discard the trial state (``s1``); the committed state is unchanged.
     fn revert(&self, py: Python<'_>) -> PyResult<()> {
         self.with(py, |p| p.revert())
+    }
+
+    /// Locate the brittle jump of each point along a path of increments
+    /// (docs/theory.md §9.5): ``de(s) = start + s (to - start)``, ``s`` from 0
+    /// to 1, each integrated from the committed state as :meth:`integrate`
+    /// does (``start=None``: ``de(s) = s to``). ``to`` and ``start`` are
+    /// ``(n, 3)`` float arrays.
+    ///
+    /// Returns an ``(n,)`` float array: for each point, the fraction
+    /// ``s`` in ``(0, 1]`` just past its jump's ``edge``, or NaN when
+    /// ``de(1)`` sets off no more events than ``de(0)``. ``edge="first"``:
+    /// its first new event (``de(s)`` sets off more bond failures and
+    /// collapses than ``de(0)``); ``edge="last"``: its whole jump (``de(s)``
+    /// sets off at least the events of ``de(1)``). ``de(s - w)`` does not,
+    /// to a bracket width ``w <= 2**-bisections``. Without ``start``
+    /// the cells' own failure fractions give the first bracket, so that a
+    /// few integrations locate it. The trial state is discarded (as by
+    /// :meth:`revert`); :attr:`trial_events` keeps the counts of the last
+    /// :meth:`integrate`. The GIL is released. A point that cannot be
+    /// integrated raises :class:`HbondError` with ``point`` and
+    /// ``step_factor``, as :meth:`integrate` does.
+    #[pyo3(signature = (to, start = None, bisections = 30, edge = "first"))]
+    fn locate_jump<'py>(
+        &self,
+        py: Python<'py>,
+        to: &Bound<'py, PyAny>,
+        start: Option<&Bound<'py, PyAny>>,
+        bisections: i64,
+        edge: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let edge = match edge {
+            "first" => JumpEdge::First,
+            "last" => JumpEdge::Last,
+            other => {
+                return Err(hbond_error(format!(
+                    "invalid value for `edge`: {other:?}: expected \"first\" or \"last\""
+                )))
+            }
+        };
+        if !(0..=64).contains(&bisections) {
+            return Err(hbond_error(format!(
+                "invalid value for `bisections`: {bisections}: must lie between 0 and 64 \
+                 (64 halvings already narrow the bracket below the resolution of a float)"
+            )));
+        }
+        let n = self.with(py, |p| p.len())?;
+        let to = read_increments(py, to, "to", n)?;
+        let start = start
+            .map(|a| read_increments(py, a, "start", n))
+            .transpose()?;
+        let found = self.with(py, move |p| {
+            p.locate_jump(&to, start.as_deref(), bisections as u32, edge)
+        })?;
+        match found {
+            Ok(s) => {
+                let v: Vec<f64> = s.into_iter().map(|s| s.unwrap_or(f64::NAN)).collect();
+                Ok(PyArray1::from_vec(py, v).into_any())
+            }
+            Err(f) => Err(point_error(py, &f)),
+        }
     }
 
     /// Number of points.

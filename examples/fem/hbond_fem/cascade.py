@@ -30,42 +30,39 @@ def relax(
 ) -> Optional[np.ndarray]:
     """A brittle jump: no displacement balances the forces, and Newton
     oscillates between the two sides of the jump, the two ``iterates``. As
-    the mixed-control driver does, locate the jump between them (bisection
-    on the number of events, ``bisections`` times) and return the increment
-    just past it, to be committed unbalanced: the next solve restores the
-    equilibrium at that platen displacement (a relaxation, which may set
-    off more failures: a cascade). ``None`` when both sides have the same
-    events: the step is then cut instead. ``counts`` are the events of the
-    two iterates when Newton counted them already."""
+    the mixed-control driver does, locate the jump between them and return
+    the increment just past it, to be committed unbalanced: the next solve
+    restores the equilibrium at that platen displacement (a relaxation,
+    which may set off more failures: a cascade). ``None`` when both sides
+    have the same events: the step is then cut instead. ``counts`` are the
+    events of the two iterates when Newton counted them already.
+
+    The library locates the jump (``MaterialPoints.locate_jump``: each
+    point's whole jump along the path from the side with fewer events to
+    the other, ``edge="last"``, bisected ``bisections`` times); the
+    increment returned is past the jump of every point, the largest of
+    their fractions."""
     a, b = iterates[0], iterates[1]
     ea, eb = counts if len(counts) == 2 else (events(points, asm, a), events(points, asm, b))
     if ea == eb:
         return None
     if ea > eb:
         a, b, ea, eb = b, a, eb, ea
-    lo, hi = 0.0, 1.0
-    for _ in range(bisections):
-        mid = 0.5 * (lo + hi)
-        if events(points, asm, a + mid * (b - a)) >= eb:
-            hi = mid
-        else:
-            lo = mid
-    return a + hi * (b - a)
+    s = points.locate_jump(asm.strain_of(b), start=asm.strain_of(a), bisections=bisections, edge="last")
+    if np.isnan(s).all():
+        return None
+    t = float(np.nanmax(s))
+    return a + t * (b - a)
 
 
 def first_events(points: "hbond.MaterialPoints", asm: Assembly, dd: float, du: np.ndarray, bisections: int) -> np.ndarray:
     """Along the segment from the platen increment ``dd`` alone to ``du``,
-    the point just past the first onset of new events (bisection,
-    ``bisections`` times), or ``du`` when there is none."""
+    the point just past the first onset of new events, or ``du`` when there
+    is none: the smallest of the points' fractions that
+    ``MaterialPoints.locate_jump`` gives (``bisections`` halvings)."""
     base = asm.specimen.platen(dd)
-    e0, e1 = events(points, asm, base), events(points, asm, du)
-    if e1 <= e0:
+    s = points.locate_jump(asm.strain_of(du), start=asm.strain_of(base), bisections=bisections, edge="first")
+    if np.isnan(s).all():
         return du
-    lo, hi = 0.0, 1.0
-    for _ in range(bisections):
-        mid = 0.5 * (lo + hi)
-        if events(points, asm, base + mid * (du - base)) > e0:
-            hi = mid
-        else:
-            lo = mid
-    return base + hi * (du - base)
+    t = float(np.nanmin(s))
+    return base + t * (du - base)

@@ -223,6 +223,19 @@ class MaterialPoints:
     def revert(self) -> None:
         """Discard the trial state."""
         ...
+    def locate_jump(
+        self,
+        to: npt.ArrayLike,
+        start: Optional[npt.ArrayLike] = None,
+        bisections: int = 30,
+        edge: Literal["first", "last"] = "first",
+    ) -> npt.NDArray[np.float64]:
+        """Per point ``(n,)``: the fraction ``s`` in ``(0, 1]`` of the path
+        ``start + s (to - start)`` (``s to`` without ``start``) just past its
+        first new bond failure or collapse (``edge="first"``) or its whole
+        jump (``"last"``), to ``2**-bisections``; NaN where there is none
+        (docs/theory.md §9.5). Discards the trial state."""
+        ...
     def __len__(self) -> int: ...
     @property
     def stress(self) -> npt.NDArray[np.float64]:
@@ -311,6 +324,19 @@ class DistributedMaterialPoints:
         ...
     def revert(self) -> None:
         """Discard the trial state."""
+        ...
+    def locate_jump(
+        self,
+        to: npt.ArrayLike,
+        start: Optional[npt.ArrayLike] = None,
+        bisections: int = 30,
+        edge: Literal["first", "last"] = "first",
+    ) -> npt.NDArray[np.float64]:
+        """Per point ``(n,)``: the fraction ``s`` in ``(0, 1]`` of the path
+        ``start + s (to - start)`` (``s to`` without ``start``) just past its
+        first new bond failure or collapse (``edge="first"``) or its whole
+        jump (``"last"``), to ``2**-bisections``; NaN where there is none
+        (docs/theory.md §9.5). Discards the trial state."""
         ...
     def __len__(self) -> int: ...
     @property

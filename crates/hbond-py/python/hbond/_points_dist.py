@@ -194,6 +194,18 @@ class _Partition:
         """The outcome of one integration (:func:`_integrate`)."""
         return _integrate(self.mp, de, tangent)
 
+    @_method(stateful=False)
+    def locate_jump(self, to: np.ndarray, start: Optional[np.ndarray], bisections: int, edge: str) -> Tuple[Any, ...]:
+        """``("ok", fractions)`` of :meth:`hbond.MaterialPoints.locate_jump`, or
+        ``("failed", point, step_factor, message)`` (``point`` local to the partition)."""
+        try:
+            return ("ok", self.mp.locate_jump(to, start, bisections, edge))
+        except HbondError as e:
+            if getattr(e, "point", None) is None:
+                raise
+            step_factor = getattr(e, "step_factor", None)
+            return ("failed", int(e.point), None if step_factor is None else float(step_factor), str(e))
+
     @_method(stateful=True)
     def set_strength_factor(self, factors: np.ndarray) -> None:
         """Set the points' strength factors."""
@@ -661,14 +673,14 @@ class DistributedMaterialPoints:
 
     # -- the interface of MaterialPoints ---------------------------------------------
 
-    def _increments(self, de: Any) -> np.ndarray:
+    def _increments(self, de: Any, name: str = "de") -> np.ndarray:
         n = self._n
         try:
             arr = np.asarray(de, dtype="float64")
         except Exception as e:  # noqa: BLE001 - as the local class reports it
-            raise HbondError(f"`de`: expected an (n, 3) float array: {type(e).__name__}: {e}") from None
+            raise HbondError(f"`{name}`: expected an (n, 3) float array: {type(e).__name__}: {e}") from None
         if arr.ndim != 2 or arr.shape != (n, 3):
-            raise HbondError(f"`de`: expected an ({n}, 3) float array, got shape {arr.shape}")
+            raise HbondError(f"`{name}`: expected an ({n}, 3) float array, got shape {arr.shape}")
         bad = ~np.isfinite(arr)
         if bad.any():
             # An argument error, refused before any point moves (and the
@@ -676,7 +688,7 @@ class DistributedMaterialPoints:
             i, k = (int(x) for x in np.argwhere(bad)[0])
             v = arr[i, k]
             text = "NaN" if np.isnan(v) else ("inf" if v > 0 else "-inf")
-            err = HbondError(f"invalid value for `de[{i}, {k}]`: {text}: the strain increment of material point {i} "
+            err = HbondError(f"invalid value for `{name}[{i}, {k}]`: {text}: the strain increment of material point {i} "
                              "must be finite (an argument error: cutting the step does not help)")
             err.point = i
             raise err
@@ -709,6 +721,38 @@ class DistributedMaterialPoints:
             if not tangent:
                 return stress, None
             return stress, np.concatenate([results[k][2] for k in range(len(self._parts))])
+
+    def locate_jump(self, to: Any, start: Any = None, bisections: int = 30, edge: str = "first") -> np.ndarray:
+        """The brittle jump of each point along the increments ``start + s (to
+        - start)`` (``start=None``: ``s to``) from the committed state, as
+        :meth:`hbond.MaterialPoints.locate_jump`, bit for bit: an ``(n,)``
+        array of the fractions ``s`` just past each point's first new event
+        (``edge="first"``) or its whole jump (``edge="last"``), NaN where
+        there is none. Every partition searches its points at once
+        on its worker; only the fractions come back. The trial state is
+        discarded and :attr:`trial_events` kept. A point that cannot be
+        integrated raises :class:`HbondError` with its global ``point``."""
+        if isinstance(bisections, bool) or not isinstance(bisections, (int, np.integer)):
+            raise TypeError(f"'{type(bisections).__name__}' object cannot be interpreted as an integer")
+        if not 0 <= bisections <= 64:
+            raise HbondError(f"invalid value for `bisections`: {bisections}: must lie between 0 and 64 "
+                             "(64 halvings already narrow the bracket below the resolution of a float)")
+        if edge not in ("first", "last"):
+            raise HbondError(f'invalid value for `edge`: {edge!r}: expected "first" or "last"')
+        with self._lock:
+            arr = self._increments(to, "to")
+            first = None if start is None else self._increments(start, "start")
+            self._settle()
+            calls = {p.k: ("locate_jump", (np.array(arr[p.start:p.stop], order="C"),
+                                           None if first is None else np.array(first[p.start:p.stop], order="C"),
+                                           int(bisections), edge))
+                     for p in self._parts}
+            results = self._run("locate_jump", calls)
+            self._pending = False
+            for k in range(len(self._parts)):
+                if results[k][0] == "failed":
+                    raise self._point_error(k, results[k])
+            return np.concatenate([results[k][1] for k in range(len(self._parts))])
 
     def update(self) -> None:
         """Make the trial state of the last successful :meth:`integrate` the
