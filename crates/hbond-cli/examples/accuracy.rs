@@ -511,5 +511,12 @@ fn write_markdown(
         s.push('\n');
         s.push_str(&text);
     }
+    // The cost and accuracy of `fabric.directions: auto`, written by the
+    // `directions_auto` example.
+    let auto = Path::new("docs/accuracy-directions-auto.md");
+    if let Ok(text) = std::fs::read_to_string(auto) {
+        s.push('\n');
+        s.push_str(&text);
+    }
     std::fs::write(p, s).expect("docs/accuracy.md");
 }

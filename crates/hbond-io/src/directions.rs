@@ -17,7 +17,9 @@
 //! accepts. [`resolve`] runs
 //! the pilot and returns the scene at that count with its
 //! [`DirectionsChoice`]; [`crate::run::run_scene`] calls it, so the CLI, the
-//! Python wheel and the sweeps all choose alike. The mirror reduction and
+//! Python wheel and the sweeps all choose alike; when the count chosen is
+//! the pilot's own and the pilot ran the whole scene, the pilot is the run
+//! and is not run again. The mirror reduction and
 //! `fabric.cells_per_direction` apply to the pilot and to the run as to any
 //! count.
 
