@@ -285,3 +285,48 @@ fn a_checkpoint_without_the_directions_choice_resumes() {
     assert_same_run(&old, &tmp.path().join("whole"));
     assert!(!tmp.read("old/summary.json").contains("directions_choice"));
 }
+
+/// A run of `fabric.directions: auto` killed after a checkpoint resumes
+/// with its choice: the files of a run never stopped, and `summary.json`'s
+/// `directions_choice` that of that run but for the pilot's wall time.
+#[test]
+fn an_auto_run_resumes_with_its_choice() {
+    let tmp = Sandbox::new();
+    let scene = SCENE.replace("{directions: 360}", "{directions: auto, error: 0.02}");
+    tmp.write("s.yaml", &scene);
+    tmp.ok(&["run", "s.yaml", "-o", "whole", "--quiet"]);
+    let mut child = tmp
+        .cmd(&[
+            "run",
+            "s.yaml",
+            "-o",
+            "part",
+            "--quiet",
+            "--checkpoint-every",
+            "500",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let part = tmp.path().join("part");
+    after_first_checkpoint(&mut child, &part);
+    child.kill().unwrap(); // SIGKILL on Unix
+    assert!(!child.wait().unwrap().success());
+    tmp.ok(&["resume", "part", "--quiet"]);
+    let choice = |d: &str| -> serde_json::Value {
+        let v: serde_json::Value =
+            serde_json::from_str(&tmp.read(&format!("{d}/summary.json"))).unwrap();
+        let mut c = v["directions_choice"].clone();
+        assert!(c["directions"].as_u64().unwrap() > 90, "{c}");
+        c.as_object_mut().unwrap().remove("pilot_wall_time_s");
+        c
+    };
+    assert_eq!(choice("part"), choice("whole"));
+    for f in ["history.csv", "failures.csv", "cells.csv"] {
+        assert!(
+            tmp.read(&format!("part/{f}")) == tmp.read(&format!("whole/{f}")),
+            "{f} differs"
+        );
+    }
+}
