@@ -103,7 +103,7 @@ fn point_error(py: Python<'_>, f: &PointFailure) -> PyErr {
 
 /// The argument error of the first non-finite component of `incs`, if
 /// any: an `HbondError` with `point` and no `step_factor`, since cutting
-/// the step cannot make a NaN or an infinity finite (issue 26, item 9).
+/// the step cannot make a NaN or an infinity finite.
 fn non_finite_increment(py: Python<'_>, incs: &[[f64; 3]]) -> Option<PyErr> {
     let (i, k) = incs
         .iter()
