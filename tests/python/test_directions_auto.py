@@ -1,7 +1,7 @@
 """`fabric.directions: "auto"` from Python (docs/theory.md §11.1): `hbond.run`
 and `hbond.Scene` run the pilot and the run at the count it chose;
-`Scene.choose_directions` gives the choice alone; `hbond.Model` has no path to
-pilot on and refuses `auto`; sweeps record each run's count; bad targets raise
+`Scene.choose_directions` gives the choice alone; `hbond.Model` chooses on the
+`pilot` stages it is given and refuses `auto` without them; sweeps record each run's count; bad targets raise
 `HbondError` naming the field, the value and the reason."""
 
 import pickle
@@ -56,13 +56,27 @@ def test_scene_keeps_auto_through_dict_yaml_and_pickle():
     assert hbond.Scene(with_fabric(directions=90)).choose_directions() is None
 
 
-def test_model_refuses_auto_and_takes_the_count_a_scene_chooses():
-    with pytest.raises(hbond.HbondError, match=r"`fabric.directions`: `auto` is invalid here: a material point"):
+def test_model_chooses_its_count_on_the_pilot_path_it_is_given():
+    # Without a path to pilot on, `auto` is refused, naming `pilot`.
+    with pytest.raises(hbond.HbondError, match=r"`fabric.directions`: `auto` is invalid here: hbond.Model without `pilot="):
         hbond.Model(fabric={"directions": "auto"})
     with pytest.raises(hbond.HbondError, match="no loading path"):
         hbond.MaterialPoints(2, fabric={"directions": "auto"})
+    # With the stages it will follow, the count is the one the scene's
+    # pilot chooses, and the model then follows them as the run does.
     n = hbond.Scene(PROPORTIONAL).choose_directions()["directions"]
+    m = hbond.Model(fabric={"directions": "auto"}, pilot=PROPORTIONAL["stages"])
+    assert m.fabric["directions"] == n
     assert hbond.Model(fabric={"directions": n}).fabric["directions"] == n
+    # Bad pilots are argument errors naming `pilot`.
+    with pytest.raises(hbond.HbondError, match="`pilot`: the list is empty"):
+        hbond.Model(fabric={"directions": "auto"}, pilot=[])
+    with pytest.raises(hbond.HbondError, match="`pilot`: expected a list of stage dicts"):
+        hbond.Model(fabric={"directions": "auto"}, pilot={"type": "isotropic"})
+    with pytest.raises(hbond.HbondError, match="`pilot`: only with `fabric.directions: auto`"):
+        hbond.Model(fabric={"directions": 90}, pilot=PROPORTIONAL["stages"])
+    with pytest.raises(hbond.HbondError, match="stage"):
+        hbond.Model(fabric={"directions": "auto"}, pilot=[{"type": "isotropic", "pressure": "high"}])
 
 
 def test_a_sweep_records_the_count_of_each_run():

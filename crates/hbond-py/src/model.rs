@@ -17,10 +17,12 @@ use std::sync::Mutex;
 ///
 /// ``Model(material=None, fabric=None, numerics=None)`` takes the sections
 /// of a scene as dicts; a section left out (or a key left out of one) takes
-/// the default scene's value. ``fabric.directions`` must be a count: a
-/// model has no loading path to run the pilot of ``"auto"`` on, so
-/// ``"auto"`` is refused; :meth:`hbond.Scene.choose_directions` gives the
-/// count ``auto`` chooses for a scene's path. Every orientation is simulated (no mirror
+/// the default scene's value. ``fabric.directions: "auto"`` needs the
+/// loading path to run its pilot on (docs/theory.md §11.1): give it as
+/// ``pilot=[stage, ...]``, the stage dicts the model will follow, and the
+/// model is built at the count the pilot chooses; without ``pilot``,
+/// ``"auto"`` is refused. :meth:`hbond.Scene.choose_directions` gives the
+/// same count for a scene, with the reasons. Every orientation is simulated (no mirror
 /// reduction), so any strain path, shear included, may be applied.
 ///
 /// Components are ordered ``[11, 22, 12]`` (tensor shear component),
@@ -71,6 +73,19 @@ pub(crate) fn sections(
     fabric: Option<&Bound<'_, PyAny>>,
     numerics: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<scene::Scene> {
+    let s = parse_sections(material, fabric, numerics)?;
+    s.require_count("a material point (hbond.Model, hbond.MaterialPoints)")
+        .map_err(|e| scene_error(&e))?;
+    Ok(s)
+}
+
+/// The sections as [`sections`] parses them, `fabric.directions: auto`
+/// allowed.
+fn parse_sections(
+    material: Option<&Bound<'_, PyAny>>,
+    fabric: Option<&Bound<'_, PyAny>>,
+    numerics: Option<&Bound<'_, PyAny>>,
+) -> PyResult<scene::Scene> {
     let defaults = scene::default_scene();
     let mut root = Mapping::new();
     for (key, obj) in [
@@ -103,10 +118,46 @@ pub(crate) fn sections(
         "stages".into(),
         serde_yaml::from_str("[{type: isotropic, pressure: 0.0, steps: 1}]").unwrap_or_default(),
     );
-    let s = scene::from_value(Value::Mapping(root)).map_err(|e| scene_error(&e))?;
-    s.require_count("a material point (hbond.Model, hbond.MaterialPoints)")
-        .map_err(|e| scene_error(&e))?;
-    Ok(s)
+    scene::from_value(Value::Mapping(root)).map_err(|e| scene_error(&e))
+}
+
+/// The sections of a model whose `fabric.directions` may be `auto`: the
+/// count is chosen by the pilot of docs/theory.md §11.1 along the stages
+/// `pilot` (a sequence of stage dicts), as `hbond run` chooses it for a
+/// scene with those stages.
+fn piloted(
+    py: Python<'_>,
+    material: Option<&Bound<'_, PyAny>>,
+    fabric: Option<&Bound<'_, PyAny>>,
+    numerics: Option<&Bound<'_, PyAny>>,
+    pilot: &Bound<'_, PyAny>,
+) -> PyResult<scene::Scene> {
+    let mut s = parse_sections(material, fabric, numerics)?;
+    if s.directions_auto.is_none() {
+        return Err(hbond_error(
+            "`pilot`: only with `fabric.directions: auto`; a model given a count of \
+             directions has nothing to choose (docs/theory.md §11.1)",
+        ));
+    }
+    if pilot.is_instance_of::<pyo3::types::PyString>() || pilot.cast::<PyMapping>().is_ok() {
+        return Err(hbond_error(
+            "`pilot`: expected a list of stage dicts, e.g. [{\"type\": \"biaxial\", ...}]",
+        ));
+    }
+    let stages = pilot
+        .try_iter()
+        .map_err(|_| hbond_error("`pilot`: expected a list of stage dicts"))?
+        .map(|o| parse_stage(&o?))
+        .collect::<PyResult<Vec<Stage>>>()?;
+    if stages.is_empty() {
+        return Err(hbond_error(
+            "`pilot`: the list is empty; give the stages the model will follow",
+        ));
+    }
+    s.stages = stages;
+    let (chosen, _) = detached(py, || hbond_io::directions::resolve(&s, None, None))?
+        .map_err(|e| crate::errors::run_error(&e))?;
+    Ok(chosen)
 }
 
 /// Parse one stage dict; errors name its fields as `stage.…`.
@@ -135,14 +186,23 @@ fn parse_stage(obj: &Bound<'_, PyAny>) -> PyResult<Stage> {
 #[pymethods]
 impl PyModel {
     #[new]
-    #[pyo3(signature = (material = None, fabric = None, numerics = None))]
+    #[pyo3(signature = (material = None, fabric = None, numerics = None, pilot = None))]
     fn new(
         py: Python<'_>,
         material: Option<&Bound<'_, PyAny>>,
         fabric: Option<&Bound<'_, PyAny>>,
         numerics: Option<&Bound<'_, PyAny>>,
+        pilot: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let s = crate::errors::guarded(|| sections(material, fabric, numerics))?;
+        let s = match pilot.filter(|p| !p.is_none()) {
+            Some(p) => crate::errors::guarded(|| piloted(py, material, fabric, numerics, p))?,
+            None => crate::errors::guarded(|| {
+                let s = parse_sections(material, fabric, numerics)?;
+                s.require_count("hbond.Model without `pilot=[stage, ...]`")
+                    .map_err(|e| scene_error(&e))?;
+                Ok(s)
+            })?,
+        };
         let model = detached(py, || {
             hbond_core::Model::new(s.material, s.fabric, s.numerics)
         })?

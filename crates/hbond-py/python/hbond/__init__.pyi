@@ -119,6 +119,7 @@ class Model:
         material: Optional[Mapping[str, Any]] = None,
         fabric: Optional[Mapping[str, Any]] = None,
         numerics: Optional[Mapping[str, Any]] = None,
+        pilot: Optional[Sequence[Mapping[str, Any]]] = None,
     ) -> "Model": ...
     def strain_increment(self, increment: Union[Sequence[float], npt.NDArray[np.float64]]) -> npt.NDArray[np.float64]:
         """Advance by ``[d11, d22, d12]`` under strain control; return the stress."""
