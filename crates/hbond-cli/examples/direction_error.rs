@@ -325,6 +325,18 @@ fn main() {
             .unwrap();
         }
     }
+    // The cost, from criterion (this example does not time): the estimate
+    // against a step of the default scene.
+    writeln!(
+        md,
+        "\n**The cost.** The estimate is one pass over the committed cells' \
+         meso-stresses per step, and no cell update: 1.8 µs on the default scene \
+         at 360 directions (`cargo bench -p hbond-core --bench model -- \
+         direction_error/stress_error_360`), against 36 µs per step of that scene \
+         on one thread (`default_scene/1_thread_mirror`, 39.6 ms for 1100 steps), \
+         5 % of a step."
+    )
+    .unwrap();
     // The longest stretch of the figure's run where the estimate stays
     // under half the true error.
     let stretch = figure.as_ref().map_or((0.0, 0.0), |pts| {
