@@ -60,7 +60,7 @@ def first_events(points: "hbond.MaterialPoints", asm: Assembly, dd: float, du: n
     the point just past the first onset of new events, or ``du`` when there
     is none: the smallest of the points' fractions that
     ``MaterialPoints.locate_jump`` gives (``bisections`` halvings)."""
-    base = asm.specimen.platen(dd)
+    base = asm.platen(dd)
     s = points.locate_jump(asm.strain_of(du), start=asm.strain_of(base), bisections=bisections, edge="first")
     if np.isnan(s).all():
         return du

@@ -30,11 +30,13 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import pathlib
 import sys
 from typing import Any, Iterator, Optional, Sequence
 
 from . import post
+from .gradient import check_internal_length
 from .loading import Biaxial
 
 
@@ -48,6 +50,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--steps", type=int, default=200, help="load steps")
     ap.add_argument("--imperfection", type=float, default=0.9, help="strength factor of the weak element (1: none)")
     ap.add_argument("--weak-at", type=float, nargs=2, default=(0.05, 0.3), metavar=("X", "Y"), help="the weak element, as fractions of width and height")
+    ap.add_argument(
+        "--weak-radius",
+        type=float,
+        default=None,
+        metavar="R",
+        help="the weak zone: the Gauss points within R [m] of --weak-at (default: the one element there)",
+    )
     ap.add_argument("--tol", type=float, default=1e-8, help="relative residual tolerance")
     ap.add_argument(
         "--relaxations",
@@ -65,6 +74,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         action="store_true",
         help="the fast setting of docs/fem.md: --relaxations 1 --bisections 4 --max-iterations 8, "
         "each unless given (cascading steps end unbalanced, their residual in response.csv)",
+    )
+    ap.add_argument(
+        "--internal-length",
+        type=float,
+        default=0.0,
+        metavar="L",
+        help="internal length [m] of a second-gradient regularization of the localization "
+        "(docs/fem.md, \"Regularization\"; default 0: none)",
+    )
+    ap.add_argument(
+        "--mesh-skew", type=float, default=0.0, help="lean of the mesh's vertical lines in its middle (a slope; about 0.3 at most)"
+    )
+    ap.add_argument(
+        "--mesh-jitter", type=float, default=0.0, help="pseudo-random moves of the interior nodes, in element sizes (below 0.25)"
     )
     ap.add_argument("--figures", type=int, nargs="*", default=None, help="steps with figures (default: a few)")
     ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("fem-out"))
@@ -103,6 +126,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         ap.error(f"--bisections {a.bisections}: must be 1 or more")
     if a.max_iterations < 1:
         ap.error(f"--max-iterations {a.max_iterations}: must be 1 or more")
+    try:
+        # The specimen of the example is 1 m × 2 m (hbond_fem.Biaxial's defaults).
+        check_internal_length(a.internal_length, 1.0, 2.0, name="--internal-length")
+    except ValueError as e:
+        ap.error(str(e))
+    if a.weak_radius is not None and not (math.isfinite(a.weak_radius) and a.weak_radius > 0.0):
+        ap.error(f"--weak-radius {a.weak_radius}: must be a positive, finite length [m]")
     with dask_client(a.workers, a.scheduler) as client:
         return _run(a, imperfection, client)
 
@@ -144,9 +174,23 @@ def _run(a: argparse.Namespace, imperfection, client: Optional[Any]) -> int:
         relaxations=a.relaxations,
         bisections=a.bisections,
         max_iterations=a.max_iterations,
+        internal_length=a.internal_length,
+        mesh_skew=a.mesh_skew,
+        mesh_jitter=a.mesh_jitter,
+        imperfection_radius=a.weak_radius,
     )
     figs = a.figures if a.figures is not None else sorted({a.steps // 2, 3 * a.steps // 4, a.steps})
     print(f"{spec.ne} elements × 4 Gauss points = {spec.n} material points × {a.directions} directions", flush=True)
+    if spec.regularized:
+        h = spec.specimen.element_size()
+        print(
+            f"second gradient: internal length {spec.internal_length:g} m = {spec.internal_length / h:.2g} elements, "
+            f"G = {spec.shear_modulus / 1e6:.4g} MPa, D = G ℓ² = {spec.asm.second_gradient_modulus:.4g} N, "
+            f"{spec.asm.ndofs} unknowns ({spec.specimen.ndofs} displacements)",
+            flush=True,
+        )
+        if spec.internal_length < h:
+            print(f"note: the internal length is below the element size ({h:g} m): the mesh does not resolve it", flush=True)
     try:
         rows = spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
     except KeyboardInterrupt:

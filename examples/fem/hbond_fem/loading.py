@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import pathlib
 import time
 from typing import Any, Dict, List, Optional, Sequence
@@ -12,6 +13,7 @@ import hbond
 
 from . import cascade, post
 from .assembly import Assembly
+from .gradient import SecondGradient, check_internal_length
 from .mesh import Specimen
 from .post import ResponseWriter, StepResult
 from .solver import NewtonOptions, NotConverged, newton
@@ -39,13 +41,22 @@ class Biaxial:
 
     ``imperfection`` places a weak element: ``(x, y, factor)`` multiplies the
     bond strengths of the element containing the point ``(x, y)`` (in
-    fractions of the width and height) by ``factor``. ``strength_field``
+    fractions of the width and height) by ``factor``; with
+    ``imperfection_radius`` [m], the Gauss points within that distance of
+    the point instead (a weak zone of one size on every mesh, as a
+    comparison of meshes needs). ``strength_field``
     gives a factor to every Gauss point instead (an array of ``n`` values).
 
     With a ``dask.distributed`` ``client``, the Gauss points are
     ``hbond.DistributedMaterialPoints`` on its workers (``partitions`` of
     them, by default one per worker) instead of one local
     ``hbond.MaterialPoints``: the same results bit for bit (docs/distributed.md).
+
+    ``internal_length`` [m] regularizes the localization: a second-gradient
+    medium with that internal length (:mod:`hbond_fem.gradient`, docs/fem.md,
+    "Regularization"); at 0 (the default) there is none and the code is that
+    of the plain example. ``mesh_skew`` and ``mesh_jitter`` distort the mesh
+    (:class:`hbond_fem.mesh.Specimen`).
     """
 
     def __init__(
@@ -69,8 +80,13 @@ class Biaxial:
         early_cascade: Optional[bool] = None,
         client: Optional[Any] = None,
         partitions: Optional[int] = None,
+        internal_length: float = 0.0,
+        mesh_skew: float = 0.0,
+        mesh_jitter: float = 0.0,
+        imperfection_radius: Optional[float] = None,
     ) -> None:
-        self.specimen = spec = Specimen(nx, ny, width, height, pressure)
+        self.internal_length = check_internal_length(internal_length, width, height)
+        self.specimen = spec = Specimen(nx, ny, width, height, pressure, skew=mesh_skew, jitter=mesh_jitter)
         self.asm = Assembly(spec)
         self.nx, self.ny, self.width, self.height = nx, ny, width, height
         self.pressure = pressure
@@ -109,12 +125,29 @@ class Biaxial:
         if imperfection is not None:
             fx, fy, f = imperfection
             e = spec.element_at(fx * width, fy * height)
-            factors[e * self.nq : (e + 1) * self.nq] *= f
             self.weak_element = e
+            if imperfection_radius is None:
+                factors[e * self.nq : (e + 1) * self.nq] *= f
+            else:
+                if not (math.isfinite(imperfection_radius) and imperfection_radius > 0.0):
+                    raise ValueError(f"imperfection_radius {imperfection_radius!r}: must be a positive, finite length [m]")
+                r2 = (self.xq[0].ravel() - fx * width) ** 2 + (self.xq[1].ravel() - fy * height) ** 2
+                inside = r2 <= imperfection_radius**2
+                if not inside.any():
+                    raise ValueError(f"imperfection_radius {imperfection_radius!r}: no Gauss point within it; at least one element size")
+                factors[inside] *= f
         else:
             self.weak_element = None
         self.points.strength_factor = factors
-        self.u = np.zeros(spec.ndofs)
+        self.shear_modulus = None
+        if self.internal_length > 0.0:
+            # The reference modulus of D = G ℓ²: the shear modulus of the
+            # consolidated points (dσ12 = 2G dε12), from their tangent.
+            _, d = self.points.integrate(np.zeros((self.n, 3)), tangent=True)
+            self.points.revert()
+            self.shear_modulus = float(np.mean(d[:, 2, 2]) / 2.0)
+            self.asm = SecondGradient(spec, self.internal_length, self.shear_modulus)
+        self.u = np.zeros(self.asm.ndofs)
         self.delta = 0.0  # top platen displacement, downward positive
         self.gamma = np.zeros(self.n)  # accumulated shear strain per Gauss point
         self.gamma_at_peak = np.zeros(self.n)
@@ -139,7 +172,12 @@ class Biaxial:
     def newton(self, dd: float) -> tuple:
         """:func:`hbond_fem.solver.newton` of the platen step ``dd`` from the committed state."""
         options = NewtonOptions(self.tol, self.max_iterations, self.relaxations is not None, self.early_cascade)
-        return newton(self.points, self.asm, dd, options, self.last_du, self.last_dd)
+        return newton(self.points, self.asm, dd, options, self.last_du, self.last_dd, self.u if self.regularized else None)
+
+    @property
+    def regularized(self) -> bool:
+        """Whether the localization is regularized (an internal length above 0)."""
+        return self.internal_length > 0.0
 
     def commit(self, du: np.ndarray, dd: float) -> None:
         """Integrate ``du`` and commit it, balanced or not."""
@@ -157,7 +195,7 @@ class Biaxial:
             self.last_du, self.last_dd = du, dd
         else:
             self.last_du = None
-        self.f_int = self.asm.internal_force(self.points.stress)
+        self.f_int = self.asm.internal_force(self.points.stress, self.u)
 
     def advance(self, target_delta: float) -> tuple:
         """Move the top platen to ``target_delta`` and balance the forces
@@ -262,7 +300,7 @@ class Biaxial:
         that a crash or a Ctrl-C keeps every step done, and the figure of the
         response is drawn from the steps done whatever ends the run."""
         rows: List[StepResult] = []
-        self.f_int = self.asm.internal_force(self.points.stress)
+        self.f_int = self.asm.internal_force(self.points.stress, self.u)
         e0 = self.points.strain.copy()
         t0 = time.perf_counter()
         response = ResponseWriter(out / "response.csv") if out is not None else None

@@ -48,6 +48,14 @@ class NewtonOptions:
     early_cascade: bool = False
 
 
+def solve(asm: Assembly, k, rhs: np.ndarray) -> np.ndarray:
+    """``k⁻¹ rhs`` by SciPy's SuperLU, with the column ordering that the
+    assembly asks for (``asm.ordering``; SuperLU's default when ``None``)."""
+    if asm.ordering is None:
+        return spla.spsolve(k, rhs)
+    return spla.spsolve(k, rhs, permc_spec=asm.ordering)
+
+
 def newton(
     points: "hbond.MaterialPoints",
     asm: Assembly,
@@ -55,32 +63,37 @@ def newton(
     options: NewtonOptions,
     last_du: Optional[np.ndarray] = None,
     last_dd: float = 0.0,
+    u0: Optional[np.ndarray] = None,
 ) -> tuple:
     """Solve the step that moves the top platen down by ``dd`` from the
     committed state of ``points``; return ``(du, iterations, residual
     history, stress, f_int)``, with the trial state of ``du`` integrated (not
     committed). The first iterate extrapolates ``last_du`` (the increment of
     a platen step ``last_dd``) when given, else it is the tangent predictor.
+    ``u0`` is the committed total of the unknowns, which a regularization's
+    terms depend on (:class:`hbond_fem.gradient.SecondGradient`); the plain
+    assembly ignores it.
     The line search halves a correction that does not reduce the residual
     or that makes a material point fail before the failure is passed on.
     Raises :class:`NotConverged` (the points reverted) or
     ``hbond.HbondError``."""
-    spec = asm.specimen
-    n, free, fixed = spec.n, spec.free, spec.fixed
-    base = spec.platen(dd)
+    n, free, fixed = asm.specimen.n, asm.free, asm.fixed
+    ndofs = asm.ndofs
+    base = asm.platen(dd)
+    total = (lambda du: du) if u0 is None else (lambda du: u0 + du)
     if last_du is not None and last_dd > 0.0:
         # Extrapolation of the last converged step.
-        correction = np.zeros(spec.ndofs)
+        correction = np.zeros(ndofs)
         correction[free] = last_du[free] * (dd / last_dd)
     else:
         # Tangent predictor from the committed state.
         stress, d = points.integrate(np.zeros((n, 3)), tangent=True)
         points.revert()
-        r = asm.internal_force(stress) - spec.fext
+        r = asm.internal_force(stress, u0) - asm.fext
         k = asm.stiffness(d)
         rhs = -(r[free] + k[free][:, fixed] @ base[fixed])
-        correction = np.zeros(spec.ndofs)
-        correction[free] = spla.spsolve(k[free][:, free].tocsc(), rhs)
+        correction = np.zeros(ndofs)
+        correction[free] = solve(asm, k[free][:, free].tocsc(), rhs)
     du = base
     history: List[float] = []
     iterates: List[np.ndarray] = []
@@ -105,8 +118,8 @@ def newton(
                     raise
                 failure = e
                 continue
-            f_int = asm.internal_force(stress)
-            r = f_int - spec.fext
+            f_int = asm.internal_force(stress, total(trial))
+            r = f_int - asm.fext
             res_t = np.linalg.norm(r[free]) / asm.reference(f_int)
             if chosen is None or res_t < chosen[0]:
                 chosen = (res_t, trial, stress, d, f_int, r, int(np.sum(points.trial_events)))
@@ -135,8 +148,8 @@ def newton(
         if early and it >= 3 and res > 0.5 * history[-2] and events[-1] != events[-2] != events[-3]:
             break
         k = asm.stiffness(d)
-        correction = np.zeros(spec.ndofs)
-        correction[free] = spla.spsolve(k[free][:, free].tocsc(), -r[free])
+        correction = np.zeros(ndofs)
+        correction[free] = solve(asm, k[free][:, free].tocsc(), -r[free])
     points.revert()
     raise NotConverged(
         f"Newton did not converge: relative residuals {['%.1e' % x for x in history]}",
