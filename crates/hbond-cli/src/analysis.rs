@@ -1,7 +1,7 @@
 //! Measurements on the rows of a run: pure functions, no drawing.
 //!
 //! The paper figures, the paper numbers (`docs/paper/numbers.md`), the
-//! regression tests of the paper (`tests/paper.rs`) and `hbond plot` all
+//! regression tests of the paper (`crates/hbond-paper/tests/paper.rs`) and `hbond plot` all
 //! measure a run through this module, so a published number and the test
 //! that guards it come from the same code.
 //!

@@ -26,13 +26,16 @@ pub type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 /// The result of drawing: an error is a message.
 pub type DrawResult = Result<(), String>;
 
-/// `t!(x)`: `x?`, any drawing error turned into its message.
+/// `t!(x)`: `x?`, any drawing error turned into its message (exported for
+/// the figures of `hbond-paper`, which draw on this layer).
+#[macro_export]
+#[doc(hidden)]
 macro_rules! t {
     ($e:expr) => {
         $e.map_err(|e| e.to_string())?
     };
 }
-pub(crate) use t;
+pub use crate::t;
 
 /// The legend glyph of a dashed line: three dashes (a macro, as the
 /// composed element's type depends on the backend).

@@ -6,14 +6,14 @@
 //! which never compiles this crate.
 //!
 //! The figures are drawn by one chart layer ([`chart`]) from measurements
-//! made by one analysis module ([`analysis`]); the reproduction of the
-//! H-bond paper ([`paper`], the example `paper_figures` and
-//! `./scripts/paper`) and its regression tests (`tests/paper.rs`) use both.
+//! made by one analysis module ([`analysis`]). The reproduction of the
+//! H-bond paper, its figures, statements and search, is the crate
+//! `hbond-paper` (`crates/hbond-paper`, with `./scripts/paper` and
+//! `./scripts/paper-search`), which uses both.
 
 #![warn(missing_docs)]
 
 pub mod analysis;
 pub mod chart;
-pub mod paper;
 pub mod plot;
 pub mod sweep;

@@ -15,7 +15,7 @@
 //!   resumed (`--resume`).
 //!
 //! [`util`] holds the [`util::Sandbox`] they run the binary in. The paper's
-//! regression tests are a test binary of their own, `--test paper`.
+//! regression tests are crates/hbond-paper's (`-p hbond-paper --test paper`).
 
 mod util;
 

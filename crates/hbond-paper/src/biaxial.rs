@@ -5,11 +5,11 @@
 
 use super::numbers::{opt, Numbers};
 use super::{series, Runs, EPS1};
-use crate::analysis::{
+use hbond_cli::analysis::{
     argmax, failure_rate_peaks, first_peak, jump, peak_rate, rate, ratio_reached, second_peak,
     Point, Rate, RATE_WINDOW,
 };
-use crate::chart::{
+use hbond_cli::chart::{
     curve, line, mark, side_by_side, Chart, DrawResult, BLUE, BONDED, GREY, MODES, ORANGE, RED,
     UNBONDED,
 };
@@ -37,7 +37,7 @@ fn point_d(h: &[Point]) -> f64 {
 
 /// The failure ratio at ε1 = `e`, and by mode.
 fn at_modes(b: &[Point], e: f64) -> String {
-    let l = |f: &dyn Fn(&Point) -> f64| 100.0 * crate::analysis::interpolate(b, e, |p| p.e1, f);
+    let l = |f: &dyn Fn(&Point) -> f64| 100.0 * hbond_cli::analysis::interpolate(b, e, |p| p.e1, f);
     format!(
         "R = {:.1} % (c {:.1}, t {:.1}, s {:.1})",
         l(&|x| x.ratio),
@@ -233,7 +233,7 @@ pub fn fig10(p: &Path, r: &Runs) -> DrawResult {
 }
 
 /// The onsets of the three modes (compression, shear, traction).
-fn onsets(l: &crate::analysis::Loading, contact: Option<u8>, modes: &[FailureMode]) -> String {
+fn onsets(l: &hbond_cli::analysis::Loading, contact: Option<u8>, modes: &[FailureMode]) -> String {
     modes
         .iter()
         .map(|&m| opt(l.first_failure(m, contact), "%"))

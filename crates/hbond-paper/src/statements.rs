@@ -2,7 +2,7 @@
 //! on the seven paper runs: the rows of `docs/paper.md`, in its order and
 //! with its numbers (9.1 to 21.2).
 //!
-//! A check reads the runs through the [`analysis`](crate::analysis) module
+//! A check reads the runs through the [`analysis`](hbond_cli::analysis) module
 //! (peaks, onsets, rates, jumps, the failure sequence of a cell, the
 //! domains) and returns a [`Verdict`]. The thresholds say what the words
 //! of the paper mean here ("a higher peak": 20 % above the unbonded peak;
@@ -17,7 +17,7 @@
 //! directions.
 
 use super::{Run, Runs};
-use crate::analysis::{
+use hbond_cli::analysis::{
     curve_shape, domain, failure_rate_peaks, first_peak, jump, peak_rate, rate, ratio_reached,
     second_peak, CellPoint, Failure, Point, Rate, RATE_WINDOW,
 };

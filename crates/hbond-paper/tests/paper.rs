@@ -15,14 +15,14 @@
 use hbond_cli::analysis::{
     argmax, failure_rate_peaks, first_peak, jump, peak_rate, rate, CellPoint, Loading, Point,
 };
-use hbond_cli::paper::search::{self, Grid, Options, ParamSet, Volume};
-use hbond_cli::paper::statements::{self, Verdict, STATEMENTS};
-use hbond_cli::paper::Runs;
 use hbond_core::FailureMode;
 use hbond_io::output::RunResult;
 use hbond_io::rows::ContactLabel;
 use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene;
+use hbond_paper::search::{self, Grid, Options, ParamSet, Volume};
+use hbond_paper::statements::{self, Verdict, STATEMENTS};
+use hbond_paper::Runs;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::OnceLock;

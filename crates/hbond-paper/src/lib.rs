@@ -1,16 +1,21 @@
-//! The reproduction of the H-bond paper: one SVG per paper figure, Fig. 9
-//! to Fig. 21, drawn from the run directories of the paper scenes
-//! (`examples/paper/*.yaml`), and the numbers `docs/paper.md` quotes
-//! (`docs/paper/numbers.md`).
+//! # hbond-paper: the reproduction of the H-bond paper
+//!
+//! Research tooling on top of `hbond-cli`'s [`analysis`](hbond_cli::analysis)
+//! and [`chart`](hbond_cli::chart) layers, kept out of the `hbond` binary and
+//! of the Python wheel (`publish = false`). It owns one SVG per paper
+//! figure, Fig. 9 to Fig. 21, drawn from the run directories of the paper
+//! scenes (`examples/paper/*.yaml`), the numbers `docs/paper.md` quotes
+//! (`docs/paper/numbers.md`), the statements of the paper as predicates on
+//! the runs and the search of the parameter space.
 //!
 //! `./scripts/paper` runs the scenes, then the example `paper_figures`,
 //! which calls [`reproduce`]. Each figure has its function (the
 //! [`FIGURES`]) and each figure's numbers theirs, grouped by the part of
 //! the paper: [`biaxial`] (Figs. 9, 10, 13–15), [`proportional`]
 //! (Figs. 11–12) and [`cells`] (Figs. 16–21); [`numbers()`] writes the whole
-//! Markdown file. Every measurement is the [`analysis`](crate::analysis)
-//! module's, so the regression tests of `tests/paper.rs` check the same
-//! numbers.
+//! Markdown file. Every measurement is the [`analysis`](hbond_cli::analysis)
+//! module's, so the regression tests of this crate (`tests/paper.rs`)
+//! check the same numbers.
 //!
 //! Every statement the paper makes about its figures is a predicate on the
 //! seven runs ([`statements`]): the verdicts of `docs/paper.md`, the
@@ -23,6 +28,8 @@
 //! the isotropic consolidation, as in the paper's curves, which start at
 //! q = 0. The meso-strains εn, εt are measured from the unloaded cell.
 
+#![warn(missing_docs)]
+
 pub mod biaxial;
 pub mod cells;
 pub mod numbers;
@@ -32,8 +39,8 @@ pub mod statements;
 
 pub use numbers::{numbers, Numbers};
 
-use crate::analysis::{Loading, Point};
-use crate::chart::{DrawResult, Envelope};
+use hbond_cli::analysis::{Loading, Point};
+use hbond_cli::chart::{DrawResult, Envelope};
 use hbond_io::output::{read_run, RunResult};
 use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene::{self, Scene};

@@ -20,8 +20,8 @@
 
 use super::statements::{self, Scale, Tally, Verdict, STATEMENTS};
 use super::{Run, Runs, UNBONDED};
-use crate::analysis::{argmax, first_peak};
-use crate::chart::{figure, t, DrawResult, FONT, GREY, INK};
+use hbond_cli::analysis::{argmax, first_peak};
+use hbond_cli::chart::{figure, t, DrawResult, FONT, GREY, INK};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rayon::prelude::*;

@@ -1,12 +1,12 @@
 //! The figures of the H-bond paper: one SVG per paper figure, from Fig. 9
 //! to Fig. 21, drawn from the run directories of the paper scenes
 //! (`examples/paper/*.yaml`), and the numbers `docs/paper.md` quotes. The
-//! work is done by [`hbond_cli::paper`].
+//! work is done by [`hbond_paper`].
 //!
 //! `./scripts/paper` runs the scenes and then this example:
 //!
 //! ```text
-//! cargo run --release -p hbond-cli --example paper_figures -- RUNS FIGURES NUMBERS
+//! cargo run --release -p hbond-paper --example paper_figures -- RUNS FIGURES NUMBERS
 //! ```
 //!
 //! - `RUNS`: a directory holding one run directory per scene, named after
@@ -24,7 +24,7 @@ fn main() {
         std::process::exit(2);
     };
     let wrote = |p: &Path| println!("wrote {}", p.display());
-    if let Err(e) = hbond_cli::paper::reproduce(
+    if let Err(e) = hbond_paper::reproduce(
         Path::new(runs),
         Path::new(figures),
         Path::new(numbers),

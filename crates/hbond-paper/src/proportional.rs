@@ -3,8 +3,10 @@
 
 use super::numbers::{opt, Numbers};
 use super::{series, Runs, EPS1};
-use crate::analysis::{argmax, curve_shape, first_peak};
-use crate::chart::{curve, figure, Chart, DrawResult, FailureMap, BLUE, BONDED, MODES_FIG12, RED};
+use hbond_cli::analysis::{argmax, curve_shape, first_peak};
+use hbond_cli::chart::{
+    curve, figure, Chart, DrawResult, FailureMap, BLUE, BONDED, MODES_FIG12, RED,
+};
 use hbond_core::FailureMode::{Compression, Traction};
 use plotters::prelude::SeriesLabelPosition;
 use std::path::Path;

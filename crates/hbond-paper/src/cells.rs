@@ -5,11 +5,11 @@
 
 use super::numbers::{opt, Numbers};
 use super::{Run, Runs, EPS1};
-use crate::analysis::{
+use hbond_cli::analysis::{
     collapse_strain, domains, failure_rate_peaks, sequence_code, state_before, theta_range, Band,
     CellPoint, Failure,
 };
-use crate::chart::{
+use hbond_cli::chart::{
     curve, figure, line, mark, mode_colour, pale, side_by_side, swatch, t, tick, Chart, DrawResult,
     FailureMap, ForcePlane, BLUE, FONT, GREEN, GREY, INK, LIGHT, MODES, PURPLE, RED,
 };
@@ -317,7 +317,7 @@ pub fn fig17_numbers(n: &mut Numbers, r: &Runs) {
 }
 
 /// A dashed line at each failure of a cell, labelled with its strain.
-fn failure_lines(ch: &[&Failure]) -> Vec<crate::chart::Line> {
+fn failure_lines(ch: &[&Failure]) -> Vec<hbond_cli::chart::Line> {
     ch.iter()
         .map(|f| {
             line(

@@ -1,9 +1,9 @@
 //! The search of the parameter space for the set that reproduces the H-bond
 //! paper (`docs/paper.md`, "The search"). The work is done by
-//! [`hbond_cli::paper::search`]; `./scripts/paper-search` runs every stage.
+//! [`hbond_paper::search`]; `./scripts/paper-search` runs every stage.
 //!
 //! ```text
-//! cargo run --release -p hbond-cli --example paper_search -- [OPTIONS] STAGE...
+//! cargo run --release -p hbond-paper --example paper_search -- [OPTIONS] STAGE...
 //! ```
 //!
 //! Stages, each resumable (its CSV file in `--out` is written as it goes):
@@ -26,9 +26,9 @@
 //! all cores), `--directions N` (for `check`, default 360). Ctrl-C stops a
 //! stage after the sets under way; run it again to resume.
 
-use hbond_cli::paper::search::{self, Cost, Grid, MapPanel, Options, ParamSet, Row};
-use hbond_cli::paper::statements::{self, Tally, STATEMENTS};
-use hbond_cli::paper::Runs;
+use hbond_paper::search::{self, Cost, Grid, MapPanel, Options, ParamSet, Row};
+use hbond_paper::statements::{self, Tally, STATEMENTS};
+use hbond_paper::Runs;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
