@@ -7,7 +7,7 @@ use super::Fail;
 use hbond_io::scene::Scene;
 
 /// The estimated output above which `hbond run` and `hbond sweep` refuse
-/// to start without `--yes` [bytes]. A long run under it only says so.
+/// to start without `--yes` \[bytes\]. A long run under it only says so.
 pub const OUTPUT_LIMIT: f64 = 1e9;
 
 /// Refuse a run or sweep (`what`) estimated to write more than
@@ -56,7 +56,7 @@ pub fn cost_detail(scene: &Scene) -> String {
     )
 }
 
-/// The estimated cost of a run: wall time [s] and output size [bytes].
+/// The estimated cost of a run: wall time \[s\] and output size \[bytes\].
 pub fn run_cost(scene: &Scene) -> (f64, f64) {
     // Measured on the default scene: about 75 ns per cell update on one
     // core, about 3 evaluations per stress-controlled step; a history row
