@@ -2,15 +2,22 @@
 //! runs the real `hbond` executable:
 //!
 //! - [`cli`]: the commands, their files, messages and exit codes;
-//! - [`directions_auto`]: `fabric.directions: auto` from the command line;
+//! - [`auto_directions_from_flags`]: `fabric.directions: auto` from the
+//!   command line;
 //! - [`first_hour`]: what a new user meets first: built-in names,
 //!   overwrites, the strain origin, honest summaries and figures;
+//! - [`new_user_pitfalls`]: what a new user hits next: figures that agree
+//!   with the history, refusals that say what to do, stress probes;
 //! - [`golden`]: the outputs of the built-in scenes against the reference
 //!   in `tests/golden/reference/`, to round-off;
-//! - [`validation`]: bad scenes and output directories refused with
+//! - [`bad_input_exits_2`]: bad scenes and output directories refused with
 //!   status 2;
-//! - [`never_lost`]: a run killed with SIGKILL leaves complete rows;
+//! - [`killed_run_keeps_its_rows`]: a run killed with SIGKILL leaves
+//!   complete rows;
+//! - [`loading_path_figures`]: the figures of cyclic runs and of probes;
+//! - [`probe`]: `hbond probe` and its bad input;
 //! - [`resume`]: a run killed after a checkpoint and resumed equals one never stopped;
+//! - [`sweeps`]: `hbond sweep`, its grid and its table;
 //! - [`sweep_resume`]: a sweep directory refused, replaced (`--force`) or
 //!   resumed (`--resume`).
 //!
@@ -19,15 +26,15 @@
 
 mod util;
 
+mod auto_directions_from_flags;
+mod bad_input_exits_2;
 mod cli;
-mod directions_auto;
 mod first_hour;
 mod golden;
-mod issue26;
-mod loading;
-mod never_lost;
+mod killed_run_keeps_its_rows;
+mod loading_path_figures;
+mod new_user_pitfalls;
 mod probe;
 mod resume;
 mod sweep_resume;
 mod sweeps;
-mod validation;

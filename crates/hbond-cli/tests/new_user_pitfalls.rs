@@ -1,5 +1,8 @@
-//! Issue 26, "What a new user hits in the first hour, third take": the
-//! items of the CLI, each pinned by a test named after its number.
+//! What a new user hits in the first hour, beyond [`first_hour`](super::first_hour):
+//! figures that agree with the history and the README, warnings and
+//! refusals that name what to do (a key set twice, a sweep without a swept
+//! key, a run over the output limit), `hbond resume` saying where it goes
+//! on from, and stress probes held, flagged and scaled as documented.
 
 use crate::util::{rows, text, Sandbox};
 
@@ -85,11 +88,11 @@ fn history_column(history: &str, stage: &str, name: &str) -> Vec<f64> {
         .collect()
 }
 
-/// Item 2: the rate panel of `bond_failure.svg` is labelled "% of all
+/// The rate panel of `bond_failure.svg` is labelled "% of all
 /// bonds per % of ε1" and peaked near 10,000 for shear on the default
 /// scene, 100 × the rate recomputed from `history.csv` (about 107).
 #[test]
-fn issue26_item2_the_failure_rate_panel_equals_the_rate_of_the_history() {
+fn the_failure_rate_panel_equals_the_rate_of_the_history() {
     let s = Sandbox::new();
     s.ok(&["run", "-o", "out", "--quiet", "--plot"]);
     let svg = s.read("out/bond_failure.svg");
@@ -138,11 +141,11 @@ fn issue26_item2_the_failure_rate_panel_equals_the_rate_of_the_history() {
     assert!(svg.contains("dR/dε1 [% of all bonds per % of ε1]"));
 }
 
-/// Item 4: an isotropic-only scene warned of a 112.5 % direction error,
+/// An isotropic-only scene warned of a 112.5 % direction error,
 /// relative to a peak `q` of round-off ("extreme q −0.0 kPa"), and
 /// suggested 81,000 directions.
 #[test]
-fn issue26_item4_an_isotropic_scene_has_no_direction_warning() {
+fn an_isotropic_scene_has_no_direction_warning() {
     let s = Sandbox::new();
     s.write(
         "iso.yaml",
@@ -181,12 +184,12 @@ fn issue26_item4_an_isotropic_scene_has_no_direction_warning() {
     assert!(stdout.contains("peak q     "), "{stdout}");
 }
 
-/// Item 7: `hbond sweep` reported the peak at the total strain, where
+/// `hbond sweep` reported the peak at the total strain, where
 /// `hbond run` leads with the strain from the start of its stage, and
 /// `sweep_q_eps1.svg` started every curve with the flat stretch of the
 /// consolidation.
 #[test]
-fn issue26_item7_a_sweep_measures_strain_as_a_run_does() {
+fn a_sweep_measures_strain_as_a_run_does() {
     let s = Sandbox::new();
     let out = s.ok(&[
         "sweep",
@@ -247,11 +250,11 @@ fn issue26_item7_a_sweep_measures_strain_as_a_run_does() {
     }
 }
 
-/// Item 12: the probe summary said "1 cannot be held" without naming the
+/// The probe summary said "1 cannot be held" without naming the
 /// direction; `hbond probe` overwrote an earlier `probe.csv` silently, and
 /// `hbond run --force` left a stale `probe.csv` beside the new run.
 #[test]
-fn issue26_item12_probe_names_the_lost_directions_and_never_overwrites() {
+fn probe_names_the_lost_directions_and_never_overwrites() {
     let s = Sandbox::new();
     let probe = |extra: &[&str]| {
         let mut a = vec![
@@ -379,13 +382,13 @@ fn hue(hex: &str) -> &'static str {
     }
 }
 
-/// Item 13: the README gave the failure-map colours as compression red,
+/// The README gave the failure-map colours as compression red,
 /// traction blue, shear green, where the figure draws green, red and
 /// (light) blue; the legend of the bond-1 panel hid the traction points
 /// near 4.1–4.3 % and 135–140°; the title of `probe_envelope.svg` ran off
 /// both edges and its legend sat on the curve.
 #[test]
-fn issue26_item13_figures_match_the_readme_and_their_legends_hide_nothing() {
+fn figures_match_the_readme_and_their_legends_hide_nothing() {
     let s = Sandbox::new();
     s.ok(&["run", "-o", "out", "--quiet", "--plot"]);
     let svg = s.read("out/failure_map.svg");
@@ -482,11 +485,11 @@ fn issue26_item13_figures_match_the_readme_and_their_legends_hide_nothing() {
     }
 }
 
-/// Item 15: `--set stages[1].type=proportional` pointed at a line and
+/// `--set stages[1].type=proportional` pointed at a line and
 /// column of the built-in scene, which the user never saw (the stage's old
 /// key `lateral_stress`), instead of at the override that made it wrong.
 #[test]
-fn issue26_15_a_type_set_by_set_names_the_override_not_a_line() {
+fn a_type_set_by_set_names_the_override_not_a_line() {
     let s = Sandbox::new();
     let file = s.ok(&["example", "paper-biaxial-bonded"]);
     s.write("scene.yaml", &text(&file.stdout));
@@ -516,9 +519,9 @@ fn issue26_15_a_type_set_by_set_names_the_override_not_a_line() {
     assert!(!err.contains("from `--set"), "{err}");
 }
 
-/// Item 15: `hbond resume` did not say which step it resumes from.
+/// `hbond resume` did not say which step it resumes from.
 #[test]
-fn issue26_15_resume_says_where_it_goes_on_from() {
+fn resume_says_where_it_goes_on_from() {
     use hbond_io::rows::HistoryRow;
     let s = Sandbox::new();
     s.write(
@@ -591,10 +594,10 @@ fn issue26_15_resume_says_where_it_goes_on_from() {
     assert!(stdout.contains("resumed: completed"), "{stdout}");
 }
 
-/// Item 15: a sweep without a swept key printed "1 runs" and made a
+/// A sweep without a swept key printed "1 runs" and made a
 /// `000_` directory; it is refused, with the way to sweep and `hbond run`.
 #[test]
-fn issue26_15_a_sweep_without_a_swept_key_is_refused() {
+fn a_sweep_without_a_swept_key_is_refused() {
     let s = Sandbox::new();
     for extra in [
         vec![],
@@ -616,10 +619,10 @@ fn issue26_15_a_sweep_without_a_swept_key_is_refused() {
     }
 }
 
-/// Item 15: two `--set` of one key kept the last silently; they are
+/// Two `--set` of one key kept the last silently; they are
 /// refused, naming the key and both flags, in a run and in a sweep.
 #[test]
-fn issue26_15_a_key_set_twice_is_refused_naming_both_values() {
+fn a_key_set_twice_is_refused_naming_both_values() {
     let s = Sandbox::new();
     for cmd in ["run", "validate"] {
         let out = s.run(&[
@@ -687,12 +690,12 @@ fn first_error_line(mut child: std::process::Child) -> (String, bool) {
     (err, running)
 }
 
-/// Item 15: the notice of a large run ("208.0 GB of output") was printed,
+/// The notice of a large run ("208.0 GB of output") was printed,
 /// and the run then started writing. Output estimated above 1 GB is
 /// refused without `--yes`, in a run and in a sweep, before any file; a
 /// long run under that only says so.
 #[test]
-fn issue26_15_a_run_over_the_output_limit_needs_yes() {
+fn a_run_over_the_output_limit_needs_yes() {
     let s = Sandbox::new();
     // 5e7 steps × 330 bytes a history row: 16.5 GB.
     s.write(
@@ -815,7 +818,7 @@ fn probe_value<'a>(head: &[String], row: &'a [String], name: &str) -> &'a str {
     &row[i]
 }
 
-/// Item 3: at shear step 150 of the bonded biaxial test, stress probes of
+/// At shear step 150 of the bonded biaxial test, stress probes of
 /// 100 Pa could not hold 17 of 36 directions, pure axial unloading (180°)
 /// among them, and held more at 1 kPa. The driver's Newton started from
 /// the loading tangent and cycled between the loading and unloading
@@ -823,7 +826,7 @@ fn probe_value<'a>(head: &[String], row: &'a [String], name: &str) -> &'a str {
 /// from 10 Pa to 10 kPa, with the elastic response (the same strain per
 /// pascal), and a smaller probe holds at least as many directions.
 #[test]
-fn issue26_item3_stress_probes_of_unloading_are_held_at_every_size() {
+fn stress_probes_of_unloading_are_held_at_every_size() {
     let s = Sandbox::new();
     let mut held_before = usize::MAX;
     let mut per_pa: Option<f64> = None;
@@ -868,14 +871,14 @@ fn issue26_item3_stress_probes_of_unloading_are_held_at_every_size() {
     }
 }
 
-/// Item 3: at 1 kPa, 30° returned dε = (0.0758, −0.111) with `ok = true`:
+/// At 1 kPa, 30° returned dε = (0.0758, −0.111) with `ok = true`:
 /// the driver's Newton had converged on a state past a cascade of 58 bond
 /// failures. The stress direction 30° lies in a jump of the incremental
 /// response (a cell switching between sliding and sticking), which the
 /// probe now reports as such; the probes that break bonds are held but
 /// flagged `incremental = false`, in the CSV and in the summary.
 #[test]
-fn issue26_item3_a_large_response_is_flagged_not_incremental() {
+fn a_large_response_is_flagged_not_incremental() {
     let s = Sandbox::new();
     let (stdout, head, body) = stress_probe(&s, "out", &["--size", "1000"]);
     let num = |r: &[String], name: &str| -> f64 { probe_value(&head, r, name).parse().unwrap() };
@@ -924,11 +927,11 @@ fn issue26_item3_a_large_response_is_flagged_not_incremental() {
     assert!(stdout.contains("not incremental in: none"), "{stdout}");
 }
 
-/// Item 3: `--size` defaulted to 1e-5 under stress control too, a probe of
+/// `--size` defaulted to 1e-5 under stress control too, a probe of
 /// 1e-5 Pa. A stress probe's default is now 1e-4 of the mean stress p of
 /// the state probed, and the summary prints the size used.
 #[test]
-fn issue26_item3_the_default_stress_probe_is_scaled_to_p_and_printed() {
+fn the_default_stress_probe_is_scaled_to_p_and_printed() {
     let s = Sandbox::new();
     s.ok(&["run", "paper-biaxial-bonded", "-o", "run", "--quiet"]);
     let history = s.read("run/history.csv");
