@@ -19,7 +19,7 @@ impl Numbers {
     pub fn new() -> Self {
         Numbers(String::from(
             "# Numbers measured on the paper runs\n\nWritten by `./scripts/paper` \
-             (`crates/hbond-cli/examples/paper_figures.rs`); `docs/paper.md` quotes them. \
+             (`crates/hbond-paper/examples/paper_figures.rs`); `docs/paper.md` quotes them. \
              Strains in %, from the end of the consolidation; stresses in kPa.\n",
         ))
     }

@@ -111,9 +111,9 @@ pub fn runs_of(sets: &[ParamSet]) -> usize {
 pub fn report(coarse: &[Row], refined: &[Row], verified: &[Row], costs: &[Cost]) -> String {
     let mut s = String::from(
         "# The search of the parameter space\n\nWritten by `./scripts/paper-search` \
-         (`crates/hbond-cli/examples/paper_search.rs`, `crates/hbond-cli/src/paper/search.rs`); \
+         (`crates/hbond-paper/examples/paper_search.rs`, `crates/hbond-paper/src/search/`); \
          `docs/paper.md` discusses it. Each set runs the seven paper scenes and checks the 53 \
-         statements of `docs/paper.md` (`crates/hbond-cli/src/paper/statements.rs`); \
+         statements of `docs/paper.md` (`crates/hbond-paper/src/statements/`); \
          \"yes\" counts the statements reproduced, \"specimen\" and \"cells\" those of Figs. 9–15 \
          and of Figs. 16–21.\n",
     );
