@@ -20,7 +20,7 @@ homogenized sum of the cells' stresses.
 """
 
 from hbond._hbond import HbondError, MaterialPoints, Model, Result, Scene, __version__, default_scene, run
-from hbond._distributed import Calibration, Ensemble, calibrate, ensemble, sweep
+from hbond._distributed import Calibration, Ensemble, calibrate, dem_target, ensemble, sweep
 from hbond._points_dist import DistributedMaterialPoints
 
 __all__ = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "__version__", "default_scene", "run",

@@ -455,8 +455,9 @@ def sweep(
 
 @dataclass
 class Calibration:
-    """The outcome of :func:`calibrate`: best parameters, objective, fitted
-    curve (a pandas DataFrame), runs, wall time and the best Result."""
+    """The outcome of :func:`calibrate`: best parameters with their standard
+    errors and correlations, the objective, one fitted curve (a pandas
+    DataFrame), one Result and the errors per test, runs and wall time."""
 
     params: Dict[str, float]
     objective: float
@@ -467,20 +468,40 @@ class Calibration:
     success: bool
     message: str
     method: str
+    uncertainty: Dict[str, float]
+    correlation: npt.NDArray[np.float64]
+    curves: List[Any]
+    results: List[Optional[Result]]
+    errors: List[Dict[str, float]]
+
+#: The weights of :func:`calibrate`: on ``q``, ``eps_v`` and ``failure``.
+_Weights = Mapping[Literal["q", "eps_v", "failure"], float]
 
 def calibrate(
-    scene: _SceneLike,
-    target: Any,
-    params: Mapping[str, Tuple[float, float]],
+    tests: Union[_SceneLike, Sequence[Tuple[_SceneLike, Any]]],
+    target: Any = None,
+    params: Optional[Mapping[str, Tuple[float, float]]] = None,
     client: Any = None,
     method: Literal["least_squares", "differential_evolution"] = "least_squares",
     x0: Optional[Mapping[str, float]] = None,
     seed: int = 0,
     options: Optional[Mapping[str, Any]] = None,
+    weights: Union[_Weights, Sequence[_Weights], None] = None,
 ) -> Calibration:
-    """Fit the ``params`` (dotted paths to ``(low, high)``) of ``scene`` to a
-    target curve (``eps11`` from the start of the shear stage, ``q``,
-    optionally ``eps_v``) with scipy, the runs in parallel."""
+    """Fit the ``params`` (dotted paths to ``(low, high)``) of one scene to a
+    target curve (``calibrate(scene, target, params)``), or of several
+    scenes jointly (``calibrate([(scene, target), ...], params=...)``); a
+    target has ``eps11`` from the start of the last stage and ``q`` [Pa],
+    optionally ``eps_v``, ``failure`` and ``p``. scipy, the runs in
+    parallel, on threads or a Dask client."""
+    ...
+
+def dem_target(
+    data: Union[str, "os.PathLike[str]", Any], stress_scale: float, failure: bool = True
+) -> Dict[str, npt.NDArray[np.float64]]:
+    """A :func:`calibrate` target from a DEM test in the DEM's units (a CSV
+    of examples/dem or a frame with ``eps11``, ``q``, ``eps_v``, ``p`` and
+    ``broken_fraction``): stresses times ``stress_scale`` [Pa per DEM unit]."""
     ...
 
 @dataclass

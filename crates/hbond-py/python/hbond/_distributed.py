@@ -343,236 +343,8 @@ def stage_curve(result: Result) -> Dict[str, np.ndarray]:
 
 
 # -- calibration ------------------------------------------------------------
-
-
-@dataclasses.dataclass
-class Calibration:
-    """The outcome of :func:`calibrate`.
-
-    ``params`` are the best parameters by path; ``objective`` the mean of
-    the squared relative residuals there (``q`` over the target's largest
-    ``|q|``, and ``eps_v`` over its largest ``|eps_v|`` when the target has
-    it); ``curve`` a DataFrame of the target (``eps11``, ``q``, ``eps_v``)
-    with the fitted curve on the same strains (``q_fit``, ``eps_v_fit``);
-    ``runs`` the number of runs made, ``wall_time_s`` the wall time;
-    ``result`` the :class:`hbond.Result` of the best parameters;
-    ``success`` and ``message`` scipy's; ``method`` the method used.
-    """
-
-    params: Dict[str, float]
-    objective: float
-    curve: Any
-    runs: int
-    wall_time_s: float
-    result: Optional[Result]
-    success: bool
-    message: str
-    method: str
-
-
-def _target(target: Any) -> Dict[str, np.ndarray]:
-    def has(c: str) -> bool:
-        try:
-            return c in target
-        except TypeError:
-            return False
-
-    if not has("eps11") or not has("q"):
-        missing = [c for c in ("eps11", "q") if not has(c)]
-        raise HbondError(
-            f"target: no column `{missing[0]}`; give a DataFrame or dict with `eps11` (the axial strain "
-            "from the start of the shear stage) and `q` [Pa], and optionally `eps_v`")
-    out = {}
-    for c in ("eps11", "q", "eps_v"):
-        if not has(c):
-            continue
-        try:
-            a = np.asarray(target[c], dtype=np.float64)
-        except (TypeError, ValueError) as e:
-            raise HbondError(f"target: column `{c}` is not numbers: {e}") from None
-        if a.ndim != 1 or a.size < 2:
-            raise HbondError(f"target: column `{c}` must be a 1-D column of at least 2 numbers, has shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise HbondError(f"target: column `{c}` has a value that is not finite at row {int(np.flatnonzero(~np.isfinite(a))[0])}")
-        out[c] = a
-    n = out["eps11"].size
-    for c, a in out.items():
-        if a.size != n:
-            raise HbondError(f"target: column `{c}` has {a.size} rows, `eps11` has {n}")
-    return out
-
-
-def _bounds(scene: Any, params: Any) -> Tuple[List[str], np.ndarray, np.ndarray]:
-    if not isinstance(params, Mapping) or not params:
-        raise HbondError(
-            "params: give a dict of dotted scene paths to (low, high) bounds, "
-            "e.g. {'fabric.opening_angle_deg': (40, 55)}")
-    keys, lo, hi = [], [], []
-    for k, b in params.items():
-        if not isinstance(k, str):
-            raise HbondError(f"params: the key {k!r} is not a dotted scene path")
-        try:
-            low, high = (float(x) for x in b)
-        except (TypeError, ValueError):
-            raise HbondError(f"`{k}`: the bounds {b!r} are not two numbers (low, high)") from None
-        if not (math.isfinite(low) and math.isfinite(high)):
-            raise HbondError(f"`{k}`: the bounds ({low}, {high}) must be finite")
-        if not low < high:
-            raise HbondError(f"`{k}`: the bounds ({low}, {high}) are invalid: low must be below high")
-        # Both bounds must make a valid scene: this names an unknown path.
-        _hbond._sweep_plan(scene, [([k], [[low], [high]])])
-        keys.append(k)
-        lo.append(low)
-        hi.append(high)
-    return keys, np.array(lo), np.array(hi)
-
-
-class _Objective:
-    """Runs parameter vectors (in parallel) and measures their residuals, with a cache."""
-
-    def __init__(self, scene: Scene, keys: List[str], target: Dict[str, np.ndarray],
-                 runner: _Runner, lo: np.ndarray, hi: np.ndarray) -> None:
-        self.scene, self.keys, self.target, self.runner = scene, keys, target, runner
-        self.lo, self.span = lo, hi - lo
-        self.q_scale = max(float(np.max(np.abs(target["q"]))), 1e-300)
-        self.ev_scale = max(float(np.max(np.abs(target["eps_v"]))), 1e-300) if "eps_v" in target else 1.0
-        self.cache: Dict[bytes, Tuple[np.ndarray, Optional[Result]]] = {}
-
-    def params(self, u: np.ndarray) -> np.ndarray:
-        return self.lo + np.clip(u, 0.0, 1.0) * self.span
-
-    def residuals(self, result: Optional[Result]) -> np.ndarray:
-        t = self.target
-        m = t["eps11"].size * (2 if "eps_v" in t else 1)
-        if result is None:
-            return np.full(m, 10.0)
-        c = stage_curve(result)
-        if c["eps11"].size < 2:
-            return np.full(m, 10.0)
-        r = [(np.interp(t["eps11"], c["eps11"], c["q"]) - t["q"]) / self.q_scale]
-        if "eps_v" in t:
-            r.append((np.interp(t["eps11"], c["eps11"], c["eps_v"]) - t["eps_v"]) / self.ev_scale)
-        return np.concatenate(r)
-
-    def many(self, us: Sequence[np.ndarray]) -> List[np.ndarray]:
-        """The residuals of every unit-scaled vector of ``us``, the new ones run in parallel."""
-        ps = [self.params(np.asarray(u, dtype=np.float64)) for u in us]
-        todo: Dict[bytes, np.ndarray] = {}
-        for p in ps:
-            if p.tobytes() not in self.cache:
-                todo.setdefault(p.tobytes(), p)
-        if todo:
-            planned = []
-            for p in todo.values():
-                _, plan = _hbond._sweep_plan(self.scene, [(self.keys, [[float(x) for x in p]])])
-                planned.extend(plan)
-            outcomes = self.runner.run(planned, keep=True)
-            for k, (_, result) in zip(todo, outcomes):
-                self.cache[k] = (self.residuals(result), result)
-        return [self.cache[p.tobytes()][0] for p in ps]
-
-    def one(self, u: np.ndarray) -> np.ndarray:
-        return self.many([u])[0]
-
-
-def calibrate(scene: Any, target: Any, params: Mapping[str, Tuple[float, float]], client: Any = None,
-              method: str = "least_squares", x0: Optional[Mapping[str, float]] = None, seed: int = 0,
-              options: Optional[Mapping[str, Any]] = None) -> Calibration:
-    """Fit parameters of ``scene`` to a measured curve with scipy.
-
-    ``target`` is a DataFrame or dict with columns ``eps11`` (the axial
-    strain from the start of the shear stage: the history's
-    ``eps11_stage``) and ``q`` [Pa], and optionally ``eps_v`` (the
-    volumetric strain from the start of that stage); the model's curve is
-    that of the scene's last stage, interpolated at the target's strains.
-    ``params`` maps dotted scene paths to ``(low, high)`` bounds, e.g.
-    ``{"fabric.opening_angle_deg": (40, 55), "material.bond.strength.shear":
-    (3e5, 1e6)}``.
-
-    ``method="least_squares"`` (``scipy.optimize.least_squares``, trust
-    region within the bounds, from ``x0`` or the middle of the bounds) runs
-    the columns of each finite-difference Jacobian as parallel tasks;
-    ``method="differential_evolution"`` (seeded by ``seed``) runs each
-    generation's population in parallel, then polishes its best with
-    least squares. Runs go on local threads, or as tasks of ``client`` (a
-    ``dask.distributed.Client``). ``options`` go to the scipy function.
-
-    Returns a :class:`Calibration`: the best parameters, the objective, the
-    fitted curve, the number of runs and the wall time. Bad input (an
-    unknown path, bounds with ``low >= high``, a target without ``eps11``)
-    raises :class:`hbond.HbondError` naming it.
-    """
-    pd = _need("pandas", "calibrate")
-    opt = _need("scipy.optimize", "calibrate")
-    t0 = time.perf_counter()
-    if method not in _METHODS:
-        raise HbondError(f"method: `{method}` is not one of {', '.join(_METHODS)}")
-    base = scene if isinstance(scene, Scene) else Scene(scene)
-    tgt = _target(target)
-    keys, lo, hi = _bounds(base, params)
-    n = len(keys)
-    u0 = np.full(n, 0.5)
-    if x0 is not None:
-        for k in x0:
-            if k not in keys:
-                raise HbondError(f"x0: `{k}` is not one of the params ({', '.join(keys)})")
-        u0 = np.array([(float(x0.get(k, (lo[i] + hi[i]) / 2)) - lo[i]) / (hi[i] - lo[i])
-                       for i, k in enumerate(keys)])
-        if np.any((u0 < 0) | (u0 > 1)):
-            raise HbondError("x0: a starting value lies outside its bounds")
-    options = dict(options or {})
-    with _Runner(client) as runner:
-        obj = _Objective(base, keys, tgt, runner, lo, hi)
-        step = float(options.pop("diff_step", 1e-6))
-
-        def jac(u: np.ndarray) -> np.ndarray:
-            # Forward differences, away from the upper bound; the columns are parallel runs.
-            hs = np.where(u + step <= 1.0, step, -step)
-            cols = [u + hs[i] * np.eye(n)[i] for i in range(n)]
-            r0, *rs = obj.many([u, *cols])
-            return np.stack([(r - r0) / hs[i] for i, r in enumerate(rs)], axis=1)
-
-        def polish(start: np.ndarray) -> Any:
-            kw = {"xtol": 1e-10, "ftol": 1e-12, "gtol": 1e-12, "max_nfev": 200, "x_scale": 1.0}
-            kw.update(options if method == "least_squares" else {})
-            return opt.least_squares(obj.one, start, jac=jac, bounds=(0.0, 1.0), method="trf", **kw)
-
-        if method == "least_squares":
-            res = polish(u0)
-            best, success, message = res.x, bool(res.success), str(res.message)
-        else:
-            def population(us: np.ndarray) -> np.ndarray:
-                rs = obj.many(list(np.asarray(us).T))
-                return np.array([float(np.mean(r ** 2)) for r in rs])
-
-            kw = {"popsize": 10, "maxiter": 60, "tol": 1e-8, "seed": seed}
-            kw.update(options)
-            de = opt.differential_evolution(population, [(0.0, 1.0)] * n, vectorized=True,
-                                            updating="deferred", polish=False, **kw)
-            res = polish(de.x)
-            best = res.x if np.mean(obj.one(res.x) ** 2) <= de.fun else de.x
-            success, message = bool(de.success), f"{de.message}; polished: {res.message}"
-        r_best = obj.one(best)
-        result = obj.cache[obj.params(best).tobytes()][1]
-        runs = runner.runs
-    p = obj.params(best)
-    curve: Dict[str, np.ndarray] = {c: tgt[c] for c in ("eps11", "q", "eps_v") if c in tgt}
-    fit = stage_curve(result) if result is not None else None
-    if fit is not None and fit["eps11"].size >= 2:
-        curve["q_fit"] = np.interp(tgt["eps11"], fit["eps11"], fit["q"])
-        if "eps_v" in tgt:
-            curve["eps_v_fit"] = np.interp(tgt["eps11"], fit["eps11"], fit["eps_v"])
-    return Calibration(
-        params={k: float(v) for k, v in zip(keys, p)},
-        objective=float(np.mean(r_best ** 2)),
-        curve=pd.DataFrame(curve),
-        runs=runs,
-        wall_time_s=time.perf_counter() - t0,
-        result=result,
-        success=success,
-        message=message,
-        method=method,
-    )
+# In hbond/_calibrate.py (one test or several jointly, DEM targets), which
+# uses this module's runner; imported at the end of this module.
 
 
 # -- ensembles ------------------------------------------------------------------
@@ -596,8 +368,8 @@ class Ensemble:
     wall_time_s: float
 
 
-# Public as hbond.Calibration and hbond.Ensemble (and pickled by those names).
-Calibration.__module__ = Ensemble.__module__ = "hbond"
+# Public as hbond.Ensemble (and pickled by that name).
+Ensemble.__module__ = "hbond"
 
 
 def ensemble(scene: Any, seeds: Sequence[Any], client: Any = None, key: str = "material.bond.seed",
@@ -643,3 +415,7 @@ def ensemble(scene: Any, seeds: Sequence[Any], client: Any = None, key: str = "m
         completed=len(done),
         wall_time_s=time.perf_counter() - t0,
     )
+
+
+# After the runner is defined: hbond._calibrate imports it from here.
+from hbond._calibrate import Calibration, calibrate, dem_target  # noqa: E402
