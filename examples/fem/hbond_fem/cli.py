@@ -189,8 +189,6 @@ def _run(a: argparse.Namespace, imperfection, client: Optional[Any]) -> int:
             f"{spec.asm.ndofs} unknowns ({spec.specimen.ndofs} displacements)",
             flush=True,
         )
-        if spec.internal_length < h:
-            print(f"note: the internal length is below the element size ({h:g} m): the mesh does not resolve it", flush=True)
     try:
         rows = spec.run(a.strain, a.steps, out=a.out, figure_steps=figs)
     except KeyboardInterrupt:

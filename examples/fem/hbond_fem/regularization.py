@@ -1,0 +1,158 @@
+"""The mesh-objectivity study of the regularization (docs/fem.md,
+"Regularization"), from the outputs of examples/fem/biaxial.py.
+
+    python examples/fem/regularization.py OUT DIR:LABEL:NX:NY[:SKEW:JITTER] ... [--step 60] [--after 0.0085]
+
+For each run directory: the band of shear strain since the peak at
+``--step`` (its saved fields), fitted by one line (:func:`hbond_fem.post.fit_band`),
+its width from the profile of the strain across that line
+(:func:`band_width`), and the load–displacement curve; printed as a
+Markdown table with every run's largest relative difference from the
+first run's curve after its peak, and from the axial strain ``--after``
+on (past the drop, where a shift of the drop in strain does not count). Draws ``OUT/shear_since_peak.png`` (the fields
+side by side, on one colour scale) and ``OUT/axial_stress.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+
+from .loading import Biaxial
+from .post import fit_band, read_response
+
+
+def band_width(x: np.ndarray, y: np.ndarray, g: np.ndarray, fit: Dict[str, float], centre: np.ndarray, core: float = 0.5, bin_size: float = 0.02) -> float:
+    """The full width at half maximum [m] of the shear strain ``g`` across
+    the band line ``fit`` (its inclination, through ``centre``): the Gauss
+    points whose projection along the line lies in its central ``core``
+    fraction (the ends and crossings left out) are binned by their distance
+    to the line (``bin_size`` [m]); the profile is the mean of each bin, its
+    baseline the median of ``g``. ``nan`` when the profile does not fall
+    below half its height on both sides."""
+    t = np.radians(fit["inclination_deg"])
+    # fit_band gives |angle|: orient the line along the principal axis of the points.
+    sel = g >= 0.5 * g.max()
+    c = np.cov(np.vstack([x[sel], y[sel]]), aweights=g[sel])
+    if c[0, 1] < 0.0:
+        t = -t
+    along = (x - centre[0]) * np.cos(t) + (y - centre[1]) * np.sin(t)
+    across = -(x - centre[0]) * np.sin(t) + (y - centre[1]) * np.cos(t)
+    lo, hi = np.quantile(along[sel], [0.5 - core / 2, 0.5 + core / 2])
+    keep = (along >= lo) & (along <= hi)
+    d, v = across[keep], g[keep]
+    edges = np.arange(d.min(), d.max() + bin_size, bin_size)
+    idx = np.digitize(d, edges)
+    prof = np.array([v[idx == i].mean() if np.any(idx == i) else np.nan for i in range(1, len(edges))])
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    ok = np.isfinite(prof)
+    prof, mid = prof[ok], mid[ok]
+    base = float(np.median(g))
+    k = int(np.argmax(prof))
+    half = base + 0.5 * (prof[k] - base)
+    below = prof < half
+    left = np.nonzero(below[:k])[0]
+    right = np.nonzero(below[k:])[0]
+    if not len(left) or not len(right):
+        return float("nan")
+    i, j = left[-1], k + right[0]
+    # Linear interpolation of the two crossings.
+    xl = mid[i] + (half - prof[i]) * (mid[i + 1] - mid[i]) / (prof[i + 1] - prof[i])
+    xr = mid[j - 1] + (half - prof[j - 1]) * (mid[j] - mid[j - 1]) / (prof[j] - prof[j - 1])
+    return float(xr - xl)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("out", type=pathlib.Path)
+    ap.add_argument("runs", nargs="+", help="DIR:LABEL:NX:NY[:SKEW:JITTER]")
+    ap.add_argument("--step", type=int, default=60)
+    ap.add_argument(
+        "--after", type=float, default=0.0085, help="axial strain from which the curves are compared past the drop (default 0.85 %%)"
+    )
+    a = ap.parse_args(argv)
+    a.out.mkdir(parents=True, exist_ok=True)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import PolyCollection
+
+    runs = []
+    for run in a.runs:
+        parts = run.split(":")
+        d, label, nx, ny = pathlib.Path(parts[0]), parts[1], int(parts[2]), int(parts[3])
+        skew, jitter = (float(parts[4]), float(parts[5])) if len(parts) > 4 else (0.0, 0.0)
+        spec = Biaxial(nx=nx, ny=ny, directions=6, consolidation_steps=1, mesh_skew=skew, mesh_jitter=jitter)
+        f = np.load(d / f"fields_step{a.step:04d}.npz")
+        g = f["gamma"] - f["gamma_at_peak"]
+        x, y = f["x"], f["y"]
+        fit = fit_band(x, y, g, spec.width / nx)
+        sel = g >= 0.5 * g.max()
+        centre = np.array([np.average(x[sel], weights=g[sel]), np.average(y[sel], weights=g[sel])])
+        width = band_width(x, y, g, fit, centre)
+        r = read_response(d / "response.csv")
+        spec.u = f["u"]
+        runs.append(dict(label=label, spec=spec, g=g, fit=fit, width=width, r=r))
+    ref = runs[0]["r"]
+    peak = int(np.argmax(ref["axial_stress"]))
+    print(
+        "| run | inclination | aspect | largest / median | width (FWHM) | peak | largest difference from the first run: "
+        f"after the peak / from {100 * a.after:g} % |"
+    )
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for run in runs:
+        r, b = run["r"], run["fit"]
+        n = min(len(r["axial_stress"]), len(ref["axial_stress"]))
+        after = slice(peak + 1, n)
+        diff = np.abs(r["axial_stress"][after] - ref["axial_stress"][after]) / ref["axial_stress"][after]
+        late = ref["axial_strain"][peak + 1 : n] >= a.after - 1e-12
+        print(
+            f"| {run['label']} | {b['inclination_deg']:.1f}° | {b['aspect']:.1f} | {b['max_over_median']:.1f} | "
+            f"{run['width']:.3f} m | {r['axial_stress'].max() / 1e3:.1f} kPa at {100 * r['axial_strain'][int(np.argmax(r['axial_stress']))]:.2f} % | "
+            f"{100 * diff.max():.1f} % / {100 * diff[late].max():.1f} % |"
+        )
+    vmax = max(float(np.max(run["spec"].element_values(run["g"]))) for run in runs)
+    fig, axes = plt.subplots(1, len(runs), figsize=(2.3 * len(runs) + 0.8, 4.6), dpi=110, squeeze=False)
+    for ax, run in zip(axes[0], runs):
+        spec = run["spec"]
+        p = spec.mesh.p + spec.u[spec.basis.nodal_dofs]
+        polys = p[:, spec.mesh.t].transpose(2, 1, 0)
+        pc = PolyCollection(polys, array=spec.element_values(run["g"]), cmap="viridis", edgecolors="face", linewidths=0.2)
+        pc.set_clim(0.0, vmax)
+        ax.add_collection(pc)
+        ax.set_xlim(p[0].min() - 0.02, p[0].max() + 0.02)
+        ax.set_ylim(p[1].min() - 0.02, p[1].max() + 0.02)
+        ax.set_aspect("equal")
+        b = run["fit"]
+        ax.set_title(f"{run['label']}\n{b['inclination_deg']:.1f}°, FWHM {run['width']:.2f} m", fontsize=8, loc="left")
+        ax.tick_params(labelsize=7)
+        if ax is not axes[0][0]:
+            ax.set_yticklabels([])
+    fig.colorbar(pc, ax=list(axes[0]), shrink=0.8, label=f"shear strain since the peak, step {a.step}")
+    fig.savefig(a.out / "shear_since_peak.png", bbox_inches="tight")
+    plt.close(fig)
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(9.0, 4.0), dpi=110)
+    for run in runs:
+        r = run["r"]
+        for axis in (ax, zoom):
+            axis.plot(100 * r["axial_strain"], r["axial_stress"] / 1e3, "-", lw=1.2, label=run["label"])
+    late = ref["axial_strain"] >= a.after - 1e-12
+    level = ref["axial_stress"][late].mean() / 1e3
+    zoom.set_xlim(100 * a.after - 0.05, 100 * ref["axial_strain"][-1] + 0.02)
+    zoom.set_ylim(0.9 * level, 1.1 * level)
+    zoom.axhspan(0.98 * level, 1.02 * level, color="0.85", zorder=0, label=f"± 2 % of the first run's mean from {100 * a.after:g} %")
+    zoom.set_title(f"from {100 * a.after:g} % axial strain", fontsize=9, loc="left")
+    for axis in (ax, zoom):
+        axis.set_xlabel("axial strain [%]")
+        axis.grid(alpha=0.3)
+    ax.set_ylabel("mean axial stress on the top platen [kPa]")
+    ax.legend(fontsize=7)
+    zoom.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(a.out / "axial_stress.png")
+    plt.close(fig)
+    return 0
