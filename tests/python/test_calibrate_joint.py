@@ -176,3 +176,15 @@ def test_the_joint_fit_runs_on_a_dask_client_with_the_same_result():
         remote = hbond.calibrate(tests, params=params, client=client)
     assert remote.params == local.params and remote.objective == local.objective
     assert remote.runs == local.runs
+
+
+def test_an_isochoric_target_is_not_fitted_over_its_rounding():
+    # lambda = -1: eps_v is 0 to rounding in the target and in every run.
+    s = at_pressure(1e5)
+    s["stages"][1] = {"name": "shear", "type": "proportional", "lambda": -1.0, "axial_strain": 0.02, "steps": 100}
+    t = hidden(s)
+    assert np.max(np.abs(t["eps_v"])) < 1e-9
+    params = {"fabric.opening_angle_deg": (42.0, 52.0)}
+    cal = hbond.calibrate([(s, t)], params=params, x0={"fabric.opening_angle_deg": 45.0})
+    assert abs(cal.params["fabric.opening_angle_deg"] - 47.0) < 1e-3
+    assert cal.errors[0]["eps_v_rms"] < 1e-4, cal.errors

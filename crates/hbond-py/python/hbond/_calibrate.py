@@ -28,6 +28,10 @@ from hbond._hbond import HbondError, Result, Scene  # type: ignore[import-not-fo
 #: The curves a target may give, and the names a weight may take.
 _COLUMNS = ("q", "eps_v", "failure")
 
+#: The least scale of the eps_v residuals: a target whose eps_v stays below it
+#: (an isochoric path) is fitted in absolute terms, not over its rounding.
+_EPS_V_FLOOR = 1e-4
+
 
 @dataclasses.dataclass
 class Calibration:
@@ -230,7 +234,8 @@ class _Objective:
         for t, w in zip(targets, weights):
             s = {"q": max(float(np.max(np.abs(t["q"]))), 1e-300)}
             if "eps_v" in t:
-                s["eps_v"] = max(float(np.max(np.abs(t["eps_v"]))), 1e-300)
+                # At least 1e-4: an isochoric test (eps_v = 0 to rounding) is not a curve of noise.
+                s["eps_v"] = max(float(np.max(np.abs(t["eps_v"]))), _EPS_V_FLOOR)
             if "failure" in t:
                 s["failure"] = 1.0
             self.scales.append(s)
@@ -328,7 +333,8 @@ def calibrate(tests: Any, target: Any = None, params: Optional[Mapping[str, Tupl
 
     The objective is a weighted mean of squared relative residuals: ``q``
     over the target's largest ``|q|``, ``eps_v`` over its largest
-    ``|eps_v|``, ``failure`` as it is; each test and curve counts by its
+    ``|eps_v|`` (or 1e-4 if that is smaller: an isochoric path),
+    ``failure`` as it is; each test and curve counts by its
     weight whatever its number of rows. ``weights`` is None (every curve
     given weighs 1), a dict ``{"q": 1, "eps_v": 0.5, "failure": 0}`` for
     every test, or a list of such dicts, one per test.
