@@ -66,6 +66,7 @@ def band_width(x: np.ndarray, y: np.ndarray, g: np.ndarray, fit: Dict[str, float
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The command line of ``examples/fem/regularization.py`` (this module's docstring)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("out", type=pathlib.Path)
     ap.add_argument("runs", nargs="+", help="DIR:LABEL:NX:NY[:SKEW:JITTER]")
