@@ -162,3 +162,31 @@ def test_the_library_refuses_a_bad_internal_length_by_name():
             fem.Biaxial(nx=2, ny=4, directions=6, consolidation_steps=2, internal_length=value)
     with pytest.raises(ValueError, match="folds"):
         fem.Specimen(10, 20, skew=0.5)
+
+
+def test_the_band_width_is_the_full_width_at_half_maximum_across_the_band():
+    # A synthetic band: a Gaussian profile of standard deviation 0.08 m
+    # across a line at 50° through the centre of the specimen, on the Gauss
+    # points of a 40×80 mesh; its full width at half maximum is 2.355 × 0.08 m.
+    from hbond_fem.post import fit_band
+    from hbond_fem.regularization import band_width
+
+    spec = fem.Specimen(40, 80)
+    x, y = spec.xq[0].ravel(), spec.xq[1].ravel()
+    t = np.radians(50.0)
+    across = -(x - 0.5) * np.sin(t) + (y - 1.0) * np.cos(t)
+    sigma = 0.08
+    g = 1e-3 + np.exp(-0.5 * (across / sigma) ** 2)
+    fit = fit_band(x, y, g, spec.width / spec.nx)
+    assert abs(fit["inclination_deg"] - 50.0) < 1.0, fit
+    sel = g >= 0.5 * g.max()
+    centre = np.array([np.average(x[sel], weights=g[sel]), np.average(y[sel], weights=g[sel])])
+    w = band_width(x, y, g, fit, centre)
+    expected = 2.0 * math.sqrt(2.0 * math.log(2.0)) * sigma
+    assert abs(w - expected) <= 0.05 * expected, (w, expected)
+    # The conjugate orientation (falling to the right) too.
+    across = -(x - 0.5) * np.sin(-t) + (y - 1.0) * np.cos(-t)
+    g = 1e-3 + np.exp(-0.5 * (across / sigma) ** 2)
+    fit = fit_band(x, y, g, spec.width / spec.nx)
+    w = band_width(x, y, g, fit, centre)
+    assert abs(w - expected) <= 0.05 * expected, (w, expected)
