@@ -266,7 +266,7 @@ def peak_figure(path: pathlib.Path, rows: Dict[str, Dict[str, Dict[str, float]]]
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    fig, ax = plt.subplots(figsize=(9.6, 4.6))
     ps = [p * STRESS / 1e3 for p in PRESSURES]
     bi = [f"biaxial-p{p:g}" for p in PRESSURES]
     un = UNBONDED
@@ -280,7 +280,7 @@ def peak_figure(path: pathlib.Path, rows: Dict[str, Dict[str, Dict[str, float]]]
     ax.set_xlabel("confining pressure [kPa]")
     ax.set_ylabel("peak q [kPa]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
