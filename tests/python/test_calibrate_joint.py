@@ -127,6 +127,11 @@ def test_bad_joint_input_is_an_hbond_error_naming_it():
         hbond.calibrate([(s, t), (s, t, t)], params=b)
     with pytest.raises(hbond.HbondError, match=r"tests\[0\]: has 1 items"):
         hbond.calibrate([(s,)], params=b)
+    with pytest.raises(hbond.HbondError, match=r"tests: a list of 2 scenes and a list of 1 targets; give one list of "
+                                               r"\(scene, target\) pairs.*: the lists differ in length"):
+        hbond.calibrate([s, s], [t], b)
+    with pytest.raises(hbond.HbondError, match=r"tests: a list of 2 scenes and a list of 2 targets"):
+        hbond.calibrate([s, s], [t, t], b)
     with pytest.raises(hbond.HbondError, match=r"target: give the targets inside `tests`"):
         hbond.calibrate([(s, t)], t, b)
     with pytest.raises(hbond.HbondError, match=r"weights: 1 dicts of weights for 2 tests"):

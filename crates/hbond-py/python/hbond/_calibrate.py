@@ -294,6 +294,12 @@ def _tests(first: Any, target: Any, params: Any) -> Tuple[List[Tuple[Any, Any]],
     """The list of (scene, target) pairs, the params, and whether the joint form was used."""
     joint = isinstance(first, (list, tuple)) and not isinstance(first, (str, bytes)) and (
         not first or all(isinstance(t, (list, tuple)) for t in first))
+    if not joint and isinstance(first, (list, tuple)) and isinstance(target, (list, tuple)):
+        # Two lists, of scenes and of targets.
+        raise HbondError(
+            f"tests: a list of {len(first)} scenes and a list of {len(target)} targets; give one list of "
+            "(scene, target) pairs, e.g. list(zip(scenes, targets))"
+            + ("" if len(first) == len(target) else ": the lists differ in length"))
     if not joint:
         return [(first, target)], params, False
     if target is not None:
