@@ -38,12 +38,14 @@
 //! work ([`second_order_work`]); [`probe`] probes the response of a state
 //! in every direction.
 
+pub mod constraint;
 pub mod probe;
 
 use crate::error::{HbondError, Result};
 use crate::model::{Matrix3, Model};
-use crate::params::{Constraint, Rhs, Stage};
+use crate::params::Stage;
 use crate::record::{FailureEvent, StepRecord};
+pub use constraint::{Constraint, Rhs};
 
 /// Receives the results as they are computed.
 pub trait Observer {

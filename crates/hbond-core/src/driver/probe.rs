@@ -57,9 +57,9 @@
 //! stress of the incremental response ([`Probe::incremental`]).
 
 use super::{second_order_work, solve_block, Driver, System};
+use crate::driver::Constraint;
 use crate::error::{HbondError, Result};
 use crate::model::Model;
-use crate::params::Constraint;
 use serde::{Deserialize, Serialize};
 
 /// The most directions of one probe.
