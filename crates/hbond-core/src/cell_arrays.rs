@@ -14,9 +14,9 @@
 //! by eq. (40), and its tangent goes through the length derivatives of
 //! eq. (59).
 
-use crate::cell::{lanes, Cell, Failures, Limits, NO_FAILURES};
 use crate::contact::{ContactLaw, ContactState, FailureMode};
 use crate::fabric::Orientations;
+use crate::kernel::{lanes, Cell, Failures, Limits, NO_FAILURES};
 use crate::num::{Dual, Lanes};
 use crate::params::Kinematics;
 use serde::{Deserialize, Serialize};
@@ -385,7 +385,7 @@ fn advance_range_any(
         lengths[j] = (l1, l2, dl[j].0, dl[j].1);
     }
     // The cells whose increment meets no event, a few at a time
-    // (crate::cell::lanes); the others one by one below.
+    // (crate::kernel::lanes); the others one by one below.
     let mut laned = [false; CHUNK];
     let mut dsigma = [[[0.0; 2]; 2]; CHUNK];
     if lanes::applies(law) {

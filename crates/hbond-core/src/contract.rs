@@ -5,8 +5,8 @@
 //! MFront's generic interface (MGIS): integrate from the committed state
 //! `s0` into a trial state `s1`, then commit (`s0 ← s1`) or revert.
 //!
-//! Both implementations run the one cell kernel of [`crate::cell`] through
-//! the one loop over cells of [`crate::cells`], and refuse the same
+//! Both implementations run the one cell kernel of [`crate::kernel`] through
+//! the one loop over cells of [`crate::cell_arrays`], and refuse the same
 //! increments with the same [`PointFailure`]: a non-finite increment, one
 //! beyond the small-strain kinematics (docs/theory.md §9.3), one that would
 //! invert the point (eq. (57)), and a non-finite stress. Neither returns a

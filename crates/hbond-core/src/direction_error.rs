@@ -30,7 +30,7 @@
 //! [`replica_stress`] gives the stress of each replica set alone, from
 //! which a standard error over the replicas follows.
 
-use crate::cells::CellArrays;
+use crate::cell_arrays::CellArrays;
 use crate::contact::ContactLaw;
 use crate::fabric::Orientations;
 

@@ -23,7 +23,7 @@
 //!
 //! The normal CDF and its inverse are statrs' `erfc` and `erfc_inv`.
 
-use crate::cell::Limits;
+use crate::kernel::Limits;
 use crate::params::{Bond, Correlation, Distribution};
 
 /// The splitmix64 finalizer: a bijection of `u64` with full avalanche.

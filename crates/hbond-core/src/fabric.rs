@@ -41,7 +41,7 @@ pub struct Orientations {
     pub mirrored: bool,
     /// The even and odd halves of the weights, for the error estimate
     /// (docs/theory.md §11).
-    pub halves: crate::estimate::Halves,
+    pub halves: crate::direction_error::Halves,
 }
 
 impl Orientations {
@@ -109,9 +109,9 @@ impl Orientations {
             weight,
             full_weight,
             mirrored,
-            halves: crate::estimate::Halves::default(),
+            halves: crate::direction_error::Halves::default(),
         };
-        o.halves = crate::estimate::Halves::new(&o);
+        o.halves = crate::direction_error::Halves::new(&o);
         o
     }
 

@@ -14,10 +14,12 @@
 //!   option and its default, §10);
 //! - [`contact`]: contact states, failure modes and the contact law
 //!   (§3–4, eqs. (11)–(21));
-//! - [`cell`]: one cell, its 3×3 system and event stepping (§2, §5–6, §9.1,
-//!   eqs. (4)–(9), (22)–(35), (39), (49));
-//! - [`cells`]: structure-of-arrays storage and the parallel update (§2.2,
-//!   §7.3, §9.7, §10.13, eqs. (6)–(8), (40), (59));
+//! - [`kernel`]: the one-cell kernel: a cell's state, its 3×3 system,
+//!   its bond limits and event stepping (§2, §5–6, §9.1, eqs. (4)–(9),
+//!   (22)–(35), (39), (49));
+//! - `cell_arrays` (private; [`CellArrays`]): the structure-of-arrays store
+//!   of the cells and their chunked, parallel update (§2.2, §7.3, §9.7,
+//!   §10.13, eqs. (6)–(8), (40), (59));
 //! - [`fabric`]: orientations, weights and volumes (§7.1–7.2, §8,
 //!   eqs. (36)–(38), (45)–(48));
 //! - [`model`]: the material point, homogenization and the macro tangent
@@ -27,8 +29,11 @@
 //!   eqs. (2), (10), (43));
 //! - [`points`]: batched material points for a finite-element code, with
 //!   the consistent tangent (§9.7, eqs. (7)–(8), (49), (58)–(59));
-//! - [`scatter`]: strength scatter, partial cementation and replicas
-//!   (§13, eqs. (67)–(72));
+//! - [`draws`]: the per-cell draws of the bond strengths, partial
+//!   cementation and replicas (§13, eqs. (67)–(72));
+//! - [`direction_error`]: the estimate of the error of the orientation
+//!   integral, by its two interleaved halves (§7.6, eqs. (62)–(64));
+//! - [`contract`]: the MGIS contract that [`Model`] and [`Points`] share;
 //! - [`snapshot`]: [`Model`] and [`Points`] to bytes and back.
 //!
 //! The crate has no I/O: results reach the caller through an
@@ -54,23 +59,32 @@
 
 #![warn(missing_docs)]
 
-pub mod cell;
-mod cells;
+mod cell_arrays;
 pub mod contact;
 pub mod contract;
+pub mod direction_error;
+pub mod draws;
 pub mod driver;
 pub mod error;
-pub mod estimate;
 pub mod fabric;
+pub mod kernel;
 pub mod model;
 mod num;
 pub mod params;
 pub mod points;
 pub mod record;
-pub mod scatter;
 pub mod snapshot;
 
-pub use cells::CellArrays;
+// The former names of `kernel`, `draws` and `direction_error`, kept so that
+// code written against them still compiles.
+#[doc(hidden)]
+pub use direction_error as estimate;
+#[doc(hidden)]
+pub use draws as scatter;
+#[doc(hidden)]
+pub use kernel as cell;
+
+pub use cell_arrays::CellArrays;
 pub use contact::{ContactState, FailureMode, Slip};
 pub use contract::Integrator;
 pub use error::{HbondError, Result};

@@ -23,14 +23,14 @@
 //! exists (a missing bond's contact starts Broken). Without them the law's
 //! strengths serve every cell, and nothing per cell is stored.
 
-use crate::cell::{Cell, Limits};
-use crate::cells::{self, CellArrays, Sums};
+use crate::cell_arrays::{self, CellArrays, Sums};
 use crate::contact::{ContactLaw, ContactState};
+use crate::draws::Draws;
 use crate::error::{HbondError, Result};
 use crate::fabric::{cell_volume, Orientations};
+use crate::kernel::{Cell, Limits};
 use crate::params::{Fabric, Material, Numerics, Stage, Symmetry};
 use crate::record::{CellView, FailureEvent, StepRecord};
-use crate::scatter::Draws;
 use std::sync::Arc;
 
 /// A 3×3 matrix over the components 11, 22, 12.
@@ -169,7 +169,7 @@ impl Model {
         #[cfg(feature = "parallel")]
         let pool = match numerics.threads {
             0 | 1 => None,
-            _ if orient.len() < cells::PARALLEL_THRESHOLD => None,
+            _ if orient.len() < cell_arrays::PARALLEL_THRESHOLD => None,
             n => Some(Arc::new(
                 rayon::ThreadPoolBuilder::new()
                     .num_threads(n)
@@ -179,7 +179,7 @@ impl Model {
         };
         // Below the work threshold the cells are advanced on the calling
         // thread: no pool, no fork-join.
-        let parallel = numerics.threads != 1 && orient.len() >= cells::PARALLEL_THRESHOLD;
+        let parallel = numerics.threads != 1 && orient.len() >= cell_arrays::PARALLEL_THRESHOLD;
         let mut m = Model {
             trial: state.clone(),
             state,
@@ -206,7 +206,7 @@ impl Model {
             label: (0, 0),
             cell_updates: 0,
         };
-        let sums = cells::evaluate(&m.law, &m.orient, &m.state, false, false);
+        let sums = cell_arrays::evaluate(&m.law, &m.orient, &m.state, false, false);
         m.stress = m.stress_of(&sums, &m.strain);
         Ok(m)
     }
@@ -262,12 +262,12 @@ impl Model {
     /// Largest `|R|/max|F|` over the cells of the last evaluation (computed
     /// on demand: the hot path does not pay for it).
     pub fn trial_residual(&self) -> f64 {
-        cells::max_residual(&self.law, &self.trial)
+        cell_arrays::max_residual(&self.law, &self.trial)
     }
 
     /// Largest `|R|/max|F|` over the committed cells.
     pub fn residual(&self) -> f64 {
-        cells::max_residual(&self.law, &self.state)
+        cell_arrays::max_residual(&self.law, &self.state)
     }
     /// Number of cells whose bonds failed in the last evaluation.
     pub fn trial_failures(&self) -> usize {
@@ -343,7 +343,7 @@ impl Model {
         let kin = self.numerics.kinematics;
         let (orient, state, trial) = (&self.orient, &self.state, &mut self.trial);
         let limits = self.draws.as_deref().map(|d| d.limits.as_slice());
-        let u = cells::Update {
+        let u = cell_arrays::Update {
             law: &law,
             limits,
             factor: 1.0,
@@ -351,12 +351,12 @@ impl Model {
             orient,
             de,
             tangent: if tangent {
-                cells::Tangent::Trial
+                cell_arrays::Tangent::Trial
             } else {
-                cells::Tangent::None
+                cell_arrays::Tangent::None
             },
         };
-        let mut run = move || cells::update(&u, state, trial, parallel);
+        let mut run = move || cell_arrays::update(&u, state, trial, parallel);
         #[cfg(feature = "parallel")]
         let sums = match &self.pool {
             Some(pool) => pool.install(run),
@@ -408,7 +408,7 @@ impl Model {
     fn sum_cells(&self, trial: bool) -> Sums {
         let cells = if trial { &self.trial } else { &self.state };
         let parallel = self.parallel;
-        let run = || cells::evaluate(&self.law, &self.orient, cells, true, parallel);
+        let run = || cell_arrays::evaluate(&self.law, &self.orient, cells, true, parallel);
         #[cfg(feature = "parallel")]
         if let Some(pool) = &self.pool {
             return pool.install(run);
@@ -640,7 +640,7 @@ impl Model {
         if self.orient.replicas < 2 {
             return (0.0, 0.0);
         }
-        crate::estimate::replica_error(&self.replica_stress())
+        crate::direction_error::replica_error(&self.replica_stress())
     }
 
     /// The estimated discretization error `(e_q, e_p)` \[Pa\] of the
@@ -648,7 +648,7 @@ impl Model {
     /// even and odd halves of the orientation rule (docs/theory.md §11,
     /// eqs. (62)–(63)).
     pub fn stress_error(&self) -> (f64, f64) {
-        crate::estimate::stress_error(
+        crate::direction_error::stress_error(
             &self.law,
             &self.orient,
             &self.orient.halves,
@@ -679,9 +679,9 @@ impl Model {
 
     /// The stress `[σ11, σ22, σ12]` \[Pa\] of each replica set alone
     /// (docs/theory.md §13.3; one entry without replicas), for a standard
-    /// error over the replicas ([`crate::estimate::replica_stress`]).
+    /// error over the replicas ([`crate::direction_error::replica_stress`]).
     pub fn replica_stress(&self) -> Vec<[f64; 3]> {
-        crate::estimate::replica_stress(
+        crate::direction_error::replica_stress(
             &self.law,
             &self.orient,
             &self.state,

@@ -2,7 +2,7 @@
 //! for the state together with its derivatives with respect to a cell's two
 //! length increments (forward-mode differentiation).
 //!
-//! The kernel of [`crate::cell`] is written once, generic over [`Num`]: the
+//! The kernel of [`crate::kernel`] is written once, generic over [`Num`]: the
 //! `f64` instantiation advances a cell, the `Dual` instantiation advances it
 //! and differentiates the whole increment, events included, which gives the
 //! consistent tangent of docs/theory.md §9.7 (eq. (58)). The values of a
@@ -41,7 +41,7 @@ pub trait Arith:
     /// A constant.
     fn c(x: f64) -> Self;
     /// Turn `(sin α, cos α)` by a small `d` (`|d| < 1e-2`), as
-    /// [`crate::cell::Cell::turn_alpha`] does.
+    /// [`crate::kernel::Cell::turn_alpha`] does.
     fn turn(sa: Self, ca: Self, d: Self) -> (Self, Self);
 }
 
@@ -59,7 +59,7 @@ pub trait Num: Arith {
     fn sqrt(self) -> Self;
 }
 
-/// The Taylor series of [`crate::cell::Cell::turn_alpha`]: `(sin d, cos d)`
+/// The Taylor series of [`crate::kernel::Cell::turn_alpha`]: `(sin d, cos d)`
 /// to `d⁷` and `d⁸` (truncation below 1e-22 for `|d| < 1e-2`), nested in
 /// Horner's form with the reciprocals of the integers as constants:
 /// multiplications only, no division in the hot path.
@@ -308,7 +308,7 @@ pub const LANES: usize = 4;
 /// operation: every operation is the `f64` operation on each lane, so a lane
 /// computes exactly what [`f64`] computes for its cell (no fused
 /// multiply-add: Rust never contracts). The compiler maps the lanes onto the
-/// vector registers of the target (crate::cells's lane path).
+/// vector registers of the target (crate::cell_arrays's lane path).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lanes(pub [f64; LANES]);
 

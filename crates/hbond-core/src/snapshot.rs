@@ -41,7 +41,7 @@
 //! # Ok::<(), hbond_core::HbondError>(())
 //! ```
 
-use crate::cells::CellArrays;
+use crate::cell_arrays::CellArrays;
 use crate::error::HbondError;
 use crate::model::Matrix3;
 use crate::params::{

@@ -4,10 +4,10 @@
 //! the located failures on the elliptic envelope.
 
 use crate::util::*;
-use hbond_core::cell::{elliptic_crossing, elliptic_terms};
+use hbond_core::draws::{draw_bond, key_uniform};
 use hbond_core::driver::{self, Recorder};
+use hbond_core::kernel::{elliptic_crossing, elliptic_terms};
 use hbond_core::params::*;
-use hbond_core::scatter::{draw_bond, key_uniform};
 use hbond_core::{Model, Points};
 use proptest::prelude::*;
 

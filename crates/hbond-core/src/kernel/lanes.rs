@@ -110,8 +110,8 @@ const CLASSES: usize = 9;
 /// The class of collapsed cells.
 const COLLAPSED: usize = 8;
 
-/// The most cells one call advances: a chunk of [`crate::cells`].
-const MAX_CELLS: usize = crate::cells::CHUNK;
+/// The most cells one call advances: a chunk of [`crate::cell_arrays`].
+const MAX_CELLS: usize = crate::cell_arrays::CHUNK;
 
 /// Whether the lane path serves the law: the event scheme, with events
 /// located (`max_events ≥ 1`).
@@ -533,7 +533,7 @@ mod tests {
                 let (nn, tt) = g.sigma_v(law);
                 if done[j] {
                     hits += 1;
-                    assert_eq!(f, crate::cell::NO_FAILURES);
+                    assert_eq!(f, crate::kernel::NO_FAILURES);
                     assert_eq!(lanes[j], one, "cell {}", at + j);
                     assert_eq!(duals[j], one, "cell {} (tangent)", at + j);
                     let want = [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]];

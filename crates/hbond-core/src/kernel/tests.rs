@@ -245,7 +245,7 @@ fn located_failures_occur_at_the_strength() {
         let de = [2e-4, -1.2e-4, 0.0];
         for _ in 0..400 {
             let before = cell;
-            let (dl1, dl2) = crate::cells::length_increments(
+            let (dl1, dl2) = crate::cell_arrays::length_increments(
                 crate::params::Kinematics::Euler,
                 cell.l1(),
                 cell.l2(),

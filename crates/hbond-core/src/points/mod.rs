@@ -12,8 +12,8 @@
 //! each call advances the trial cells from the committed ones, exactly as
 //! [`crate::Model::evaluate`] does, and never accumulates.
 //!
-//! The points run the one cell kernel of [`crate::cell`] through the one
-//! loop over cells of [`crate::cells`], as [`crate::Model`] does, so they
+//! The points run the one cell kernel of [`crate::kernel`] through the one
+//! loop over cells of [`crate::cell_arrays`], as [`crate::Model`] does, so they
 //! take every option of the model: drawn strengths and partial bonding
 //! (docs/theory.md §13, each point scaling its drawn strengths by its
 //! strength factor), the elliptic envelope (§13.4) and replicas.
@@ -72,7 +72,7 @@
 //! With the `parallel` feature, the points are spread over rayon's threads
 //! (`numerics.threads`: 0 for all cores, 1 for the calling thread only, `n`
 //! for a pool of `n`); with fewer points than threads, the cells of each
-//! point are spread instead, in the fixed chunks of [`crate::cells`]. Each
+//! point are spread instead, in the fixed chunks of [`crate::cell_arrays`]. Each
 //! point's arithmetic is the same on any thread, so the results are bitwise
 //! identical for any thread count and with the feature off
 //! (docs/theory.md §10.13).
@@ -93,65 +93,24 @@
 //! # Ok::<(), hbond_core::HbondError>(())
 //! ```
 
-use crate::cell::Cell;
-use crate::cells::{self, CellArrays, Sums, Tangent, Update, CHUNK};
+use crate::cell_arrays::{self, CellArrays};
 use crate::contact::ContactLaw;
-use crate::error::{sci, HbondError, Result};
+use crate::draws::Draws;
+use crate::error::{HbondError, Result};
 use crate::fabric::{cell_volume, Orientations};
+use crate::kernel::Cell;
 use crate::model::{strain_admissible, Matrix3};
-use crate::params::{Fabric, Kinematics, Material, Numerics};
-use crate::scatter::Draws;
+use crate::params::{Fabric, Material, Numerics};
 use crate::Model;
 use std::sync::Arc;
-use thiserror::Error;
 
-/// Why a point could not be integrated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum FailureKind {
-    /// A component of the increment is NaN or infinite. Cutting the step
-    /// does not help: the caller's increment is wrong.
-    NonFiniteIncrement,
-    /// A component of the increment has a magnitude of 0.5 or more, beyond
-    /// the small-strain kinematics (docs/theory.md §9.3). Use a smaller step.
-    IncrementTooLarge,
-    /// The total strain would invert the point: `I − ε` would no longer be
-    /// positive definite (docs/theory.md eq. (57)). The step factor brings
-    /// the strain back inside.
-    Inverted,
-    /// The stress is not finite. Use a smaller step.
-    NonFiniteStress,
-    /// The caller gave a number of increments other than the number of
-    /// points; `point` is the first index without a match.
-    WrongLength,
-}
+mod failure;
+mod point;
 
-/// Which edge of each point's jump [`Points::locate_jump`] locates along its
-/// path of increments `de(s)`, `s ∈ [0, 1]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum JumpEdge {
-    /// Just past the first new event: `de(s)` sets off more events than
-    /// `de(0)`. Where an increment's first event, or a cascade, starts.
-    First,
-    /// Just past the whole jump: `de(s)` sets off at least the events of
-    /// `de(1)`. The side past the jump between two Newton iterates.
-    Last,
-}
-
-/// The failure of one point in [`Points::integrate`]: the MGIS error report.
-#[derive(Clone, Debug, PartialEq, Error)]
-#[error("material point {point}: {message} (proposed step factor {step})", step = sci(*step_factor))]
-pub struct PointFailure {
-    /// Index of the first point that failed.
-    pub point: usize,
-    /// Why.
-    pub kind: FailureKind,
-    /// The message, in the terms of docs/theory.md.
-    pub message: String,
-    /// The proposed factor on the step, in `(0, 1)`, like MGIS's `rdt`.
-    pub step_factor: f64,
-}
+pub(crate) use failure::check_increment;
+use failure::Failed;
+pub use failure::{FailureKind, JumpEdge, PointFailure};
+use point::{law_of, scaled, Point, Shared};
 
 /// What [`Points::integrate`] returns: each point's trial stress and, when
 /// asked, its consistent tangent, borrowed from the points' buffers.
@@ -162,30 +121,6 @@ pub struct Integration<'a> {
     /// The consistent tangent `∂σ1/∂Δε` of each point (rows σ11, σ22, σ12;
     /// columns Δε11, Δε22, Δε12) \[Pa\], when asked for.
     pub tangent: Option<&'a [Matrix3]>,
-}
-
-/// A point's failure, before it is reported.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct Failed {
-    kind: FailureKind,
-    message: String,
-    step_factor: f64,
-}
-
-/// One material point: its own contact law (the strengths scaled by its
-/// factor), its committed and trial cells and its strain and stress.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct Point {
-    pub(crate) law: ContactLaw,
-    pub(crate) factor: f64,
-    pub(crate) state: CellArrays,
-    pub(crate) trial: CellArrays,
-    pub(crate) strain: [f64; 3],
-    pub(crate) stress: [f64; 3],
-    trial_de: [f64; 3],
-    trial_stress: [f64; 3],
-    trial_events: usize,
-    failed: Option<Failed>,
 }
 
 /// `n` independent H-bond material points sharing one material, fabric and
@@ -220,388 +155,6 @@ impl std::fmt::Debug for Points {
     }
 }
 
-/// The law of `base` with its three bond strengths times `f`.
-fn scaled(base: &ContactLaw, f: f64) -> ContactLaw {
-    let mut law = *base;
-    if f != 1.0 {
-        law.rnc *= f;
-        law.rnt *= f;
-        law.rs *= f;
-    }
-    law
-}
-
-/// The contact law of a validated material and numerics, as [`Model`] builds it.
-fn law_of(material: &Material, numerics: &Numerics) -> ContactLaw {
-    ContactLaw::with_corrections(
-        material,
-        numerics.scheme,
-        numerics.max_events_per_step,
-        numerics.recontact,
-        numerics.equilibrium_corrections,
-    )
-}
-
-/// What one point's integration shares with the others.
-#[derive(Clone, Copy)]
-struct Shared<'a> {
-    kin: Kinematics,
-    orient: &'a Orientations,
-    limits: Option<&'a [crate::cell::Limits]>,
-    v0: f64,
-}
-
-/// What every cell of this point's integration shares.
-fn update<'a>(
-    law: &'a ContactLaw,
-    factor: f64,
-    sh: Shared<'a>,
-    de: &[f64; 3],
-    tangent: bool,
-) -> Update<'a> {
-    Update {
-        law,
-        limits: sh.limits,
-        factor,
-        kin: sh.kin,
-        orient: sh.orient,
-        de: *de,
-        tangent: if tangent {
-            Tangent::Consistent
-        } else {
-            Tangent::None
-        },
-    }
-}
-
-/// The cells of this point spread over the threads, chunk by chunk.
-#[cfg(feature = "parallel")]
-fn integrate_parallel(u: &Update<'_>, begin: &CellArrays, trial: &mut CellArrays) -> Sums {
-    use rayon::prelude::*;
-    let chunks = trial.chunks_mut(CHUNK);
-    let min = chunks
-        .len()
-        .div_ceil(4 * rayon::current_num_threads())
-        .max(1);
-    let partial: Vec<Sums> = chunks
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(min)
-        .map(|(k, mut ch)| {
-            let len = ch.d1.len();
-            cells::advance_range(u, begin, &mut ch, 0, k * CHUNK, len)
-        })
-        .collect();
-    let mut total = Sums::default();
-    for p in &partial {
-        total.add(p);
-    }
-    total
-}
-
-#[cfg(not(feature = "parallel"))]
-fn integrate_parallel(_u: &Update<'_>, _b: &CellArrays, _t: &mut CellArrays) -> Sums {
-    unreachable!("cell parallelism needs the `parallel` feature")
-}
-
-/// Check the increment `de` of a point at the committed strain `e`: finite,
-/// within the small-strain kinematics (docs/theory.md §9.3), and not
-/// inverting the point (eq. (57)). The refusal carries its kind, message and
-/// proposed step factor.
-pub(crate) fn check_increment(e: &[f64; 3], de: &[f64; 3]) -> Result<(), Failed> {
-    let fail = |kind, message, step_factor| {
-        Err(Failed {
-            kind,
-            message,
-            step_factor,
-        })
-    };
-    if let Some(k) = (0..3).find(|&k| !de[k].is_finite()) {
-        return fail(
-            FailureKind::NonFiniteIncrement,
-            format!(
-                "strain increment component {k} is {}: it must be finite",
-                de[k]
-            ),
-            0.5,
-        );
-    }
-    let big = de.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    if big >= 0.5 {
-        return fail(
-            FailureKind::IncrementTooLarge,
-            format!(
-                "a strain increment component of magnitude {} is beyond the \
-                 small-strain kinematics: each must lie in (−0.5, 0.5)",
-                sci(big)
-            ),
-            (0.45 / big).min(0.9),
-        );
-    }
-    let total = [e[0] + de[0], e[1] + de[1], e[2] + de[2]];
-    if !strain_admissible(&total) {
-        let t = admissible_fraction(e, de);
-        return fail(
-            FailureKind::Inverted,
-            crate::model::non_finite_reason(&total),
-            (0.5 * t).clamp(1e-6, 0.5),
-        );
-    }
-    Ok(())
-}
-
-impl Failed {
-    /// The report of point `point`.
-    pub(crate) fn at(&self, point: usize) -> PointFailure {
-        PointFailure {
-            point,
-            kind: self.kind,
-            message: self.message.clone(),
-            step_factor: self.step_factor,
-        }
-    }
-}
-
-/// The largest `t ∈ [0, 1]` with `e + t de` admissible (eq. (57)), by bisection.
-fn admissible_fraction(e: &[f64; 3], de: &[f64; 3]) -> f64 {
-    let at = |t: f64| [e[0] + t * de[0], e[1] + t * de[1], e[2] + t * de[2]];
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if strain_admissible(&at(mid)) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
-}
-
-impl Point {
-    fn new(law: ContactLaw, cells: CellArrays, strain: [f64; 3], stress: [f64; 3]) -> Point {
-        Point {
-            law,
-            factor: 1.0,
-            trial: cells.clone(),
-            state: cells,
-            strain,
-            stress,
-            trial_de: [0.0; 3],
-            trial_stress: [0.0; 3],
-            trial_events: 0,
-            failed: None,
-        }
-    }
-
-    fn fail(&mut self, kind: FailureKind, message: String, step_factor: f64) {
-        self.failed = Some(Failed {
-            kind,
-            message,
-            step_factor,
-        });
-    }
-
-    /// Check the increment; `false` (with the failure set) when it is refused.
-    fn check(&mut self, de: &[f64; 3]) -> bool {
-        match check_increment(&self.strain, de) {
-            Ok(()) => true,
-            Err(f) => {
-                self.failed = Some(f);
-                false
-            }
-        }
-    }
-
-    /// Integrate this point from `s0` by `de` into its trial state.
-    #[allow(clippy::too_many_arguments)]
-    fn integrate(
-        &mut self,
-        sh: Shared<'_>,
-        de: &[f64; 3],
-        tangent: bool,
-        s_out: &mut [f64; 3],
-        t_out: &mut Matrix3,
-        cell_parallel: bool,
-    ) {
-        self.failed = None;
-        if !self.check(de) {
-            return;
-        }
-        let u = update(&self.law, self.factor, sh, de, tangent);
-        let total = if cell_parallel {
-            integrate_parallel(&u, &self.state, &mut self.trial)
-        } else {
-            // Chunk by chunk, summed as the threads would sum them.
-            let n = self.state.len();
-            let mut out = self.trial.as_chunk();
-            let mut total = Sums::default();
-            for start in (0..n).step_by(CHUNK) {
-                let len = CHUNK.min(n - start);
-                total.add(&cells::advance_range(
-                    &u,
-                    &self.state,
-                    &mut out,
-                    start,
-                    start,
-                    len,
-                ));
-            }
-            total
-        };
-        let e = [
-            self.strain[0] + de[0],
-            self.strain[1] + de[1],
-            self.strain[2] + de[2],
-        ];
-        let v = sh.v0 * ((1.0 - e[0]) * (1.0 - e[1]) - e[2] * e[2]);
-        let s = [
-            total.sigma_v[0] / v,
-            total.sigma_v[1] / v,
-            total.sigma_v[2] / v,
-        ];
-        if s.iter().any(|x| !x.is_finite()) {
-            self.fail(
-                FailureKind::NonFiniteStress,
-                "the strain increment gives a non-finite stress".into(),
-                0.5,
-            );
-            return;
-        }
-        self.trial_de = *de;
-        self.trial_stress = s;
-        self.trial_events = total.failures + total.collapses;
-        *s_out = s;
-        if tangent {
-            // docs/theory.md eq. (58): ∂V/∂ε = −V0 (1 − ε22, 1 − ε11, 2ε12).
-            let dv = [
-                -(1.0 - e[1]) * sh.v0,
-                -(1.0 - e[0]) * sh.v0,
-                -2.0 * e[2] * sh.v0,
-            ];
-            for i in 0..3 {
-                for j in 0..3 {
-                    t_out[i][j] = total.tangent[i][j] / v - s[i] * dv[j] / v;
-                }
-            }
-        }
-    }
-
-    fn commit(&mut self) {
-        std::mem::swap(&mut self.state, &mut self.trial);
-        for (e, d) in self.strain.iter_mut().zip(self.trial_de) {
-            *e += d;
-        }
-        self.stress = self.trial_stress;
-    }
-
-    /// The events (cells with a bond failure or a collapse) that the
-    /// increment `de` sets off from `s0`, or why it cannot be integrated.
-    fn events_of(
-        &mut self,
-        sh: Shared<'_>,
-        de: &[f64; 3],
-        count: &mut u64,
-    ) -> Result<usize, Failed> {
-        *count += 1;
-        let (mut s, mut t) = ([0.0; 3], [[0.0; 3]; 3]);
-        self.integrate(sh, de, false, &mut s, &mut t, false);
-        match self.failed.take() {
-            Some(f) => Err(f),
-            None => Ok(self.trial_events),
-        }
-    }
-
-    /// [`Points::locate_jump`] for this point, and the integrations it
-    /// took; its trial cells are overwritten, its `trial_events` kept.
-    fn locate_jump(
-        &mut self,
-        sh: Shared<'_>,
-        to: &[f64; 3],
-        start: Option<&[f64; 3]>,
-        bisections: u32,
-        edge: JumpEdge,
-    ) -> (Result<Option<f64>, Failed>, u64) {
-        let kept = (self.trial_de, self.trial_stress, self.trial_events);
-        let mut count = 0;
-        let found = self.search_jump(sh, to, start, bisections, edge, &mut count);
-        (self.trial_de, self.trial_stress, self.trial_events) = kept;
-        self.failed = None;
-        (found, count)
-    }
-
-    fn search_jump(
-        &mut self,
-        sh: Shared<'_>,
-        to: &[f64; 3],
-        start: Option<&[f64; 3]>,
-        bisections: u32,
-        edge: JumpEdge,
-        count: &mut u64,
-    ) -> Result<Option<f64>, Failed> {
-        let at = |s: f64| -> [f64; 3] {
-            match start {
-                None => [s * to[0], s * to[1], s * to[2]],
-                Some(a) => [
-                    a[0] + s * (to[0] - a[0]),
-                    a[1] + s * (to[1] - a[1]),
-                    a[2] + s * (to[2] - a[2]),
-                ],
-            }
-        };
-        let e0 = match start {
-            None => 0,
-            Some(a) => self.events_of(sh, a, count)?,
-        };
-        let e1 = self.events_of(sh, to, count)?;
-        if e1 <= e0 {
-            return Ok(None);
-        }
-        let past = |e: usize| match edge {
-            JumpEdge::First => e > e0,
-            JumpEdge::Last => e >= e1,
-        };
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        if start.is_none() {
-            // From `s0`, the cells located their failures inside the
-            // increment (docs/theory.md eq. (49)): the earliest (or the
-            // latest) is the first guess, checked on both sides (a collapse
-            // has no fraction, and under the exponential kinematics of
-            // eq. (8) the fraction of the length increments is not quite
-            // that of the strain increment).
-            let fractions = self.trial.fails.iter().flatten().copied();
-            let inside = fractions.filter(|f| *f > 0.0 && *f < 1.0);
-            let guess = match edge {
-                JumpEdge::First => inside.fold(f64::INFINITY, f64::min),
-                JumpEdge::Last => inside.fold(f64::NEG_INFINITY, f64::max),
-            };
-            if guess.is_finite() {
-                for m in [guess * (1.0 - 1e-6), (guess * (1.0 + 1e-6)).min(1.0)] {
-                    if m > lo && m < hi {
-                        if past(self.events_of(sh, &at(m), count)?) {
-                            hi = m;
-                        } else {
-                            lo = m;
-                        }
-                    }
-                }
-            }
-        }
-        let width = 0.5f64.powi(bisections.min(1100) as i32);
-        while hi - lo > width {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if past(self.events_of(sh, &at(mid), count)?) {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Ok(Some(hi))
-    }
-}
-
 impl Points {
     /// `n` points of a validated material, fabric and numerics, every one at
     /// zero stress with the initial cells of docs/theory.md eq. (5).
@@ -626,7 +179,7 @@ impl Points {
             for i in 0..orient.len() {
                 let slot = src.slot_of_replica(orient.index[i], orient.replica[i]);
                 let c = model.cell_arrays().get(slot);
-                out.set(i, &c, crate::cell::NO_FAILURES);
+                out.set(i, &c, crate::kernel::NO_FAILURES);
             }
             a
         } else {
@@ -713,9 +266,9 @@ impl Points {
     }
 
     /// The homogenized stress of `cells` at the total strain `e`
-    /// (docs/theory.md eqs. (41)–(42)), summed as [`cells::evaluate`] does.
+    /// (docs/theory.md eqs. (41)–(42)), summed as [`cell_arrays::evaluate`] does.
     pub(crate) fn stress_of_cells(&self, cells: &CellArrays, e: &[f64; 3]) -> [f64; 3] {
-        let sums = cells::evaluate(&self.law, &self.orient, cells, false, false);
+        let sums = cell_arrays::evaluate(&self.law, &self.orient, cells, false, false);
         if !strain_admissible(e) {
             return [f64::NAN; 3];
         }
@@ -829,7 +382,7 @@ impl Points {
                         .with_min_len(min)
                         .for_each(|((p, d), (s, t))| p.integrate(sh, d, tangent, s, t, false));
                 } else {
-                    let spread = cells >= cells::PARALLEL_THRESHOLD;
+                    let spread = cells >= cell_arrays::PARALLEL_THRESHOLD;
                     sequential(points, de, s_out, t_out, sh, tangent, spread);
                 }
             };

@@ -5,9 +5,9 @@
 //! as well (by `#[path]`), so that every test holds a state to the same
 //! checker.
 
-use hbond_core::cell::Cell;
 use hbond_core::contact::ContactLaw;
 use hbond_core::driver::{Driver, Observer};
+use hbond_core::kernel::Cell;
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{ContactState, HbondError, Model};
@@ -166,7 +166,7 @@ pub fn check_state(model: &Model, r: &StepRecord, tol: &Tolerance) -> Result<(),
 /// For a sliding contact 1: the ratio of the slide-form to the stick-form
 /// reduced stiffness `den = a31 q1 − kn2 q2 + a33` of the cell system (the
 /// denominator of docs/theory.md eq. (28), rows 1–2 eliminated by eq. (27)
-/// as in `cell.rs`). Near 0 or negative, the cell is at or past a limit
+/// as in `kernel.rs`). Near 0 or negative, the cell is at or past a limit
 /// point of its sliding branch. `None` when contact 1 does not slide.
 pub fn slide_softening(law: &ContactLaw, c: &Cell) -> Option<f64> {
     let xi = match c.c1 {
