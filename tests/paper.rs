@@ -50,9 +50,7 @@ fn run(name: &str, set: &[(&str, &str)]) -> Run {
         keep_rows: true,
         ..RunOptions::default()
     };
-    let (result, status) = run_scene(&scene, opts);
-    status.expect("the run completes");
-    Run::new(result.expect("a result"))
+    Run::new(run_scene(&scene, opts).expect("the run completes"))
 }
 
 /// A run, and its loading from the end of the consolidation.

@@ -549,15 +549,15 @@ pub unsafe extern "C" fn hbond_points_set_strength_factors(
                 return Err(Error::null("f"));
             }
             let v = read_doubles(f, pts.len());
+            // The core names the factors `strength_factor[i]`; here they are `f[i]`.
             pts.set_strength_factors(&v).map_err(|e| match e {
                 HbondError::InvalidParameter {
                     field,
                     value,
                     reason,
-                } => Error::invalid(
-                    field.replace("strength_factor", "f"),
-                    format!("= {value}: {reason}"),
-                ),
+                } if field.root() == Some("strength_factor") => {
+                    Error::invalid(field.with_root("f"), format!("= {value}: {reason}"))
+                }
                 other => Error::invalid("f", other.to_string()),
             })
         })

@@ -197,3 +197,28 @@ fn save_and_load_continue_bit_for_bit() {
         assert_eq!(hbond_points_free(q), HBOND_OK);
     }
 }
+
+/// A refused strength factor is an argument error naming it as the C
+/// caller wrote it, `f[i]` (the core's `strength_factor[i]`), with its
+/// value and the reason; the factors before it are not applied.
+#[test]
+fn a_refused_strength_factor_is_named_by_its_index_in_f() {
+    let p = new_points(3);
+    for (bad, i) in [(-1.0, 2), (f64::NAN, 0), (0.0, 1)] {
+        let mut f = [1.0, 1.0, 1.0];
+        f[i] = bad;
+        // SAFETY: a live handle and n doubles.
+        let s = unsafe { hbond_points_set_strength_factors(p, f.as_ptr()) };
+        let msg = last_error();
+        assert_eq!(s, HBOND_ERR_INVALID_ARGUMENT, "{msg}");
+        assert!(
+            msg.starts_with(&format!(
+                "hbond_points_set_strength_factors: `f[{i}]` = {bad}: must be finite and positive"
+            )),
+            "{msg}"
+        );
+        assert!(!msg.contains("`strength_factor"), "{msg}");
+    }
+    // SAFETY: a live handle.
+    assert_eq!(unsafe { hbond_points_free(p) }, HBOND_OK);
+}

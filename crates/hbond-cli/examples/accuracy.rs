@@ -88,24 +88,26 @@ fn set_steps(st: &mut hbond_core::params::Stage, n: usize) {
 
 fn execute(s: &Scene) -> Outcome {
     let t = Instant::now();
-    let (r, outcome) = run_scene(
+    let (r, status) = match run_scene(
         s,
         RunOptions {
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
+    ) {
+        Ok(r) => (r, "ok".to_string()),
+        Err(f) => {
+            let status = f.error.to_string();
+            (*f.partial.expect("a validated scene"), status)
+        }
+    };
     let wall = t.elapsed().as_secs_f64();
-    let r = r.expect("a validated scene");
     Outcome {
         history: r.history,
         failures: r.failures,
         wall,
         loading_stage: s.stages[s.stages.len() - 1].display_name(s.stages.len() - 1),
-        status: match outcome {
-            Ok(()) => "ok".into(),
-            Err(e) => e.to_string(),
-        },
+        status,
     }
 }
 

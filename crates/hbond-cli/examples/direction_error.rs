@@ -22,22 +22,24 @@ fn loading(scene: &Scene, n: usize) -> Vec<HistoryRow> {
     s.fabric.directions = n;
     s.output.every = 1;
     s.output.track_orientations_deg.clear();
-    let (r, outcome) = run_scene(
+    let r = match run_scene(
         &s,
         RunOptions {
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
-    if let Err(e) = outcome {
-        eprintln!("{} at N = {n}: {e} (the rows up to there are used)", s.name);
-    }
+    ) {
+        Ok(r) => r,
+        Err(f) => {
+            eprintln!(
+                "{} at N = {n}: {} (the rows up to there are used)",
+                s.name, f.error
+            );
+            *f.partial.expect("a validated scene")
+        }
+    };
     let last = s.stages[s.stages.len() - 1].display_name(s.stages.len() - 1);
-    r.expect("a validated scene")
-        .history
-        .into_iter()
-        .filter(|h| h.stage == last)
-        .collect()
+    r.history.into_iter().filter(|h| h.stage == last).collect()
 }
 
 /// `q` of the reference at `e` (ε11 of the loading stage, monotonic).

@@ -27,14 +27,16 @@ const LOOSE: f64 = 0.02;
 
 /// The result of `s`.
 fn run(s: &Scene) -> hbond_io::output::RunResult {
-    let (r, _) = run_scene(
+    match run_scene(
         s,
         RunOptions {
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
-    r.expect("a result")
+    ) {
+        Ok(r) => r,
+        Err(f) => *f.partial.expect("a result"),
+    }
 }
 
 /// The results of `scenes`, the best wall time of each over [`REPEATS`]

@@ -609,7 +609,7 @@ fn execute(
     scene: &Scene,
     dir: &Path,
     report: &Report,
-    go: impl FnOnce(RunOptions<'_>) -> (Option<hbond_io::output::RunResult>, Result<(), RunError>),
+    go: impl FnOnce(RunOptions<'_>) -> hbond_io::run::RunOutcome,
 ) -> Result<(), Fail> {
     let (quiet, with_plot, dir) = (report.quiet, report.plot, dir.to_path_buf());
     let (time, bytes) = estimate(scene);
@@ -674,7 +674,11 @@ fn execute(
         checkpoint_every: report.checkpoint_every,
         ..RunOptions::default()
     };
-    let (result, outcome) = go(opts);
+    // The results computed, also when the run stopped, and why it stopped.
+    let (result, outcome): (_, Result<(), RunError>) = match go(opts) {
+        Ok(r) => (Some(r), Ok(())),
+        Err(f) => (f.partial.map(|r| *r), Err(f.error)),
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

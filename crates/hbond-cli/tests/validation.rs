@@ -31,16 +31,17 @@ fn unwritable_output_directory_is_refused_before_the_run() {
     let dir = file.join("out");
     let sc = scene::from_str(LONG).unwrap();
     let t = std::time::Instant::now();
-    let (result, outcome) = run_scene(
+    let failure = run_scene(
         &sc,
         RunOptions {
             dir: Some(dir.clone()),
             ..RunOptions::default()
         },
-    );
-    assert!(result.is_none(), "nothing was computed");
-    match outcome {
-        Err(RunError::Output(e @ OutputError::Io { .. })) => {
+    )
+    .expect_err("the directory cannot be created");
+    assert!(failure.partial.is_none(), "nothing was computed");
+    match failure.error {
+        RunError::Output(e @ OutputError::Io { .. }) => {
             let msg = e.to_string();
             assert!(msg.contains(&dir.display().to_string()), "{msg}");
         }

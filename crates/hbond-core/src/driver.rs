@@ -42,7 +42,7 @@ pub mod constraint;
 pub mod probe;
 mod system;
 
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, HoldFailure, Reason, Result, StageFailure};
 use crate::model::Model;
 use crate::params::Stage;
 use crate::record::{FailureEvent, StepRecord};
@@ -50,7 +50,15 @@ pub use constraint::{Constraint, Rhs};
 use system::{broyden, solve_block, System};
 
 /// Receives the results as they are computed.
+///
+/// An observer that can fail (an output writer whose disk is full) says
+/// how in its own [`Observer::Error`]: the driver stops at the first error
+/// and returns it, untouched, as [`DriverError::Observer`]. An observer that
+/// cannot fail takes [`std::convert::Infallible`].
 pub trait Observer {
+    /// Why the observer refused a record.
+    type Error;
+
     /// Called after every step (and once for the initial state, step 0),
     /// with the failures committed during that step.
     fn on_step(
@@ -58,7 +66,7 @@ pub trait Observer {
         model: &Model,
         record: &StepRecord,
         failures: &[FailureEvent],
-    ) -> Result<()>;
+    ) -> std::result::Result<(), Self::Error>;
 
     /// Polled before every step; `true` stops the run with [`HbondError::Interrupted`].
     fn interrupted(&self) -> bool {
@@ -70,10 +78,50 @@ pub trait Observer {
     /// ([`Driver::resume`]), and once more with `stopping = true` when an
     /// interruption stops the run. A checkpointing observer saves `state`
     /// with the model; the default does nothing.
-    fn checkpoint(&mut self, _model: &Model, _state: &ResumePoint, _stopping: bool) -> Result<()> {
+    fn checkpoint(
+        &mut self,
+        _model: &Model,
+        _state: &ResumePoint,
+        _stopping: bool,
+    ) -> std::result::Result<(), Self::Error> {
         Ok(())
     }
 }
+
+/// Why a run of the driver stopped: the model's error, or the observer's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DriverError<E> {
+    /// The model stopped: an invalid stage, a stage that cannot be held,
+    /// an interruption.
+    #[error(transparent)]
+    Model(#[from] HbondError),
+    /// The observer refused a record (its own error, as it gave it).
+    #[error(transparent)]
+    Observer(E),
+}
+
+impl<E> DriverError<E> {
+    /// The model's error, if it is one.
+    pub fn model(&self) -> Option<&HbondError> {
+        match self {
+            DriverError::Model(e) => Some(e),
+            DriverError::Observer(_) => None,
+        }
+    }
+}
+
+/// The driver's errors with an observer that cannot fail are the model's.
+impl From<DriverError<std::convert::Infallible>> for HbondError {
+    fn from(e: DriverError<std::convert::Infallible>) -> Self {
+        match e {
+            DriverError::Model(e) => e,
+            DriverError::Observer(never) => match never {},
+        }
+    }
+}
+
+/// The result of a run of the driver with an observer whose error is `E`.
+pub type DriverResult<T, E> = std::result::Result<T, DriverError<E>>;
 
 /// Where a run stands after a step: with the committed [`Model`], all the
 /// driver needs to continue as if it had never stopped ([`Driver::resume`]).
@@ -103,7 +151,14 @@ pub struct Recorder {
 }
 
 impl Observer for Recorder {
-    fn on_step(&mut self, _m: &Model, r: &StepRecord, f: &[FailureEvent]) -> Result<()> {
+    type Error = std::convert::Infallible;
+
+    fn on_step(
+        &mut self,
+        _m: &Model,
+        r: &StepRecord,
+        f: &[FailureEvent],
+    ) -> std::result::Result<(), Self::Error> {
         self.history.push(r.clone());
         self.failures.extend_from_slice(f);
         Ok(())
@@ -142,9 +197,13 @@ impl RunStats {
 enum Failure {
     /// The root lies in a jump; carries the evaluations spent.
     Jump(usize),
-    /// No solution: the reason for the user.
-    Lost(String),
+    /// No solution, and why.
+    Lost(StageFailure),
 }
+
+/// The most relaxation increments after a jump before the stage stops
+/// (docs/theory.md §9.5).
+const MAX_RELAXATIONS: usize = 256;
 
 /// Runs stages on a model.
 pub struct Driver<'a> {
@@ -180,7 +239,11 @@ impl<'a> Driver<'a> {
     }
 
     /// Run every stage, reporting the initial state first.
-    pub fn run(&mut self, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
+    pub fn run<E>(
+        &mut self,
+        stages: &[Stage],
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<RunStats, E> {
         self.start(stages, obs)?;
         for (i, s) in stages.iter().enumerate() {
             self.run_stage(i, s, obs)?;
@@ -190,15 +253,25 @@ impl<'a> Driver<'a> {
 
     /// Check `stages` and report the initial state (step 0), as [`Driver::run`]
     /// does before its first stage.
-    pub fn start(&mut self, stages: &[Stage], obs: &mut dyn Observer) -> Result<()> {
+    pub fn start<E>(
+        &mut self,
+        stages: &[Stage],
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         crate::params::validate_stages(stages)?;
         crate::params::validate_reachable(self.model.material(), stages)?;
         let rec = self.model.record(0, 0, 0);
         obs.on_step(self.model, &rec, &[])
+            .map_err(DriverError::Observer)
     }
 
     /// Run one stage (index `index` in its scene).
-    pub fn run_stage(&mut self, index: usize, stage: &Stage, obs: &mut dyn Observer) -> Result<()> {
+    pub fn run_stage<E>(
+        &mut self,
+        index: usize,
+        stage: &Stage,
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         self.run_stage_until(index, stage, stage.steps(), obs)
     }
 
@@ -206,26 +279,32 @@ impl<'a> Driver<'a> {
     /// [`Observer::checkpoint`]), on the model committed at that point: the
     /// steps that follow are those of a run never stopped, bit for bit. The
     /// state at `at` itself is not reported again.
-    pub fn resume(
+    pub fn resume<E>(
         &mut self,
         stages: &[Stage],
         at: &ResumePoint,
-        obs: &mut dyn Observer,
-    ) -> Result<RunStats> {
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<RunStats, E> {
         crate::params::validate_stages(stages)?;
         let Some(stage) = stages.get(at.stage) else {
-            return Err(HbondError::InvalidParameter {
-                field: "resume.stage".into(),
-                value: at.stage.to_string(),
-                reason: format!("the scene has {} stages", stages.len()),
-            });
+            return Err(HbondError::invalid(
+                "resume.stage",
+                at.stage,
+                Reason::Inconsistent(format!("the scene has {} stages", stages.len())),
+            )
+            .into());
         };
         if at.done > stage.steps() {
-            return Err(HbondError::InvalidParameter {
-                field: "resume.done".into(),
-                value: at.done.to_string(),
-                reason: format!("stage {} has {} steps", at.stage + 1, stage.steps()),
-            });
+            return Err(HbondError::invalid(
+                "resume.done",
+                at.done,
+                Reason::Inconsistent(format!(
+                    "stage {} has {} steps",
+                    at.stage + 1,
+                    stage.steps()
+                )),
+            )
+            .into());
         }
         self.step = at.step;
         self.stats = at.stats.clone();
@@ -240,13 +319,13 @@ impl<'a> Driver<'a> {
     /// Run the first `steps` steps of one stage (all of them if `steps` is
     /// larger), with the increments of the whole stage: the state reached is
     /// the state of [`Driver::run_stage`] at that step.
-    pub fn run_stage_until(
+    pub fn run_stage_until<E>(
         &mut self,
         index: usize,
         stage: &Stage,
         steps: usize,
-        obs: &mut dyn Observer,
-    ) -> Result<()> {
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         stage.validate(&format!("stages[{index}]"))?;
         let start = self.model.stress();
         self.guess = [0.0; 3];
@@ -254,15 +333,16 @@ impl<'a> Driver<'a> {
     }
 
     /// Steps `first..=last` of a stage that started at stress `start`.
-    fn stage_steps(
+    #[allow(clippy::too_many_arguments)]
+    fn stage_steps<E>(
         &mut self,
         index: usize,
         stage: &Stage,
         first: usize,
         last: usize,
         start: [f64; 3],
-        obs: &mut dyn Observer,
-    ) -> Result<()> {
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         let name = stage.display_name(index);
         let point = |me: &Self, done: usize| ResumePoint {
             stage: index,
@@ -274,17 +354,21 @@ impl<'a> Driver<'a> {
         };
         for k in first..=last {
             if obs.interrupted() {
-                obs.checkpoint(self.model, &point(self, k - 1), true)?;
+                obs.checkpoint(self.model, &point(self, k - 1), true)
+                    .map_err(DriverError::Observer)?;
                 return Err(HbondError::Interrupted {
                     stage: name,
                     step: self.step,
-                });
+                }
+                .into());
             }
-            let stop = |model: &Model, step: usize, reason: String| HbondError::StageFailed {
-                stage: name.clone(),
-                step,
-                strain: model.strain(),
-                reason,
+            let stop = |model: &Model, step: usize, reason: StageFailure| {
+                DriverError::Model(HbondError::StageFailed {
+                    stage: name.clone(),
+                    step,
+                    strain: model.strain(),
+                    reason,
+                })
             };
             self.step += 1;
             self.model.set_label(index, self.step);
@@ -302,7 +386,8 @@ impl<'a> Driver<'a> {
                         // failure log and the message agree on the state reached.
                         let rec = self.record(index, stage.cycle(k), begin, 0);
                         let new = self.model.failures()[logged..].to_vec();
-                        obs.on_step(self.model, &rec, &new)?;
+                        obs.on_step(self.model, &rec, &new)
+                            .map_err(DriverError::Observer)?;
                     } else {
                         self.step -= 1;
                     }
@@ -323,15 +408,13 @@ impl<'a> Driver<'a> {
                 .chain(rec.strain.iter())
                 .any(|x| !x.is_finite())
             {
-                return Err(stop(
-                    self.model,
-                    self.step,
-                    "the state became non-finite".into(),
-                ));
+                return Err(stop(self.model, self.step, StageFailure::NonFiniteState));
             }
             let new = self.model.failures()[logged..].to_vec();
-            obs.on_step(self.model, &rec, &new)?;
-            obs.checkpoint(self.model, &point(self, k), false)?;
+            obs.on_step(self.model, &rec, &new)
+                .map_err(DriverError::Observer)?;
+            obs.checkpoint(self.model, &point(self, k), false)
+                .map_err(DriverError::Observer)?;
         }
         Ok(())
     }
@@ -374,7 +457,7 @@ impl<'a> Driver<'a> {
                 // The jump's far side is committed: restore equilibrium with
                 // the kinematic rows frozen.
                 let frozen = rows.map(|c| c.frozen());
-                for _ in 0..256 {
+                for _ in 0..MAX_RELAXATIONS {
                     self.stats.relaxations += 1;
                     match self.solve(&frozen) {
                         Ok(k) => return Ok(it + k),
@@ -382,10 +465,9 @@ impl<'a> Driver<'a> {
                         Err(Failure::Lost(r)) => return Err(Failure::Lost(r)),
                     }
                 }
-                Err(Failure::Lost(
-                    "equilibrium could not be restored after 256 relaxations of a failure cascade"
-                        .into(),
-                ))
+                Err(Failure::Lost(StageFailure::CascadeNotRelaxed {
+                    relaxations: MAX_RELAXATIONS,
+                }))
             }
         }
     }
@@ -399,7 +481,7 @@ impl<'a> Driver<'a> {
         if sys.statics.is_empty() {
             let s = self.model.evaluate(sys.base, false);
             if s.iter().any(|x| !x.is_finite()) {
-                let why = crate::model::non_finite_reason(&self.model.trial_strain());
+                let why = StageFailure::of_strain(&self.model.trial_strain());
                 return Err(Failure::Lost(why));
             }
             // Under full strain control a specimen whose cells have all
@@ -507,18 +589,15 @@ impl<'a> Driver<'a> {
             let start = best.map(|b| b.1[0]).unwrap_or(x[0]);
             return self.bracket(&sys, &eps0, tol, start, evals);
         }
-        let labels: Vec<String> = sys.statics.iter().map(Constraint::label).collect();
-        let held: Vec<String> = labels
-            .iter()
-            .zip(&sys.targets)
-            .map(|(l, t)| format!("{l} = {} Pa", crate::error::sci(*t)))
-            .collect();
-        let reason = format!(
-            "the stresses {} cannot be held together: Newton on {} did not converge in {} iterations",
-            held.join(", "),
-            labels.join(", "),
-            numerics.max_iterations
-        );
+        let reason = StageFailure::NotHeldTogether {
+            targets: sys
+                .statics
+                .iter()
+                .map(Constraint::label)
+                .zip(sys.targets.iter().copied())
+                .collect(),
+            iterations: numerics.max_iterations,
+        };
         Err(Failure::Lost(reason))
     }
 
@@ -546,18 +625,18 @@ impl<'a> Driver<'a> {
             let s = me.model.evaluate(de, false);
             sys.residual_of(0, &s, eps0, &de)
         };
-        let lost = |why: &str| {
-            Failure::Lost(format!(
-                "the stress {} = {} Pa cannot be held: {why}",
-                sys.statics[0].label(),
-                crate::error::sci(target)
-            ))
+        let lost = |cause: HoldFailure| {
+            Failure::Lost(StageFailure::NotHeld {
+                label: sys.statics[0].label(),
+                target,
+                cause,
+            })
         };
         let free = [sys.free[0]];
         let x0 = start;
         let r0 = f(self, x0, &mut evals);
         if !r0.is_finite() {
-            return Err(lost("the response is not finite"));
+            return Err(lost(HoldFailure::NonFiniteResponse));
         }
         if r0.abs() <= tol {
             self.accept(&free, &[x0]);
@@ -581,7 +660,7 @@ impl<'a> Driver<'a> {
             }
             rb = f(self, b, &mut evals);
             if !rb.is_finite() {
-                return Err(lost("the response is not finite"));
+                return Err(lost(HoldFailure::NonFiniteResponse));
             }
             if rb.signum() != r0.signum() || rb.abs() <= tol {
                 found = true;
@@ -593,9 +672,9 @@ impl<'a> Driver<'a> {
         }
         if !found {
             return Err(lost(if all_collapsed(self.model) {
-                "every cell has collapsed, so the specimen carries no stress"
+                HoldFailure::Collapsed
             } else {
-                "no strain increment within ±0.5 reaches it (has the specimen lost all its cells?)"
+                HoldFailure::OutOfReach
             }));
         }
         if rb.abs() <= tol {
@@ -616,7 +695,7 @@ impl<'a> Driver<'a> {
             }
             let rm = f(self, m, &mut evals);
             if !rm.is_finite() {
-                return Err(lost("the response is not finite"));
+                return Err(lost(HoldFailure::NonFiniteResponse));
             }
             if rm.abs() <= tol {
                 self.accept(&free, &[m]);
@@ -653,9 +732,7 @@ impl<'a> Driver<'a> {
             b
         };
         if fa == fb {
-            return Err(lost(
-                "the response jumps across it without a bond failure or a collapse",
-            ));
+            return Err(lost(HoldFailure::Jump));
         }
         self.accept(&free, &[x]);
         Err(Failure::Jump(evals))
@@ -701,12 +778,16 @@ impl Model {
             pressure,
         };
         stage.validate("consolidation")?;
-        Driver::new(self).run_stage(0, &stage, &mut Recorder::default())
+        Ok(Driver::new(self).run_stage(0, &stage, &mut Recorder::default())?)
     }
 }
 
 /// Run `stages` on a model built for them, reporting to `obs`.
-pub fn run(model: &mut Model, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
+pub fn run<E>(
+    model: &mut Model,
+    stages: &[Stage],
+    obs: &mut dyn Observer<Error = E>,
+) -> DriverResult<RunStats, E> {
     Driver::new(model).run(stages, obs)
 }
 

@@ -26,7 +26,7 @@
 use crate::cell_arrays::{self, CellArrays, Sums};
 use crate::contact::{ContactLaw, ContactState};
 use crate::draws::Draws;
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result, StageFailure};
 use crate::fabric::{cell_volume, Orientations};
 use crate::kernel::{Cell, Limits};
 use crate::params::{Fabric, Material, Numerics, Stage, Symmetry};
@@ -46,22 +46,6 @@ pub type Matrix3 = [[f64; 3]; 3];
 pub fn strain_admissible(e: &[f64; 3]) -> bool {
     let (a, b) = (1.0 - e[0], 1.0 - e[1]);
     a > 0.0 && a * b - e[2] * e[2] > 0.0
-}
-
-/// Why a trial state at the total strain `e` has a non-finite stress.
-pub(crate) fn non_finite_reason(e: &[f64; 3]) -> String {
-    if strain_admissible(e) {
-        "the strain increment gives a non-finite stress".into()
-    } else {
-        format!(
-            "the strain increment would invert the specimen: I − ε is no longer positive \
-             definite (eps11 = {}, eps22 = {}, eps12 = {}), so V = V0 det(I − ε) \
-             vanishes",
-            crate::error::sci(e[0]),
-            crate::error::sci(e[1]),
-            crate::error::sci(e[2])
-        )
-    }
 }
 
 /// The H-bond material point.
@@ -150,7 +134,7 @@ impl Model {
             return Err(HbondError::invalid(
                 "fabric.cell_volume",
                 format!("{:?}", fabric.cell_volume),
-                format!("gives a non-positive initial volume {v0:e}"),
+                Reason::Inconsistent(format!("gives a non-positive initial volume {v0:e}")),
             ));
         }
         let mut state = CellArrays::filled(orient.len(), c0);
@@ -533,14 +517,14 @@ impl Model {
                 return Err(HbondError::invalid(
                     format!("strain_increment[{k}]"),
                     v,
-                    "must be finite",
+                    Reason::NotFinite,
                 ));
             }
             if v.abs() >= 0.5 {
                 return Err(HbondError::invalid(
                     format!("strain_increment[{k}]"),
                     v,
-                    "an increment must lie in (−0.5, 0.5)",
+                    Reason::OutOfRange("an increment must lie in (−0.5, 0.5)".into()),
                 ));
             }
         }
@@ -551,7 +535,7 @@ impl Model {
                 stage: "strain_increment".into(),
                 step: self.label.1,
                 strain: self.strain,
-                reason: non_finite_reason(&self.trial_strain()),
+                reason: StageFailure::of_strain(&self.trial_strain()),
             });
         }
         self.commit();
@@ -801,7 +785,10 @@ impl Model {
             return Err(HbondError::invalid(
                 "cells",
                 format!("{} cells", state.len()),
-                format!("the fabric has {} simulated orientations", m.state.len()),
+                Reason::Inconsistent(format!(
+                    "the fabric has {} simulated orientations",
+                    m.state.len()
+                )),
             ));
         }
         m.trial = state.clone();

@@ -11,6 +11,7 @@
 
 use crate::util::*;
 use hbond_core::driver::{Driver, Observer};
+use hbond_core::error::StageFailure;
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{FailureMode, HbondError, Model};
@@ -175,7 +176,14 @@ fn stored_energy(m: &Model) -> f64 {
 }
 
 impl Observer for Energy {
-    fn on_step(&mut self, m: &Model, r: &StepRecord, f: &[FailureEvent]) -> hbond_core::Result<()> {
+    type Error = std::convert::Infallible;
+
+    fn on_step(
+        &mut self,
+        m: &Model,
+        r: &StepRecord,
+        f: &[FailureEvent],
+    ) -> Result<(), Self::Error> {
         self.checked.on_step(m, r, f)?;
         let v = m.volume();
         let mut dw = 0.0;
@@ -554,7 +562,11 @@ fn extreme_compression_engages_secondary_contacts() {
         panic!("expected a stopped stage: {:?}", r.result);
     };
     assert_eq!(stage, "crush");
-    assert!(reason.contains("invert the specimen"), "{reason}");
+    assert!(matches!(reason, StageFailure::Inverted { .. }), "{reason}");
+    assert!(
+        reason.to_string().contains("invert the specimen"),
+        "{reason}"
+    );
     assert!(strain[0] < 1.0 && strain[0] > 0.99, "{strain:?}");
     let last = r.obs.history.last().unwrap();
     assert_eq!(last.step, *step);

@@ -10,6 +10,7 @@ mod reference;
 use crate::util::{fabric, iso, paper_material, unbonded};
 use hbond_core::driver::probe::ProbeControl;
 use hbond_core::driver::{self, second_order_work, Recorder};
+use hbond_core::error::StageFailure;
 use hbond_core::params::*;
 use hbond_core::record::StepRecord;
 use hbond_core::{HbondError, Model};
@@ -22,7 +23,9 @@ fn run(
 ) -> (Model, Recorder, Option<HbondError>) {
     let mut model = Model::for_stages(m, f, n, stages).expect("valid");
     let mut rec = Recorder::default();
-    let err = driver::run(&mut model, stages, &mut rec).err();
+    let err = driver::run(&mut model, stages, &mut rec)
+        .err()
+        .map(HbondError::from);
     (model, rec, err)
 }
 
@@ -238,10 +241,16 @@ fn a_stress_cycle_past_the_peak_stops_cleanly() {
         };
         eprintln!("stress cycle past the peak, {lateral:?}: step {step}: {reason}");
         assert_eq!(stage, "stage2");
-        assert!(
-            reason.contains("sigma11") && reason.contains("cannot be held"),
-            "{reason}"
-        );
+        // σ11 alone (bracketing) or with σ22 (Newton on both) cannot be held.
+        let held = match &reason {
+            StageFailure::NotHeld { label, .. } => vec![label.as_str()],
+            StageFailure::NotHeldTogether { targets, .. } => {
+                targets.iter().map(|(l, _)| l.as_str()).collect()
+            }
+            other => panic!("{lateral:?}: {other}"),
+        };
+        assert!(held.contains(&"sigma11"), "{reason}");
+        assert!(reason.to_string().contains("cannot be held"), "{reason}");
         let h = &rec.history;
         assert!(h.len() > 25, "the steps before the limit are kept");
         assert_eq!(h.last().unwrap().step, step);

@@ -53,12 +53,14 @@ struct Invariants {
 }
 
 impl Observer for Invariants {
+    type Error = std::convert::Infallible;
+
     fn on_step(
         &mut self,
         m: &Model,
         r: &StepRecord,
         _f: &[FailureEvent],
-    ) -> hbond_core::Result<()> {
+    ) -> Result<(), Self::Error> {
         // The Coulomb cone and |R| ≤ 1e-9 max|F| in every cell, with the
         // other invariants of a committed state.
         if let Err(e) = check_state(m, r, &Tolerance::tight(m.numerics())) {
@@ -280,7 +282,7 @@ fn lost_stress_control_is_a_clean_error() {
     let mut model =
         Model::for_stages(material(), fabric(36), Numerics::default(), &stages).unwrap();
     let mut rec = Recorder::default();
-    let err = driver::run(&mut model, &stages, &mut rec).unwrap_err();
+    let err = HbondError::from(driver::run(&mut model, &stages, &mut rec).unwrap_err());
     match &err {
         HbondError::StageFailed { stage, strain, .. } => {
             assert_eq!(stage, "pull");

@@ -28,6 +28,7 @@
 
 use crate::util::{check_state, Tolerance};
 use hbond_core::driver::{Driver, Observer};
+use hbond_core::error::Reason;
 use hbond_core::params::*;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{HbondError, Model};
@@ -278,7 +279,14 @@ struct Steps {
 }
 
 impl Observer for Steps {
-    fn on_step(&mut self, m: &Model, r: &StepRecord, _: &[FailureEvent]) -> hbond_core::Result<()> {
+    type Error = std::convert::Infallible;
+
+    fn on_step(
+        &mut self,
+        m: &Model,
+        r: &StepRecord,
+        _: &[FailureEvent],
+    ) -> Result<(), Self::Error> {
         if self.error.is_none() {
             if let Err(e) = check(m, &self.numerics, r.step, &r.stress) {
                 self.error = Some(e.to_string());
@@ -317,7 +325,7 @@ proptest! {
         let mut model = Model::for_stages(m, f, n.clone(), &stages).expect("valid parameters");
         let mut obs = Steps { numerics: n, last: None, error: None };
         let t = Instant::now();
-        let r = Driver::new(&mut model).run(&stages, &mut obs);
+        let r = Driver::new(&mut model).run(&stages, &mut obs).map_err(HbondError::from);
         prop_assert!(t.elapsed() < Duration::from_secs(20), "slow: {:?}", t.elapsed());
         if let Some(e) = obs.error {
             prop_assert!(false, "{}", e);
@@ -326,14 +334,15 @@ proptest! {
             Ok(_) => {}
             Err(HbondError::StageFailed { stage, step, strain, reason }) => {
                 prop_assert!(stage == "consolidation" || stage == "shear");
-                prop_assert!(!reason.is_empty());
+                prop_assert!(!reason.to_string().is_empty());
                 let last = obs.last.expect("the initial state is reported");
                 prop_assert_eq!(last.step, step);
                 prop_assert_eq!(last.strain, strain);
             }
             Err(HbondError::InvalidParameter { reason, .. }) => {
                 // An isotropic tension of a tensionless material is refused up front.
-                prop_assert!(reason.contains("cannot be reached"), "{}", reason);
+                prop_assert!(matches!(reason, Reason::Unreachable(_)), "{}", reason);
+                prop_assert!(reason.to_string().contains("cannot be reached"), "{}", reason);
             }
             Err(e) => prop_assert!(false, "unexpected error {}", e),
         }

@@ -24,7 +24,7 @@
 //! count.
 
 use crate::output::{RunResult, RunStatus};
-use crate::run::{run_scene, Progress, RunError, RunOptions};
+use crate::run::{run_scene, Progress, RunError, RunFailure, RunOptions};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::AtomicBool;
@@ -238,7 +238,7 @@ fn resolve_with(
     }
     let mut forward = progress.map(|p| move |q: &Progress<'_>| p(&Progress { pilot: true, ..*q }));
     let t0 = Instant::now();
-    let (result, outcome) = run_scene(
+    let outcome = run_scene(
         &pilot,
         RunOptions {
             interrupt,
@@ -248,12 +248,15 @@ fn resolve_with(
         },
     );
     let wall = t0.elapsed().as_secs_f64();
-    if let Err(e) = &outcome {
-        if e.is_interrupt() || result.is_none() {
-            return Err(outcome.unwrap_err());
-        }
-    }
-    let result = result.expect("a pilot with a result");
+    // A pilot that failed still gives its estimate up to where it stopped.
+    let result = match outcome {
+        Ok(r) => r,
+        Err(f) if f.is_interrupt() => return Err(f.error),
+        Err(RunFailure {
+            partial: Some(r), ..
+        }) => *r,
+        Err(f) => return Err(f.error),
+    };
     let summary = &result.summary;
     let (estimate, relative_to) = relative(&summary.direction_error);
     let random = scene.material.bond.as_ref().is_some_and(|b| b.is_random());

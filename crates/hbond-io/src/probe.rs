@@ -129,7 +129,14 @@ pub fn stage_index(scene: &Scene, after: &str) -> Result<usize, ProbeError> {
 struct Last(Option<StepRecord>);
 
 impl Observer for Last {
-    fn on_step(&mut self, _: &Model, r: &StepRecord, _: &[FailureEvent]) -> hbond_core::Result<()> {
+    type Error = std::convert::Infallible;
+
+    fn on_step(
+        &mut self,
+        _: &Model,
+        r: &StepRecord,
+        _: &[FailureEvent],
+    ) -> Result<(), Self::Error> {
         self.0 = Some(r.clone());
         Ok(())
     }
@@ -182,7 +189,11 @@ pub fn probe_scene(scene: &Scene, req: &ProbeRequest) -> Result<ProbeResult, Pro
     let (scene, _) = crate::directions::resolve(scene, None, None).map_err(|e| match e {
         crate::run::RunError::Scene(s) => ProbeError::Scene(s),
         crate::run::RunError::Model(m) => ProbeError::Run(m),
-        other => ProbeError::Run(HbondError::Observer(other.to_string())),
+        crate::run::RunError::Output(o) => ProbeError::Output(o),
+        crate::run::RunError::Resume { dir, reason } => ProbeError::Output(OutputError::Io {
+            path: dir,
+            source: std::io::Error::other(reason),
+        }),
     })?;
     let scene = &scene;
     let mut model = Model::for_stages(
@@ -195,12 +206,14 @@ pub fn probe_scene(scene: &Scene, req: &ProbeRequest) -> Result<ProbeResult, Pro
     let mut last = Last::default();
     {
         let mut d = Driver::new(&mut model);
-        d.start(&scene.stages, &mut last).map_err(ProbeError::Run)?;
+        d.start(&scene.stages, &mut last)
+            .map_err(|e| ProbeError::Run(e.into()))?;
         for (i, s) in scene.stages[..index].iter().enumerate() {
-            d.run_stage(i, s, &mut last).map_err(ProbeError::Run)?;
+            d.run_stage(i, s, &mut last)
+                .map_err(|e| ProbeError::Run(e.into()))?;
         }
         d.run_stage_until(index, stage, steps, &mut last)
-            .map_err(ProbeError::Run)?;
+            .map_err(|e| ProbeError::Run(e.into()))?;
     }
     let record = last.0.unwrap_or_else(|| model.record(index, 0, 0));
     let size = req

@@ -20,7 +20,7 @@ use crate::directions::DirectionsChoice;
 use crate::output::{Files, OutputError, RunResult, RunStatus, Tally};
 use crate::rows::{CellRow, FailureRow, HistoryRow};
 use crate::scene::{Scene, SceneError};
-use hbond_core::driver::{Driver, Observer, ResumePoint, RunStats};
+use hbond_core::driver::{Driver, DriverError, Observer, ResumePoint, RunStats};
 use hbond_core::estimate::Reliability;
 use hbond_core::record::{FailureEvent, StepRecord};
 use hbond_core::{HbondError, Model};
@@ -61,6 +61,69 @@ impl RunError {
         matches!(self, RunError::Model(HbondError::Interrupted { .. }))
     }
 }
+
+/// The driver's error with the run's writer as its observer: the model's
+/// error, or an output file that could not be written.
+impl From<DriverError<OutputError>> for RunError {
+    fn from(e: DriverError<OutputError>) -> Self {
+        match e {
+            DriverError::Model(e) => RunError::Model(e),
+            DriverError::Observer(e) => RunError::Output(e),
+        }
+    }
+}
+
+/// A run that did not complete: why it stopped, and what it computed
+/// before. Its message is that of its [`RunError`].
+#[derive(Debug)]
+pub struct RunFailure {
+    /// Why the run stopped.
+    pub error: RunError,
+    /// Everything the run computed up to the stop, as its files hold it
+    /// (the rows when [`RunOptions::keep_rows`], the summary, whose status
+    /// says how it ended). `None` when the run never started: an invalid
+    /// scene, a directory that cannot be created, an interrupted pilot of
+    /// `fabric.directions: auto`.
+    pub partial: Option<Box<RunResult>>,
+}
+
+impl RunFailure {
+    /// True for an interruption (Ctrl-C).
+    pub fn is_interrupt(&self) -> bool {
+        self.error.is_interrupt()
+    }
+
+    /// The partial results, if the run computed any.
+    pub fn partial(&self) -> Option<&RunResult> {
+        self.partial.as_deref()
+    }
+}
+
+impl std::fmt::Display for RunFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.error.fmt(f)
+    }
+}
+
+impl std::error::Error for RunFailure {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&self.error)
+    }
+}
+
+/// A failure before the run computed anything.
+impl<E: Into<RunError>> From<E> for RunFailure {
+    fn from(e: E) -> Self {
+        RunFailure {
+            error: e.into(),
+            partial: None,
+        }
+    }
+}
+
+/// What [`run_scene`] and [`resume_run`] give: the results of a completed
+/// run, or why it stopped with what it computed until then.
+pub type RunOutcome = Result<RunResult, RunFailure>;
 
 /// Progress of a run, reported after every step.
 #[derive(Debug)]
@@ -161,7 +224,6 @@ struct Session<'a, 'b> {
     failures: Vec<FailureRow>,
     cells: Vec<CellRow>,
     tally: Tally,
-    error: Option<OutputError>,
     progress: Option<&'b mut (dyn FnMut(&Progress<'_>) + 'a)>,
     interrupt: Option<Arc<AtomicBool>>,
     checkpoint_every: usize,
@@ -212,7 +274,6 @@ impl<'a, 'b> Session<'a, 'b> {
             failures: Vec::new(),
             cells: Vec::new(),
             tally: Tally::default(),
-            error: None,
             progress: opts.progress,
             interrupt: opts.interrupt,
             checkpoint_every: opts.checkpoint_every,
@@ -309,13 +370,17 @@ impl Session<'_, '_> {
     }
 }
 
+/// The session writes the rows as the driver reports them; a file that
+/// cannot be written stops the run with its [`OutputError`].
 impl Observer for Session<'_, '_> {
+    type Error = OutputError;
+
     fn on_step(
         &mut self,
         model: &Model,
         r: &StepRecord,
         new: &[FailureEvent],
-    ) -> hbond_core::Result<()> {
+    ) -> Result<(), OutputError> {
         let written = r.step == 0 || r.step % self.every == 0 || self.stage_end.contains(&r.step);
         if r.stage != self.stage {
             self.stage = r.stage;
@@ -328,11 +393,7 @@ impl Observer for Session<'_, '_> {
         let mut row = self.row(r);
         // The run's estimate: the envelope of the halves (eq. (63b)).
         (row.q_error, row.p_error) = self.reliability.envelope(r.q_error, r.p_error, r.strain);
-        if let Err(e) = self.emit(model, &row, new, written) {
-            let msg = e.to_string();
-            self.error = Some(e);
-            return Err(HbondError::Observer(msg));
-        }
+        self.emit(model, &row, new, written)?;
         self.tally.add(r, &row, new);
         if let Some(p) = self.progress.as_mut() {
             p(&Progress {
@@ -358,17 +419,12 @@ impl Observer for Session<'_, '_> {
         model: &Model,
         at: &ResumePoint,
         stopping: bool,
-    ) -> hbond_core::Result<()> {
+    ) -> Result<(), OutputError> {
         let every = self.checkpoint_every;
-        if every == 0 || self.error.is_some() || !(stopping || at.step % every == 0) {
+        if every == 0 || !(stopping || at.step % every == 0) {
             return Ok(());
         }
-        if let Err(e) = self.save_checkpoint(model, at) {
-            let msg = e.to_string();
-            self.error = Some(e);
-            return Err(HbondError::Observer(msg));
-        }
-        Ok(())
+        self.save_checkpoint(model, at)
     }
 }
 
@@ -381,13 +437,8 @@ impl Observer for Session<'_, '_> {
 /// chosen (`directions_choice`). When the count chosen is the pilot's own
 /// and the pilot ran the whole scene, the pilot is the run: it is not run
 /// again. An interrupted pilot gives no result.
-pub fn run_scene(
-    scene: &Scene,
-    mut opts: RunOptions<'_>,
-) -> (Option<RunResult>, Result<(), RunError>) {
-    if let Err(e) = crate::scene::validate(scene) {
-        return (None, Err(e.into()));
-    }
+pub fn run_scene(scene: &Scene, mut opts: RunOptions<'_>) -> RunOutcome {
+    crate::scene::validate(scene)?;
     if scene.directions_auto.is_none() {
         return run_count(scene, opts, None);
     }
@@ -395,12 +446,10 @@ pub fn run_scene(
         .progress
         .as_mut()
         .map(|p| &mut **p as &mut dyn FnMut(&Progress<'_>));
-    match crate::directions::resolve_reusing(scene, opts.interrupt.clone(), progress) {
-        Ok(r) => match r.pilot {
-            Some(pilot) => pilot_as_run(pilot, r.choice, &opts),
-            None => run_count(&r.scene, opts, r.choice),
-        },
-        Err(e) => (None, Err(e)),
+    let r = crate::directions::resolve_reusing(scene, opts.interrupt.clone(), progress)?;
+    match r.pilot {
+        Some(pilot) => pilot_as_run(pilot, r.choice, &opts),
+        None => run_count(&r.scene, opts, r.choice),
     }
 }
 
@@ -412,7 +461,7 @@ fn pilot_as_run(
     mut pilot: RunResult,
     choice: Option<DirectionsChoice>,
     opts: &RunOptions<'_>,
-) -> (Option<RunResult>, Result<(), RunError>) {
+) -> RunOutcome {
     if let Some(mut c) = choice {
         c.finish(
             &pilot.summary.direction_error,
@@ -429,29 +478,26 @@ fn pilot_as_run(
         pilot.failures = Vec::new();
         pilot.cells = Vec::new();
     }
-    (Some(pilot), written)
+    match written {
+        Ok(()) => Ok(pilot),
+        Err(error) => Err(RunFailure {
+            error,
+            partial: Some(Box::new(pilot)),
+        }),
+    }
 }
 
 /// Run a validated scene with a count of directions.
-fn run_count(
-    scene: &Scene,
-    opts: RunOptions<'_>,
-    choice: Option<DirectionsChoice>,
-) -> (Option<RunResult>, Result<(), RunError>) {
-    let mut model = match Model::for_stages(
+fn run_count(scene: &Scene, opts: RunOptions<'_>, choice: Option<DirectionsChoice>) -> RunOutcome {
+    let mut model = Model::for_stages(
         scene.material.clone(),
         scene.fabric.clone(),
         scene.numerics.clone(),
         &scene.stages,
-    ) {
-        Ok(m) => m,
-        Err(e) => return (None, Err(RunError::Scene(e.into()))),
-    };
+    )
+    .map_err(|e| RunError::Scene(e.into()))?;
     let files = match &opts.dir {
-        Some(d) => match Files::create(d, scene) {
-            Ok(f) => Some(f),
-            Err(e) => return (None, Err(e.into())),
-        },
+        Some(d) => Some(Files::create(d, scene)?),
         None => None,
     };
     let mut session = Session::new(scene, &model, files, opts);
@@ -468,15 +514,12 @@ fn run_count(
 /// Continue the interrupted run in `dir` from its checkpoint (module docs).
 /// `opts.dir` is ignored (the run stays in `dir`); checkpoints go on every
 /// `opts.checkpoint_every` steps, or as the run had them when that is 0.
-pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Result<(), RunError>) {
+pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> RunOutcome {
     let fail = |reason: String| {
-        (
-            None,
-            Err(RunError::Resume {
-                dir: dir.to_path_buf(),
-                reason,
-            }),
-        )
+        Err(RunFailure::from(RunError::Resume {
+            dir: dir.to_path_buf(),
+            reason,
+        }))
     };
     let (cp, choice) = match read_checkpoint(dir) {
         Ok(c) => (c.state, c.choice),
@@ -493,18 +536,12 @@ pub fn resume_run(dir: &Path, opts: RunOptions<'_>) -> (Option<RunResult>, Resul
         }
         Err(e) => return fail(format!("cannot read scene.yaml: {e}")),
     }
-    let scene = match crate::scene::from_str(&cp.scene) {
-        Ok(s) => s,
-        Err(e) => return (None, Err(e.into())),
-    };
+    let scene = crate::scene::from_str(&cp.scene)?;
     let mut model = match Model::from_bytes(&cp.model) {
         Ok(m) => m,
         Err(e) => return fail(format!("{CHECKPOINT_FILE}: {e}")),
     };
-    let files = match Files::reopen(dir, cp.lengths) {
-        Ok(f) => f,
-        Err(e) => return (None, Err(e.into())),
-    };
+    let files = Files::reopen(dir, cp.lengths)?;
     let mut session = Session::new(&scene, &model, Some(files), opts);
     if session.checkpoint_every == 0 {
         session.checkpoint_every = cp.every;
@@ -607,14 +644,17 @@ fn finish(
     model: &Model,
     mut session: Session<'_, '_>,
     stats: RunStats,
-    outcome: hbond_core::Result<RunStats>,
-) -> (Option<RunResult>, Result<(), RunError>) {
-    // The last computed step is always in the history, also when the run stopped.
+    outcome: Result<RunStats, DriverError<OutputError>>,
+) -> RunOutcome {
+    let mut err: Result<(), RunError> = outcome.map(|_| ()).map_err(RunError::from);
+    // The last computed step is always in the history, also when the run
+    // stopped (but not after a file could not be written).
     if let Some(last) = session.tally.last().cloned() {
-        if session.last_written != Some(last.step) && session.error.is_none() {
+        let writing = !matches!(err, Err(RunError::Output(_)));
+        if session.last_written != Some(last.step) && writing {
             let row = session.row(&last);
             if let Err(e) = session.emit(model, &row, &[], true) {
-                session.error = Some(e);
+                err = Err(e.into());
             }
         }
     }
@@ -626,11 +666,6 @@ fn finish(
         c.finish(&summary.direction_error, scene.fabric.cells_per_direction);
         summary.directions_choice = Some(c);
     }
-    let err: Result<(), RunError> = match (outcome, session.error.take()) {
-        (_, Some(e)) => Err(RunError::Output(e)),
-        (Ok(_), None) => Ok(()),
-        (Err(e), None) => Err(RunError::Model(e)),
-    };
     if let Err(e) = &err {
         summary.status = if e.is_interrupt() {
             RunStatus::Interrupted
@@ -639,7 +674,6 @@ fn finish(
         };
         summary.message = Some(e.to_string());
     }
-    let mut err = err;
     if let Some(f) = &session.files {
         if let Err(e) = f.write_summary(&summary) {
             if err.is_ok() {
@@ -670,5 +704,11 @@ fn finish(
         cells: session.cells,
         summary,
     };
-    (Some(result), err)
+    match err {
+        Ok(()) => Ok(result),
+        Err(error) => Err(RunFailure {
+            error,
+            partial: Some(Box::new(result)),
+        }),
+    }
 }

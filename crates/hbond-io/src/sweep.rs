@@ -719,7 +719,10 @@ pub fn run_one(
     opts: RunOptions<'_>,
 ) -> (SweepRow, Option<RunResult>) {
     let t0 = Instant::now();
-    let (result, outcome) = run_scene(scene, opts);
+    let (result, outcome) = match run_scene(scene, opts) {
+        Ok(r) => (Some(r), Ok(())),
+        Err(f) => (f.partial.map(|r| *r), Err(f.error)),
+    };
     let mut row = SweepRow::of_run(combination.clone(), result.as_ref(), &outcome);
     if result.is_none() && scene.directions_auto.is_none() {
         row.directions = scene.fabric.directions;

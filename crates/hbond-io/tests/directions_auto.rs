@@ -19,15 +19,14 @@ fn builtin(name: &str) -> Scene {
 fn run(s: &Scene) -> hbond_io::output::RunResult {
     let mut s = s.clone();
     s.output.track_orientations_deg.clear();
-    let (r, outcome) = run_scene(
+    run_scene(
         &s,
         RunOptions {
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
-    outcome.expect("the scene runs");
-    r.expect("a result")
+    )
+    .expect("the scene runs")
 }
 
 fn at(s: &Scene, n: usize) -> Scene {
@@ -213,7 +212,7 @@ fn a_pilot_at_the_count_chosen_is_the_run() {
     let run_in = |s: &Scene, name: &str, keep_rows: bool| {
         let mut calls = 0usize;
         let mut count = |_: &hbond_io::run::Progress<'_>| calls += 1;
-        let (r, outcome) = run_scene(
+        let r = run_scene(
             s,
             RunOptions {
                 dir: Some(tmp.path().join(name)),
@@ -221,9 +220,9 @@ fn a_pilot_at_the_count_chosen_is_the_run() {
                 progress: Some(&mut count),
                 ..RunOptions::default()
             },
-        );
-        outcome.expect("the scene runs");
-        (r.expect("a result"), calls)
+        )
+        .expect("the scene runs");
+        (r, calls)
     };
     let (auto, calls) = run_in(&loose, "auto", true);
     let c = auto.summary.directions_choice.clone().unwrap();
@@ -289,15 +288,16 @@ fn an_interrupted_pilot_gives_no_result() {
         &[("fabric.directions".into(), "auto".into())],
     )
     .unwrap();
-    let (r, outcome) = run_scene(
+    let failure = run_scene(
         &s,
         RunOptions {
             interrupt: Some(Arc::new(AtomicBool::new(true))),
             ..RunOptions::default()
         },
-    );
-    assert!(r.is_none());
-    assert!(outcome.unwrap_err().is_interrupt());
+    )
+    .unwrap_err();
+    assert!(failure.partial.is_none());
+    assert!(failure.is_interrupt());
 }
 
 /// `fabric.directions: auto` and `fabric.error` survive the resolved

@@ -6,6 +6,7 @@
 //! hbond-core.
 
 use crate::util::*;
+use hbond_core::error::StageFailure;
 use hbond_core::{FailureMode, HbondError};
 use hbond_io::output::Summary;
 use hbond_io::run::{run_scene, RunError, RunOptions};
@@ -43,16 +44,17 @@ fn lost_lateral_stress_stops_cleanly_and_keeps_the_history() {
     let sandbox = Sandbox::new();
     let dir = sandbox.join("out");
     let t = Instant::now();
-    let (result, outcome) = run_scene(
+    let failure = run_scene(
         &sc,
         RunOptions {
             keep_rows: true,
             dir: Some(dir.clone()),
             ..RunOptions::default()
         },
-    );
+    )
+    .expect_err("σ22 cannot be held");
     assert!(t.elapsed() < Duration::from_secs(20), "no hang");
-    let err = outcome.expect_err("σ22 cannot be held");
+    let (err, result) = (failure.error, failure.partial);
     let msg = err.to_string();
     let RunError::Model(HbondError::StageFailed {
         stage,
@@ -65,9 +67,10 @@ fn lost_lateral_stress_stops_cleanly_and_keeps_the_history() {
     };
     assert_eq!(stage, "shear");
     assert!(
-        reason.contains("sigma22") && reason.contains("cannot be held"),
+        matches!(&reason, StageFailure::NotHeld { label, .. } if label == "sigma22"),
         "{reason}"
     );
+    assert!(reason.to_string().contains("cannot be held"), "{reason}");
     assert!(
         msg.contains("stage `shear` stopped at step") && msg.contains("eps11 ="),
         "{msg}"
@@ -155,16 +158,15 @@ fn direct_tension_reports_the_tensile_strength() {
     let sc = scene(text);
     let sandbox = Sandbox::new();
     let dir = sandbox.join("out");
-    let (result, outcome) = run_scene(
+    let result = run_scene(
         &sc,
         RunOptions {
             keep_rows: true,
             dir: Some(dir.clone()),
             ..RunOptions::default()
         },
-    );
-    outcome.expect("the tension test completes");
-    let result = result.unwrap();
+    )
+    .expect("the tension test completes");
     let peak = result
         .history
         .iter()

@@ -129,19 +129,21 @@ fn run_into(
     sandbox: &Sandbox,
 ) -> (hbond_io::output::RunResult, Option<String>, PathBuf) {
     let dir = sandbox.join("out");
-    let (result, err) = run_scene(
+    match run_scene(
         s,
         RunOptions {
             dir: Some(dir.clone()),
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
-    (
-        result.expect("a result"),
-        err.err().map(|e| e.to_string()),
-        dir,
-    )
+    ) {
+        Ok(result) => (result, None, dir),
+        Err(f) => (
+            *f.partial.expect("a result"),
+            Some(f.error.to_string()),
+            dir,
+        ),
+    }
 }
 
 /// `history.csv` numbers the cycles and gives the normalised second-order
@@ -230,7 +232,7 @@ fn a_stress_cycle_past_the_peak_keeps_its_results() {
 /// The state of the default scene at the first peak of q: the first step
 /// of the shear whose q exceeds both neighbours'.
 fn first_peak(s: &Scene) -> (String, usize) {
-    let (result, err) = run_scene(
+    let result = run_scene(
         &Scene {
             stages: {
                 // Only as far as needed to see the peak.
@@ -252,9 +254,9 @@ fn first_peak(s: &Scene) -> (String, usize) {
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
-    assert!(err.is_ok());
-    let h = result.unwrap().history;
+    )
+    .expect("the default scene runs");
+    let h = result.history;
     let start = h.iter().position(|r| r.stage == "shear").unwrap();
     let k = (start + 1..h.len() - 1)
         .find(|&k| h[k].q > h[k - 1].q && h[k].q >= h[k + 1].q)
@@ -410,15 +412,14 @@ fn the_loading_examples_behave_as_described() {
         {
             *c = n;
         }
-        let (result, err) = run_scene(
+        run_scene(
             &s,
             RunOptions {
                 keep_rows: true,
                 ..RunOptions::default()
             },
-        );
-        assert!(err.is_ok(), "{name}: {err:?}");
-        result.unwrap()
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
     };
     let per_cycle = |r: &hbond_io::output::RunResult, n: usize| {
         let mut per = vec![0usize; n + 1];

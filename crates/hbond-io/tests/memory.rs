@@ -56,15 +56,15 @@ fn peak_of_run(steps: usize) -> usize {
     let sc = scene::from_str(&text).unwrap();
     let base = LIVE.load(Ordering::Relaxed);
     PEAK.store(base, Ordering::Relaxed);
-    let (result, outcome) = run_scene(
+    let result = run_scene(
         &sc,
         RunOptions {
             dir: Some(dir.path().to_path_buf()),
             ..RunOptions::default()
         },
-    );
-    outcome.unwrap();
-    assert_eq!(result.unwrap().summary.steps, steps);
+    )
+    .unwrap();
+    assert_eq!(result.summary.steps, steps);
     PEAK.load(Ordering::Relaxed) - base
 }
 

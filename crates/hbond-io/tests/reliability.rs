@@ -9,15 +9,14 @@ fn history(directions: usize) -> (Vec<HistoryRow>, usize) {
     let mut s = default_scene();
     s.fabric.directions = directions;
     s.output.track_orientations_deg.clear();
-    let (r, outcome) = run_scene(
+    let r = run_scene(
         &s,
         RunOptions {
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
-    outcome.expect("the default scene runs");
-    let r = r.expect("a result");
+    )
+    .expect("the default scene runs");
     (r.history, r.summary.direction_error.unreliable_steps)
 }
 
@@ -114,15 +113,15 @@ fn scattered(directions: usize, k: usize) -> Vec<HistoryRow> {
     {
         (*steps, *axial_strain) = (200, 0.02);
     }
-    let (r, outcome) = run_scene(
+    run_scene(
         &s,
         RunOptions {
             keep_rows: true,
             ..RunOptions::default()
         },
-    );
-    outcome.expect("runs");
-    r.expect("a result").history
+    )
+    .expect("runs")
+    .history
 }
 
 /// With replicas the history gives the standard error over them (eq.

@@ -107,14 +107,14 @@ fn the_core_refuses_the_same_stages() {
         )
         .unwrap();
         let mut rec = Recorder::default();
-        match driver::run(&mut model, &stages, &mut rec) {
+        match driver::run(&mut model, &stages, &mut rec).map_err(HbondError::from) {
             Err(HbondError::InvalidParameter {
                 field: f,
                 reason: r,
                 ..
             }) => {
                 assert_eq!(f, field);
-                assert!(r.contains(reason), "{field}: {r}");
+                assert!(r.to_string().contains(reason), "{field}: {r}");
             }
             other => panic!("{field}: {other:?}"),
         }

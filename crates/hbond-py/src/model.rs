@@ -339,7 +339,7 @@ impl PyModel {
             let outcome = Driver::new(&mut st.inner).run_stage(index, &stage, &mut rec);
             (index, origin, rec, outcome)
         })?;
-        outcome.map_err(|e| core_error(&e))?;
+        outcome.map_err(|e| core_error(&e.into()))?;
         let name = stage.display_name(index);
         let rows: Vec<HistoryRow> = rec
             .history

@@ -169,7 +169,7 @@ pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunRe
     let scene = crate::errors::guarded(|| scene_from(scene))?;
     let interrupt = Arc::new(AtomicBool::new(false));
     let signal: Mutex<Option<PyErr>> = Mutex::new(None);
-    let (result, outcome) = detached(py, || {
+    let outcome = detached(py, || {
         // Poll Python's signal handlers (Ctrl-C) a few times a second.
         let mut last = Instant::now();
         let mut on_progress = |_: &Progress<'_>| {
@@ -197,8 +197,11 @@ pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunRe
         return Err(e);
     }
     // `directions: auto` whose run ended above its target: say so, and the count to use.
+    let result = match &outcome {
+        Ok(r) => Some(r),
+        Err(f) => f.partial(),
+    };
     if let Some(w) = result
-        .as_ref()
         .and_then(|r| r.summary.directions_choice.as_ref())
         .and_then(|c| c.warning())
     {
@@ -211,14 +214,11 @@ pub fn run(py: Python<'_>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunRe
         )?;
     }
     match outcome {
-        Ok(()) => match result {
-            Some(inner) => Ok(PyRunResult { inner }),
-            None => Err(hbond_error("the run produced no result")),
-        },
-        Err(e) => {
-            let err = run_error(&e);
-            let partial = match result {
-                Some(inner) => Py::new(py, PyRunResult { inner })?.into_any(),
+        Ok(inner) => Ok(PyRunResult { inner }),
+        Err(f) => {
+            let err = run_error(&f.error);
+            let partial = match f.partial {
+                Some(inner) => Py::new(py, PyRunResult { inner: *inner })?.into_any(),
                 None => py.None(),
             };
             err.value(py).setattr("result", partial)?;

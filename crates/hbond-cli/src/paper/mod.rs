@@ -93,9 +93,8 @@ impl Run {
             keep_rows: true,
             ..RunOptions::default()
         };
-        let (result, status) = run_scene(&scene, opts);
-        status.map_err(|e| format!("{}: {e}", scene.name))?;
-        Run::from_result(result.ok_or_else(|| format!("{}: no result", scene.name))?)
+        let result = run_scene(&scene, opts).map_err(|e| format!("{}: {e}", scene.name))?;
+        Run::from_result(result)
     }
 
     /// The orientation of the run's fabric nearest to `theta` \[deg\], as

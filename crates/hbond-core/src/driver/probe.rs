@@ -58,7 +58,7 @@
 
 use super::{second_order_work, solve_block, Driver, System};
 use crate::driver::Constraint;
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result};
 use crate::model::Model;
 use serde::{Deserialize, Serialize};
 
@@ -108,7 +108,7 @@ impl std::str::FromStr for ProbeControl {
             _ => Err(HbondError::invalid(
                 "control",
                 format!("`{s}`"),
-                "must be `strain` or `stress`",
+                Reason::UnknownChoice("must be `strain` or `stress`".into()),
             )),
         }
     }
@@ -219,21 +219,21 @@ pub fn probe(
         return Err(HbondError::invalid(
             "directions",
             directions,
-            format!("must lie in [1, {MAX_DIRECTIONS}]"),
+            Reason::OutOfRange(format!("must lie in [1, {MAX_DIRECTIONS}]")),
         ));
     }
     if !(size.is_finite() && size > 0.0) {
         return Err(HbondError::invalid(
             "size",
             size,
-            "must be a finite number > 0",
+            Reason::OutOfRange("must be a finite number > 0".into()),
         ));
     }
     if control == ProbeControl::Strain && size >= 0.5 {
         return Err(HbondError::invalid(
             "size",
             size,
-            "a strain probe must lie in (0, 0.5): the cell kinematics (docs/theory.md §2.2) is small-strain",
+            Reason::OutOfRange("a strain probe must lie in (0, 0.5): the cell kinematics (docs/theory.md §2.2) is small-strain".into()),
         ));
     }
     let (e0, s0) = (model.strain(), model.stress());

@@ -3,6 +3,7 @@
 //! Broyden's update of the Jacobian and the small dense solves of Newton.
 
 use super::{Constraint, Rhs};
+use crate::error::StageFailure;
 use crate::model::Matrix3;
 
 /// The three rows of one step with the kinematic rows (those without a
@@ -46,15 +47,9 @@ impl System {
         rows: &[Constraint; 3],
         sigma0: &[f64; 3],
         eps0: &[f64; 3],
-    ) -> std::result::Result<Self, String> {
-        let singular = || {
-            format!(
-                "the constraint rows {} do not determine the strain increment",
-                rows.iter()
-                    .map(Constraint::label)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
+    ) -> std::result::Result<Self, StageFailure> {
+        let singular = || StageFailure::Undetermined {
+            rows: rows.iter().map(Constraint::label).collect(),
         };
         let mut kin: Vec<([f64; 3], f64)> = Vec::new();
         let mut statics = Vec::new();

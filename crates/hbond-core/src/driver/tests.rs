@@ -97,10 +97,22 @@ struct Saving {
 }
 
 impl Observer for Saving {
-    fn on_step(&mut self, m: &Model, r: &StepRecord, f: &[FailureEvent]) -> Result<()> {
+    type Error = std::convert::Infallible;
+
+    fn on_step(
+        &mut self,
+        m: &Model,
+        r: &StepRecord,
+        f: &[FailureEvent],
+    ) -> std::result::Result<(), Self::Error> {
         self.rec.on_step(m, r, f)
     }
-    fn checkpoint(&mut self, m: &Model, at: &ResumePoint, _stopping: bool) -> Result<()> {
+    fn checkpoint(
+        &mut self,
+        m: &Model,
+        at: &ResumePoint,
+        _stopping: bool,
+    ) -> std::result::Result<(), Self::Error> {
         if at.step == self.at {
             self.saved = Some((m.to_bytes(), at.clone()));
         }

@@ -3,7 +3,7 @@
 //! [`Fabric::validate`].
 
 use super::finite;
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result};
 use serde::{Deserialize, Serialize};
 
 /// Orientation anisotropy of the fabric (docs/theory.md §7.1, eq. (37)).
@@ -91,52 +91,52 @@ impl Fabric {
             return Err(HbondError::invalid(
                 "fabric.opening_angle_deg",
                 a,
-                "must lie in (30°, 90°): at or below 30° grains 2 and 6 overlap (l2 = 4r sin α0 ≤ 2r)",
+                Reason::OutOfRange("must lie in (30°, 90°): at or below 30° grains 2 and 6 overlap (l2 = 4r sin α0 ≤ 2r)".into()),
             ));
         }
         if a >= MAX_OPENING_ANGLE_DEG {
             return Err(HbondError::invalid(
                 "fabric.opening_angle_deg",
                 a,
-                "must lie in (30°, 90°): at or above 90° grains 1 and 4 overlap (l1 = 2r + 4r cos α0 ≤ 2r)",
+                Reason::OutOfRange("must lie in (30°, 90°): at or above 90° grains 1 and 4 overlap (l1 = 2r + 4r cos α0 ≤ 2r)".into()),
             ));
         }
         if self.directions < 2 {
             return Err(HbondError::invalid(
                 "fabric.directions",
                 self.directions,
-                "needs at least 2 orientations",
+                Reason::OutOfRange("needs at least 2 orientations".into()),
             ));
         }
         if self.directions > 1 << 22 {
             return Err(HbondError::invalid(
                 "fabric.directions",
                 self.directions,
-                "at most 4194304 orientations",
+                Reason::TooMany("at most 4194304 orientations".into()),
             ));
         }
         if self.cells_per_direction == 0 {
             return Err(HbondError::invalid(
                 "fabric.cells_per_direction",
                 0,
-                "each orientation needs at least 1 cell",
+                Reason::OutOfRange("each orientation needs at least 1 cell".into()),
             ));
         }
         if self.cells_per_direction > 1 << 16 {
             return Err(HbondError::invalid(
                 "fabric.cells_per_direction",
                 self.cells_per_direction,
-                "at most 65536 cells per orientation",
+                Reason::TooMany("at most 65536 cells per orientation".into()),
             ));
         }
         if self.directions.saturating_mul(self.cells_per_direction) > 1 << 24 {
             return Err(HbondError::invalid(
                 "fabric.cells_per_direction",
                 self.cells_per_direction,
-                format!(
+                Reason::TooMany(format!(
                     "directions × cells_per_direction = {} × {} exceeds 16777216 cells",
                     self.directions, self.cells_per_direction
-                ),
+                )),
             ));
         }
         finite("fabric.anisotropy.amplitude", self.anisotropy.amplitude)?;
@@ -149,7 +149,9 @@ impl Fabric {
             return Err(HbondError::invalid(
                 "fabric.anisotropy.amplitude",
                 amp,
-                "must lie in [0, 1): the weights 1 + a cos 2(θ − θa) must stay positive",
+                Reason::OutOfRange(
+                    "must lie in [0, 1): the weights 1 + a cos 2(θ − θa) must stay positive".into(),
+                ),
             ));
         }
         Ok(())

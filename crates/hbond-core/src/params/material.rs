@@ -3,7 +3,7 @@
 //! [`Material::validate`].
 
 use super::{finite, positive};
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result};
 use serde::{Deserialize, Serialize};
 
 /// Normal and tangential stiffness of a spring pair [N/m]. A stiffness
@@ -140,7 +140,7 @@ impl Distribution {
                     return Err(HbondError::invalid(
                         format!("{field}.modulus"),
                         modulus,
-                        "a Weibull modulus must be > 0",
+                        Reason::OutOfRange("a Weibull modulus must be > 0".into()),
                     ));
                 }
             }
@@ -151,7 +151,10 @@ impl Distribution {
                     return Err(HbondError::invalid(
                         format!("{field}.cov"),
                         cov,
-                        "a coefficient of variation must be > 0 (a fixed strength is a number)",
+                        Reason::OutOfRange(
+                            "a coefficient of variation must be > 0 (a fixed strength is a number)"
+                                .into(),
+                        ),
                     ));
                 }
             }
@@ -162,7 +165,7 @@ impl Distribution {
                     return Err(HbondError::invalid(
                         format!("{field}.std"),
                         std,
-                        "a standard deviation must be ≥ 0",
+                        Reason::OutOfRange("a standard deviation must be ≥ 0".into()),
                     ));
                 }
             }
@@ -173,14 +176,14 @@ impl Distribution {
                     return Err(HbondError::invalid(
                         format!("{field}.min"),
                         min,
-                        "a strength must be ≥ 0",
+                        Reason::OutOfRange("a strength must be ≥ 0".into()),
                     ));
                 }
                 if min > max {
                     return Err(HbondError::invalid(
                         format!("{field}.min"),
                         min,
-                        format!("must be ≤ max = {max}"),
+                        Reason::Inconsistent(format!("must be ≤ max = {max}")),
                     ));
                 }
             }
@@ -477,7 +480,7 @@ impl Material {
             return Err(HbondError::invalid(
                 "material.friction_angle_deg",
                 self.friction_angle_deg,
-                "must lie in the open range (0°, 90°)",
+                Reason::OutOfRange("must lie in the open range (0°, 90°)".into()),
             ));
         }
         if let Some(b) = &self.bond {
@@ -493,14 +496,14 @@ impl Material {
                     return Err(HbondError::invalid(
                         field,
                         v,
-                        "must be a number ≥ 0 (or .inf)",
+                        Reason::OutOfRange("must be a number ≥ 0 (or .inf)".into()),
                     ));
                 }
                 if v < 0.0 {
                     return Err(HbondError::invalid(
                         field,
                         v,
-                        "must be ≥ 0 (a magnitude; .inf or omitted for a bond that never fails this way)",
+                        Reason::OutOfRange("must be ≥ 0 (a magnitude; .inf or omitted for a bond that never fails this way)".into()),
                     ));
                 }
             }
@@ -518,7 +521,9 @@ impl Material {
                 return Err(HbondError::invalid(
                     "material.bond.fraction",
                     b.fraction,
-                    "a probability that a bond exists must lie in [0, 1]",
+                    Reason::OutOfRange(
+                        "a probability that a bond exists must lie in [0, 1]".into(),
+                    ),
                 ));
             }
         }

@@ -14,7 +14,7 @@
 //! and their checks). Every item is re-exported here, so
 //! `hbond_core::params::Stage` and the like are the public paths.
 
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result};
 
 pub mod fabric;
 pub mod material;
@@ -29,7 +29,7 @@ pub use stage::*;
 /// Refuse NaN and infinities.
 pub(crate) fn finite(field: &str, v: f64) -> Result<()> {
     if !v.is_finite() {
-        return Err(HbondError::invalid(field, v, "must be a finite number"));
+        return Err(HbondError::invalid(field, v, Reason::NotFinite));
     }
     Ok(())
 }
@@ -37,7 +37,7 @@ pub(crate) fn finite(field: &str, v: f64) -> Result<()> {
 fn positive(field: &str, v: f64) -> Result<()> {
     finite(field, v)?;
     if v <= 0.0 {
-        return Err(HbondError::invalid(field, v, "must be > 0"));
+        return Err(HbondError::invalid(field, v, Reason::NotPositive));
     }
     Ok(())
 }

@@ -3,7 +3,7 @@
 //! §10), with [`Numerics::validate`].
 
 use super::finite;
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result};
 use serde::{Deserialize, Serialize};
 
 /// How a cell integrates one strain increment (docs/theory.md §9.1–9.2).
@@ -99,42 +99,42 @@ impl Numerics {
             return Err(HbondError::invalid(
                 "numerics.stress_tolerance",
                 self.stress_tolerance,
-                "must lie in (0, 1)",
+                Reason::OutOfRange("must lie in (0, 1)".into()),
             ));
         }
         if self.max_events_per_step == 0 || self.max_events_per_step > 1000 {
             return Err(HbondError::invalid(
                 "numerics.max_events_per_step",
                 self.max_events_per_step,
-                "must lie in [1, 1000]",
+                Reason::OutOfRange("must lie in [1, 1000]".into()),
             ));
         }
         if self.max_iterations == 0 || self.max_iterations > 1000 {
             return Err(HbondError::invalid(
                 "numerics.max_iterations",
                 self.max_iterations,
-                "must lie in [1, 1000]",
+                Reason::OutOfRange("must lie in [1, 1000]".into()),
             ));
         }
         if self.max_step_cuts > 40 {
             return Err(HbondError::invalid(
                 "numerics.max_step_cuts",
                 self.max_step_cuts,
-                "must lie in [0, 40]",
+                Reason::OutOfRange("must lie in [0, 40]".into()),
             ));
         }
         if self.equilibrium_corrections > 20 {
             return Err(HbondError::invalid(
                 "numerics.equilibrium_corrections",
                 self.equilibrium_corrections,
-                "must lie in [0, 20]",
+                Reason::OutOfRange("must lie in [0, 20]".into()),
             ));
         }
         if self.threads > 1024 {
             return Err(HbondError::invalid(
                 "numerics.threads",
                 self.threads,
-                "must lie in [0, 1024]",
+                Reason::OutOfRange("must lie in [0, 1024]".into()),
             ));
         }
         Ok(())

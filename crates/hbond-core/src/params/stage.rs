@@ -4,7 +4,7 @@
 //! driver's ([`crate::driver::Constraint`]).
 
 use super::{finite, Material};
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result};
 use serde::{Deserialize, Serialize};
 
 /// The most steps one stage may have: 10⁸ (about 20 minutes at 90 directions
@@ -218,16 +218,16 @@ impl Stage {
             return Err(HbondError::invalid(
                 format!("{path}.steps"),
                 0,
-                "a stage needs at least 1 step",
+                Reason::OutOfRange("a stage needs at least 1 step".into()),
             ));
         }
         if self.steps() > MAX_STEPS_PER_STAGE {
             return Err(HbondError::invalid(
                 format!("{path}.steps"),
                 self.steps(),
-                format!(
+                Reason::TooMany(format!(
                     "at most {MAX_STEPS_PER_STAGE} steps per stage (10⁸, hours of computing and gigabytes of output); split the path into stages, or take larger steps"
-                ),
+                )),
             ));
         }
         let finite = |key: &str, v: f64| finite(&format!("{path}.{key}"), v);
@@ -257,7 +257,7 @@ impl Stage {
                     return Err(HbondError::invalid(
                         path,
                         "general stage",
-                        "a general stage must control at least one of e11/s11, e22/s22, e12/s12",
+                        Reason::Inconsistent("a general stage must control at least one of e11/s11, e22/s22, e12/s12".into()),
                     ));
                 }
                 for (key, c) in [("e11", e11), ("e22", e22), ("e12", e12)] {
@@ -292,24 +292,26 @@ fn validate_cyclic(
     cycles: usize,
     steps_per_cycle: usize,
 ) -> Result<()> {
-    let (key, amplitude) =
-        match (control.e11, control.s11) {
-            (Some(a), None) => ("e11", a.amplitude),
-            (None, Some(a)) => ("s11", a.amplitude),
-            (given, _) => return Err(HbondError::invalid(
-                format!("{path}.control"),
-                if given.is_some() { "e11 and s11" } else { "{}" },
+    let (key, amplitude) = match (control.e11, control.s11) {
+        (Some(a), None) => ("e11", a.amplitude),
+        (None, Some(a)) => ("s11", a.amplitude),
+        (given, _) => return Err(HbondError::invalid(
+            format!("{path}.control"),
+            if given.is_some() { "e11 and s11" } else { "{}" },
+            Reason::Inconsistent(
                 "a cyclic stage drives exactly one component: `{e11: {amplitude: A}}` (strain) \
-                 or `{s11: {amplitude: A}}` (stress)",
-            )),
-        };
+                 or `{s11: {amplitude: A}}` (stress)"
+                    .into(),
+            ),
+        )),
+    };
     let field = format!("{path}.control.{key}.amplitude");
     finite(&field, amplitude)?;
     if amplitude <= 0.0 {
         return Err(HbondError::invalid(
             field,
             amplitude,
-            "must be > 0: each cycle goes from the start up to start + A, down to start − A and back",
+            Reason::OutOfRange("must be > 0: each cycle goes from the start up to start + A, down to start − A and back".into()),
         ));
     }
     if key == "e11" {
@@ -319,14 +321,17 @@ fn validate_cyclic(
         return Err(HbondError::invalid(
             format!("{path}.cycles"),
             0,
-            "a cyclic stage needs at least 1 cycle",
+            Reason::OutOfRange("a cyclic stage needs at least 1 cycle".into()),
         ));
     }
     if steps_per_cycle == 0 || steps_per_cycle % 4 != 0 {
         return Err(HbondError::invalid(
             format!("{path}.steps_per_cycle"),
             steps_per_cycle,
-            "must be a positive multiple of 4: a cycle is four quarter cycles of equal steps",
+            Reason::OutOfRange(
+                "must be a positive multiple of 4: a cycle is four quarter cycles of equal steps"
+                    .into(),
+            ),
         ));
     }
     match cycles.checked_mul(steps_per_cycle) {
@@ -334,9 +339,9 @@ fn validate_cyclic(
         _ => Err(HbondError::invalid(
             format!("{path}.cycles"),
             cycles,
-            format!(
+            Reason::TooMany(format!(
                 "cycles × steps_per_cycle must be at most {MAX_STEPS_PER_STAGE} steps per stage; split the path into stages"
-            ),
+            )),
         )),
     }
 }
@@ -346,7 +351,7 @@ fn strain_range(field: &str, e: f64) -> Result<()> {
         return Err(HbondError::invalid(
             field,
             e,
-            "a strain increment over one stage must lie in (−0.5, 0.5): the cell kinematics (docs/theory.md §2.2) is small-strain",
+            Reason::OutOfRange("a strain increment over one stage must lie in (−0.5, 0.5): the cell kinematics (docs/theory.md §2.2) is small-strain".into()),
         ));
     }
     Ok(())
@@ -358,7 +363,7 @@ pub fn validate_stages(stages: &[Stage]) -> Result<()> {
         return Err(HbondError::invalid(
             "stages",
             "[]",
-            "at least one stage is needed",
+            Reason::OutOfRange("at least one stage is needed".into()),
         ));
     }
     for (i, s) in stages.iter().enumerate() {
@@ -406,8 +411,11 @@ pub fn validate_reachable(material: &Material, stages: &[Stage]) -> Result<()> {
             return Err(HbondError::invalid(
                 field,
                 value,
-                "controls a stress that cannot be reached: the material carries no tension \
-                 (no bond, or a bond of zero tensile strength), so σ11 + σ22 ≥ 0 in every state",
+                Reason::Unreachable(
+                    "controls a stress that cannot be reached: the material carries no tension \
+                 (no bond, or a bond of zero tensile strength), so σ11 + σ22 ≥ 0 in every state"
+                        .into(),
+                ),
             ));
         }
     }

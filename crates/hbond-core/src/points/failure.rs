@@ -100,7 +100,7 @@ pub(crate) fn check_increment(e: &[f64; 3], de: &[f64; 3]) -> Result<(), Failed>
         let t = admissible_fraction(e, de);
         return fail(
             FailureKind::Inverted,
-            crate::model::non_finite_reason(&total),
+            crate::error::StageFailure::of_strain(&total).to_string(),
             (0.5 * t).clamp(1e-6, 0.5),
         );
     }

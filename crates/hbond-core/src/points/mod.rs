@@ -96,7 +96,7 @@
 use crate::cell_arrays::{self, CellArrays};
 use crate::contact::ContactLaw;
 use crate::draws::Draws;
-use crate::error::{HbondError, Result};
+use crate::error::{HbondError, Reason, Result};
 use crate::fabric::{cell_volume, Orientations};
 use crate::kernel::Cell;
 use crate::model::{strain_admissible, Matrix3};
@@ -545,7 +545,10 @@ impl Points {
             return Err(HbondError::invalid(
                 "strength_factor",
                 format!("{} values", factors.len()),
-                format!("needs one factor per point ({})", self.points.len()),
+                Reason::Inconsistent(format!(
+                    "needs one factor per point ({})",
+                    self.points.len()
+                )),
             ));
         }
         if let Some((i, f)) = factors
@@ -556,7 +559,7 @@ impl Points {
             return Err(HbondError::invalid(
                 format!("strength_factor[{i}]"),
                 f,
-                "must be finite and positive",
+                Reason::OutOfRange("must be finite and positive".into()),
             ));
         }
         for (p, &f) in self.points.iter_mut().zip(factors) {

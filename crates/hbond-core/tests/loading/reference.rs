@@ -30,7 +30,7 @@ fn run_any(
     let mut d = driver::Driver::new(&mut model);
     let out = d.run(stages, &mut rec);
     let stats = d.stats().clone();
-    (model, rec, stats, out.err())
+    (model, rec, stats, out.err().map(HbondError::from))
 }
 
 fn serial() -> Numerics {

@@ -195,12 +195,14 @@ pub struct Checked {
 }
 
 impl Observer for Checked {
+    type Error = std::convert::Infallible;
+
     fn on_step(
         &mut self,
         model: &Model,
         r: &StepRecord,
         f: &[FailureEvent],
-    ) -> hbond_core::Result<()> {
+    ) -> Result<(), Self::Error> {
         if let Err(e) = check_state(model, r, &Tolerance::tight(model.numerics())) {
             panic!("{e}");
         }
@@ -223,7 +225,10 @@ pub fn run_with(m: Material, f: Fabric, n: Numerics, stages: &[Stage]) -> Run {
     let mut model = Model::for_stages(m, f, n, stages).expect("valid parameters");
     let mut obs = Checked::default();
     let t = Instant::now();
-    let result = Driver::new(&mut model).run(stages, &mut obs).map(|_| ());
+    let result = Driver::new(&mut model)
+        .run(stages, &mut obs)
+        .map(|_| ())
+        .map_err(HbondError::from);
     let elapsed = t.elapsed();
     Run {
         model,
