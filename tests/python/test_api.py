@@ -9,8 +9,8 @@ import pytest
 
 import hbond
 
-PUBLIC = ["DistributedMaterialPoints", "HbondError", "MaterialPoints", "Model", "Result", "Scene", "default_scene", "run",
-          "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
+PUBLIC = ["DistributedMaterialPoints", "HbondError", "InvalidInput", "PointFailure", "MaterialPoints", "Model", "Result",
+          "Scene", "default_scene", "run", "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
 
 
 def test_every_public_item_has_a_docstring():
@@ -37,8 +37,11 @@ def test_stubs_and_py_typed_are_installed_and_complete():
     for name, node in stubbed.items():
         if isinstance(node, ast.ClassDef):
             runtime = {a for a in dir(getattr(hbond, name)) if not a.startswith("_")} - set(dir(ValueError))
-            declared = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
-            declared |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
+            # A class declares its own members and inherits those of its stubbed bases.
+            declared = set()
+            for c in [node] + [stubbed[b.id] for b in node.bases if isinstance(b, ast.Name) and b.id in stubbed]:
+                declared |= {n.name for n in c.body if isinstance(n, ast.FunctionDef)}
+                declared |= {n.target.id for n in c.body if isinstance(n, ast.AnnAssign)}
             assert runtime <= declared, f"{name}: not in the stub: {runtime - declared}"
 
 

@@ -1,7 +1,9 @@
-"""Bad input raises `hbond.HbondError` (a ValueError) naming the field."""
+"""Bad input raises `hbond.HbondError` (a ValueError) naming the field; its
+subclasses `hbond.InvalidInput` and `hbond.PointFailure` say which kind."""
 
 import math
 
+import numpy as np
 import pytest
 
 import hbond
@@ -101,3 +103,91 @@ def test_issue26_15_a_directory_as_a_scene_says_so(tmp_path):
             hbond.Scene(source)
         msg = str(e.value)
         assert "is a directory" in msg and "scene.yaml" in msg and "no such file" not in msg
+
+
+# The kinds of error, by type: `hbond.InvalidInput` names the field, and
+# `hbond.PointFailure` the point and the factor on its step.
+
+
+@pytest.mark.parametrize(
+    "scene, field",
+    [
+        ({"material": {"particle_stiffness": {"normal": -2e8, "tangential": 1e8}}, "stages": stages()},
+         "material.particle_stiffness.normal"),
+        ({"fabric": {"directions": 1}, "stages": stages()}, "fabric.directions"),
+        ({"stages": [{"type": "isotropic", "pressure": 1e5, "steps": 0}]}, "stages[0].steps"),
+        ({"fabrik": {"directions": 90}, "stages": stages()}, "fabrik"),
+    ],
+    ids=["a parameter", "a count", "a stage", "an unknown key"],
+)
+def test_invalid_input_carries_the_field(scene, field):
+    with pytest.raises(hbond.InvalidInput) as info:
+        hbond.run(scene)
+    e = info.value
+    assert isinstance(e, hbond.HbondError) and isinstance(e, ValueError)
+    assert not isinstance(e, hbond.PointFailure)
+    assert e.field == field, str(e)
+    assert f"`{field}`" in str(e)
+    assert e.result is None
+
+
+def test_invalid_model_and_point_arguments_are_invalid_input():
+    with pytest.raises(hbond.InvalidInput) as info:
+        hbond.Model(fabric={"opening_angle_deg": math.nan})
+    assert info.value.field == "fabric.opening_angle_deg"
+    with pytest.raises(hbond.InvalidInput) as info:
+        hbond.MaterialPoints(0)
+    assert info.value.field == "n"
+    mp = hbond.MaterialPoints(3, fabric={"directions": 12})
+    with pytest.raises(hbond.InvalidInput) as info:
+        mp.integrate(np.zeros((2, 3)))
+    assert info.value.field == "de" and "got shape (2, 3)" in str(info.value)
+    with pytest.raises(hbond.InvalidInput) as info:
+        mp.strength_factor = np.array([1.0, -1.0, 1.0])
+    assert info.value.field == "strength_factor[1]", str(info.value)
+
+
+def test_a_point_that_fails_raises_point_failure_with_its_point_and_factor():
+    mp = hbond.MaterialPoints(4, fabric={"directions": 12}, pressure=1e5, steps=5)
+    before = mp.stress.copy()
+    de = np.tile([1e-4, -2e-5, 0.0], (4, 1))
+    de[2, 0] = 0.7
+    with pytest.raises(hbond.PointFailure) as info:
+        mp.integrate(de)
+    e = info.value
+    assert isinstance(e, hbond.HbondError) and not isinstance(e, hbond.InvalidInput)
+    assert e.point == 2
+    assert e.step_factor == pytest.approx(0.45 / 0.7)
+    assert str(e).startswith("material point 2:")
+    # Nothing is corrupted: the committed state is the one before, and the
+    # step cut by the proposed factor goes through.
+    np.testing.assert_array_equal(mp.stress, before)
+    mp.integrate(e.step_factor * de)
+    mp.update()
+
+
+def test_a_non_finite_increment_is_invalid_input_not_a_point_failure():
+    # No cut of the step makes a NaN finite: an argument error naming the
+    # component, which a step-cutting loop that catches PointFailure passes on.
+    mp = hbond.MaterialPoints(3, fabric={"directions": 12})
+    de = np.zeros((3, 3))
+    de[1, 2] = math.nan
+    with pytest.raises(hbond.InvalidInput) as info:
+        mp.integrate(de)
+    e = info.value
+    assert not isinstance(e, hbond.PointFailure)
+    assert e.field == "de[1, 2]"
+    assert (e.point, e.step_factor) == (1, None)
+    assert "invalid value for `de[1, 2]`: NaN" in str(e)
+
+
+def test_a_stage_that_cannot_be_held_is_neither_invalid_input_nor_point_failure():
+    scene = {
+        "fabric": {"directions": 90},
+        "stages": [{"name": "pull", "type": "isotropic", "pressure": -1e6, "steps": 20}],
+    }
+    with pytest.raises(hbond.HbondError) as info:
+        hbond.run(scene)
+    e = info.value
+    assert type(e) is hbond.HbondError, type(e)
+    assert "stage `pull` stopped" in str(e) and e.result is not None

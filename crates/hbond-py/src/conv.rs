@@ -7,7 +7,7 @@
 //! - Rust → Python: serde types become dicts through `pythonize`; the rows of
 //!   a run become dicts of 1-D numpy arrays whose keys are the CSV columns.
 
-use crate::errors::hbond_error;
+use crate::errors::{hbond_error, invalid_input};
 use hbond_core::record::CellView;
 use hbond_core::FailureMode;
 use hbond_io::rows::{Kind, Row, Value as RowValue};
@@ -15,6 +15,15 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyMapping, PySequence, PyString};
 use serde_yaml::{Mapping, Value};
+
+/// The field of the scene path `path` (`scene` for the whole scene).
+fn field(path: &str) -> &str {
+    if path.is_empty() {
+        "scene"
+    } else {
+        path
+    }
+}
 
 /// A Python object as a scene value; `path` names it in errors (`fabric.directions`).
 pub(crate) fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
@@ -45,12 +54,15 @@ pub(crate) fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
         for item in map.items()?.iter() {
             let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
             let Ok(key) = k.cast::<PyString>() else {
-                return Err(hbond_error(format!(
-                    "{}: the key {} is a {}; keys must be strings",
-                    at(path),
-                    k.repr()?,
-                    k.get_type().name()?
-                )));
+                return Err(invalid_input(
+                    field(path),
+                    format!(
+                        "{}: the key {} is a {}; keys must be strings",
+                        at(path),
+                        k.repr()?,
+                        k.get_type().name()?
+                    ),
+                ));
             };
             let key = key.to_str()?.to_string();
             let sub = if path.is_empty() {
@@ -82,7 +94,7 @@ pub(crate) fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     if obj.hasattr("__float__")? {
         return Ok(Value::Number(obj.extract::<f64>()?.into()));
     }
-    Err(hbond_error(format!(
+    Err(invalid_input(field(path), format!(
         "{}: invalid type: a Python {} is not a scene value (expected a dict, a list, a string, a number, a bool or None)",
         at(path),
         obj.get_type().name()?
@@ -96,9 +108,10 @@ fn int_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
     if let Ok(u) = obj.extract::<u64>() {
         return Ok(Value::Number(u.into()));
     }
-    Err(hbond_error(format!(
-        "`{path}`: the integer {obj} is out of range"
-    )))
+    Err(invalid_input(
+        field(path),
+        format!("`{path}`: the integer {obj} is out of range"),
+    ))
 }
 
 /// A serde value (a scene, a summary) as plain Python objects.
@@ -261,12 +274,15 @@ pub(crate) fn matrix3<'py>(py: Python<'py>, m: [[f64; 3]; 3]) -> PyResult<Bound<
 /// Three numbers `[d11, d22, d12]` from any sequence (a list, a tuple, a numpy array).
 pub(crate) fn three(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 3]> {
     let bad = || {
-        hbond_error(format!(
-            "invalid value for `{what}`: {}: expected three numbers [d11, d22, d12]",
-            obj.repr()
-                .map(|r| r.to_string())
-                .unwrap_or_else(|_| "?".into())
-        ))
+        invalid_input(
+            what,
+            format!(
+                "invalid value for `{what}`: {}: expected three numbers [d11, d22, d12]",
+                obj.repr()
+                    .map(|r| r.to_string())
+                    .unwrap_or_else(|_| "?".into())
+            ),
+        )
     };
     if obj.is_instance_of::<PyString>() {
         return Err(bad());

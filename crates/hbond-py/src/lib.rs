@@ -13,7 +13,8 @@
 //! - [`points`]: `hbond.MaterialPoints`, batched material points for a
 //!   finite-element code;
 //! - [`conv`]: conversions between Python objects, numpy arrays and Rust;
-//! - [`errors`]: `hbond.HbondError` and the panic guard.
+//! - [`errors`]: `hbond.HbondError`, its subclasses `hbond.InvalidInput`
+//!   and `hbond.PointFailure`, and the panic guard.
 //!
 //! Long calls release the GIL; no Rust panic reaches Python.
 
@@ -47,6 +48,8 @@ fn _hbond(m: &Bound<'_, PyModule>) -> PyResult<()> {
     err.setattr("point", py.None())?;
     err.setattr("step_factor", py.None())?;
     m.add("HbondError", err)?;
+    m.add("InvalidInput", py.get_type::<errors::InvalidInput>())?;
+    m.add("PointFailure", py.get_type::<errors::PointFailure>())?;
     m.add_class::<scene::PyScene>()?;
     m.add_class::<result::PyRunResult>()?;
     m.add_class::<model::PyModel>()?;

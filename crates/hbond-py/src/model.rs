@@ -1,7 +1,7 @@
 //! `hbond.Model`: the material point, for driving the model by hand.
 
 use crate::conv;
-use crate::errors::{core_error, detached, hbond_error, scene_error};
+use crate::errors::{core_error, detached, hbond_error, invalid_input, scene_error};
 use hbond_core::driver::{Driver, Recorder};
 use hbond_core::params::Stage;
 use hbond_io::rows::HistoryRow;
@@ -96,10 +96,13 @@ fn parse_sections(
         let value = match obj.filter(|o| !o.is_none()) {
             Some(o) => {
                 if o.cast::<PyMapping>().is_err() {
-                    return Err(hbond_error(format!(
-                        "`{key}`: invalid type: a Python {}, expected a dict",
-                        o.get_type().name()?
-                    )));
+                    return Err(invalid_input(
+                        key,
+                        format!(
+                            "`{key}`: invalid type: a Python {}, expected a dict",
+                            o.get_type().name()?
+                        ),
+                    ));
                 }
                 conv::to_value(o, key)?
             }
@@ -134,23 +137,26 @@ fn piloted(
 ) -> PyResult<scene::Scene> {
     let mut s = parse_sections(material, fabric, numerics)?;
     if s.directions_auto.is_none() {
-        return Err(hbond_error(
+        return Err(invalid_input(
+            "pilot",
             "`pilot`: only with `fabric.directions: auto`; a model given a count of \
              directions has nothing to choose (docs/theory.md §11.1)",
         ));
     }
     if pilot.is_instance_of::<pyo3::types::PyString>() || pilot.cast::<PyMapping>().is_ok() {
-        return Err(hbond_error(
+        return Err(invalid_input(
+            "pilot",
             "`pilot`: expected a list of stage dicts, e.g. [{\"type\": \"biaxial\", ...}]",
         ));
     }
     let stages = pilot
         .try_iter()
-        .map_err(|_| hbond_error("`pilot`: expected a list of stage dicts"))?
+        .map_err(|_| invalid_input("pilot", "`pilot`: expected a list of stage dicts"))?
         .map(|o| parse_stage(&o?))
         .collect::<PyResult<Vec<Stage>>>()?;
     if stages.is_empty() {
-        return Err(hbond_error(
+        return Err(invalid_input(
+            "pilot",
             "`pilot`: the list is empty; give the stages the model will follow",
         ));
     }
@@ -163,7 +169,7 @@ fn piloted(
 /// Parse one stage dict; errors name its fields as `stage.…`.
 fn parse_stage(obj: &Bound<'_, PyAny>) -> PyResult<Stage> {
     if obj.cast::<PyMapping>().is_err() {
-        return Err(hbond_error(format!(
+        return Err(invalid_input("stage", format!(
             "`stage`: invalid type: a Python {}, expected a dict such as {{\"type\": \"biaxial\", ...}}",
             obj.get_type().name()?
         )));

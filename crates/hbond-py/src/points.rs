@@ -2,9 +2,11 @@
 //! code (`hbond_core::Points`), the MGIS contract from Python.
 
 use crate::conv;
-use crate::errors::{core_error, detached, hbond_error, HbondError};
+use crate::errors::{
+    core_error, detached, hbond_error, invalid_input, non_finite_increment, point_failure,
+};
 use crate::model::sections;
-use hbond_core::{JumpEdge, Model, PointFailure, Points};
+use hbond_core::{JumpEdge, Model, Points};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
@@ -24,11 +26,11 @@ use std::sync::Mutex;
 /// every point from its committed state ``s0``; :meth:`update` makes ``s1``
 /// the new ``s0`` after a converged global iteration, :meth:`revert`
 /// discards it. A Newton iteration calls :meth:`integrate` repeatedly from
-/// the same ``s0``. A point's failure raises :class:`HbondError` with the
+/// the same ``s0``. A point's failure raises :class:`PointFailure` with the
 /// attributes ``point`` (its index) and ``step_factor`` (a proposed factor
 /// below 1 on the step); nothing is corrupted. A NaN or infinite increment
-/// is the caller's error, not the point's: it raises :class:`HbondError`
-/// with ``point`` and ``step_factor = None``.
+/// is the caller's error, not the point's: it raises :class:`InvalidInput`
+/// naming ``de[i, k]``, with ``point`` and ``step_factor = None``.
 ///
 /// Components are ordered ``[11, 22, 12]`` (tensor shear component),
 /// compression positive, stresses in Pa. Picklable (through
@@ -92,30 +94,15 @@ fn read_only(a: Bound<'_, PyAny>) -> PyResult<Bound<'_, PyAny>> {
     Ok(a)
 }
 
-/// The `HbondError` of a failed point, with its `point` and `step_factor`.
-fn point_error(py: Python<'_>, f: &PointFailure) -> PyErr {
-    let err = HbondError::new_err(f.to_string());
-    let v = err.value(py);
-    let _ = v.setattr("point", f.point);
-    let _ = v.setattr("step_factor", f.step_factor);
-    err
-}
-
 /// The argument error of the first non-finite component of `incs`, if
-/// any: an `HbondError` with `point` and no `step_factor`, since cutting
-/// the step cannot make a NaN or an infinity finite.
-fn non_finite_increment(py: Python<'_>, incs: &[[f64; 3]]) -> Option<PyErr> {
+/// any: an `InvalidInput` with its `point` and no `step_factor`, since
+/// cutting the step cannot make a NaN or an infinity finite.
+fn non_finite(name: &str, incs: &[[f64; 3]]) -> Option<PyErr> {
     let (i, k) = incs
         .iter()
         .enumerate()
         .find_map(|(i, d)| (0..3).find(|&k| !d[k].is_finite()).map(|k| (i, k)))?;
-    let err = hbond_error(format!(
-        "invalid value for `de[{i}, {k}]`: {}: the strain increment of material point {i} \
-         must be finite (an argument error: cutting the step does not help)",
-        incs[i][k]
-    ));
-    let _ = err.value(py).setattr("point", i);
-    Some(err)
+    Some(non_finite_increment(name, i, k, incs[i][k]))
 }
 
 /// The `(n, 3)` float array `name`, its rows as increments, refused by
@@ -127,22 +114,27 @@ fn read_increments(
     n: usize,
 ) -> PyResult<Vec<[f64; 3]>> {
     let np = py.import("numpy")?;
-    let arr = np
-        .call_method1("asarray", (de, "float64"))
-        .map_err(|e| hbond_error(format!("`{name}`: expected an ({n}, 3) float array: {e}")))?;
+    let arr = np.call_method1("asarray", (de, "float64")).map_err(|e| {
+        invalid_input(
+            name,
+            format!("`{name}`: expected an ({n}, 3) float array: {e}"),
+        )
+    })?;
     let shape = arr
         .getattr("shape")
         .map(|s| s.to_string())
         .unwrap_or_default();
     let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| {
-        hbond_error(format!(
-            "`{name}`: expected an ({n}, 3) float array, got shape {shape}"
-        ))
+        invalid_input(
+            name,
+            format!("`{name}`: expected an ({n}, 3) float array, got shape {shape}"),
+        )
     })?;
     if arr.shape() != [n, 3] {
-        return Err(hbond_error(format!(
-            "`{name}`: expected an ({n}, 3) float array, got shape {shape}"
-        )));
+        return Err(invalid_input(
+            name,
+            format!("`{name}`: expected an ({n}, 3) float array, got shape {shape}"),
+        ));
     }
     let incs: Vec<[f64; 3]> = arr
         .as_array()
@@ -150,17 +142,7 @@ fn read_increments(
         .into_iter()
         .map(|r| [r[0], r[1], r[2]])
         .collect();
-    if let Some((i, k)) = incs
-        .iter()
-        .enumerate()
-        .find_map(|(i, d)| (0..3).find(|&k| !d[k].is_finite()).map(|k| (i, k)))
-    {
-        let err = hbond_error(format!(
-            "invalid value for `{name}[{i}, {k}]`: {}: the strain increment of material point {i} \
-             must be finite (an argument error: cutting the step does not help)",
-            incs[i][k]
-        ));
-        let _ = err.value(py).setattr("point", i);
+    if let Some(err) = non_finite(name, &incs) {
         return Err(err);
     }
     Ok(incs)
@@ -184,14 +166,18 @@ impl PyMaterialPoints {
         steps: usize,
     ) -> PyResult<Self> {
         if n == 0 {
-            return Err(hbond_error(
+            return Err(invalid_input(
+                "n",
                 "invalid value for `n`: 0: at least one material point",
             ));
         }
         if !(pressure.is_finite() && pressure >= 0.0) {
-            return Err(hbond_error(format!(
-                "invalid value for `pressure`: {pressure}: a finite consolidation pressure ≥ 0 [Pa]"
-            )));
+            return Err(invalid_input(
+                "pressure",
+                format!(
+                    "invalid value for `pressure`: {pressure}: a finite consolidation pressure ≥ 0 [Pa]"
+                ),
+            ));
         }
         let s = crate::errors::guarded(|| sections(material, fabric, numerics))?;
         let points = detached(py, move || -> hbond_core::Result<Points> {
@@ -209,10 +195,11 @@ impl PyMaterialPoints {
     /// Returns ``(stress, D)``: the trial stresses ``(n, 3)`` [Pa] and, with
     /// ``tangent``, the consistent tangents ``dσ1/dΔε`` at fixed ``s0``
     /// ``(n, 3, 3)`` (rows s11, s22, s12; columns d11, d22, d12), else
-    /// ``None``. The GIL is released. Raises :class:`HbondError` with
-    /// ``point`` and ``step_factor`` when a point fails, and with ``point``
-    /// and ``step_factor = None`` for a NaN or infinite increment (no step
-    /// factor helps); the committed state is then unchanged.
+    /// ``None``. The GIL is released. Raises :class:`PointFailure` with
+    /// ``point`` and ``step_factor`` when a point fails, and
+    /// :class:`InvalidInput` with ``point`` and ``step_factor = None`` for a
+    /// NaN or infinite increment (no step factor helps); the committed state
+    /// is then unchanged.
     #[pyo3(signature = (de, tangent = true))]
     fn integrate<'py>(
         &self,
@@ -222,23 +209,29 @@ impl PyMaterialPoints {
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let n = self.with(py, |p| p.len())?;
         let np = py.import("numpy")?;
-        let arr = np
-            .call_method1("asarray", (de, "float64"))
-            .map_err(|e| hbond_error(format!("`de`: expected an (n, 3) float array: {e}")))?;
+        let arr = np.call_method1("asarray", (de, "float64")).map_err(|e| {
+            invalid_input("de", format!("`de`: expected an (n, 3) float array: {e}"))
+        })?;
         let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| {
-            hbond_error(format!(
-                "`de`: expected an ({n}, 3) float array, got shape {}",
-                arr.getattr("shape")
-                    .map(|s| s.to_string())
-                    .unwrap_or_default()
-            ))
+            invalid_input(
+                "de",
+                format!(
+                    "`de`: expected an ({n}, 3) float array, got shape {}",
+                    arr.getattr("shape")
+                        .map(|s| s.to_string())
+                        .unwrap_or_default()
+                ),
+            )
         })?;
         let shape = arr.shape();
         if shape != [n, 3] {
-            return Err(hbond_error(format!(
-                "`de`: expected an ({n}, 3) float array, got shape ({}, {})",
-                shape[0], shape[1]
-            )));
+            return Err(invalid_input(
+                "de",
+                format!(
+                    "`de`: expected an ({n}, 3) float array, got shape ({}, {})",
+                    shape[0], shape[1]
+                ),
+            ));
         }
         let view = arr.as_array();
         let incs: Vec<[f64; 3]> = view
@@ -246,7 +239,7 @@ impl PyMaterialPoints {
             .into_iter()
             .map(|r| [r[0], r[1], r[2]])
             .collect();
-        if let Some(e) = non_finite_increment(py, &incs) {
+        if let Some(e) = non_finite("de", &incs) {
             return Err(e);
         }
         let out = self.with(py, move |p| {
@@ -267,7 +260,7 @@ impl PyMaterialPoints {
                 };
                 Ok((s, t))
             }
-            Err(f) => Err(point_error(py, &f)),
+            Err(f) => Err(point_failure(&f)),
         }
     }
 
@@ -307,7 +300,7 @@ impl PyMaterialPoints {
     /// few integrations locate it. The trial state is discarded (as by
     /// :meth:`revert`); :attr:`trial_events` keeps the counts of the last
     /// :meth:`integrate`. The GIL is released. A point that cannot be
-    /// integrated raises :class:`HbondError` with ``point`` and
+    /// integrated raises :class:`PointFailure` with ``point`` and
     /// ``step_factor``, as :meth:`integrate` does.
     #[pyo3(signature = (to, start = None, bisections = 30, edge = "first"))]
     fn locate_jump<'py>(
@@ -322,16 +315,20 @@ impl PyMaterialPoints {
             "first" => JumpEdge::First,
             "last" => JumpEdge::Last,
             other => {
-                return Err(hbond_error(format!(
-                    "invalid value for `edge`: {other:?}: expected \"first\" or \"last\""
-                )))
+                return Err(invalid_input(
+                    "edge",
+                    format!("invalid value for `edge`: {other:?}: expected \"first\" or \"last\""),
+                ))
             }
         };
         if !(0..=64).contains(&bisections) {
-            return Err(hbond_error(format!(
-                "invalid value for `bisections`: {bisections}: must lie between 0 and 64 \
-                 (64 halvings already narrow the bracket below the resolution of a float)"
-            )));
+            return Err(invalid_input(
+                "bisections",
+                format!(
+                    "invalid value for `bisections`: {bisections}: must lie between 0 and 64 \
+                     (64 halvings already narrow the bracket below the resolution of a float)"
+                ),
+            ));
         }
         let n = self.with(py, |p| p.len())?;
         let to = read_increments(py, to, "to", n)?;
@@ -346,7 +343,7 @@ impl PyMaterialPoints {
                 let v: Vec<f64> = s.into_iter().map(|s| s.unwrap_or(f64::NAN)).collect();
                 Ok(PyArray1::from_vec(py, v).into_any())
             }
-            Err(f) => Err(point_error(py, &f)),
+            Err(f) => Err(point_failure(&f)),
         }
     }
 
@@ -415,9 +412,12 @@ impl PyMaterialPoints {
     fn set_strength_factor(&self, py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<()> {
         let np = py.import("numpy")?;
         let arr = np.call_method1("asarray", (value, "float64"))?;
-        let arr: PyReadonlyArray1<'_, f64> = arr
-            .extract()
-            .map_err(|_| hbond_error("`strength_factor`: expected an (n,) float array"))?;
+        let arr: PyReadonlyArray1<'_, f64> = arr.extract().map_err(|_| {
+            invalid_input(
+                "strength_factor",
+                "`strength_factor`: expected an (n,) float array",
+            )
+        })?;
         let v: Vec<f64> = arr.as_array().iter().copied().collect();
         self.with(py, move |p| p.set_strength_factors(&v))?
             .map_err(|e| core_error(&e))

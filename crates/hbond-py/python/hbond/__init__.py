@@ -16,12 +16,17 @@ homogenized sum of the cells' stresses.
 - :class:`Scene` is a validated scene;
 - :func:`sweep`, :func:`calibrate` and :func:`ensemble` run many scenes, on
   local threads or as Dask tasks (``pip install hbond[distributed]``);
-- :class:`HbondError` (a ``ValueError``) is raised for any error.
+- :class:`HbondError` (a ``ValueError``) is raised for any error; its
+  subclasses :class:`InvalidInput` (an invalid scene, parameter or argument,
+  with its ``field``) and :class:`PointFailure` (a material point that could
+  not be integrated, with its ``point`` and ``step_factor``) say which kind.
 """
 
-from hbond._hbond import HbondError, MaterialPoints, Model, Result, Scene, __version__, default_scene, run
+from hbond._hbond import (HbondError, InvalidInput, MaterialPoints, Model, PointFailure, Result, Scene, __version__,
+                          default_scene, run)
 from hbond._distributed import Calibration, Ensemble, calibrate, ensemble, sweep
 from hbond._points_dist import DistributedMaterialPoints
 
-__all__ = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "__version__", "default_scene", "run",
+__all__ = ["HbondError", "InvalidInput", "PointFailure", "MaterialPoints", "Model", "Result", "Scene", "__version__",
+           "default_scene", "run",
            "Calibration", "Ensemble", "calibrate", "ensemble", "sweep", "DistributedMaterialPoints"]

@@ -8,7 +8,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
-__all__ = ["HbondError", "MaterialPoints", "Model", "Result", "Scene", "__version__", "default_scene", "run",
+__all__ = ["HbondError", "InvalidInput", "PointFailure", "MaterialPoints", "Model", "Result", "Scene", "__version__",
+           "default_scene", "run",
            "Calibration", "Ensemble", "calibrate", "ensemble", "sweep", "DistributedMaterialPoints"]
 
 #: What ``run`` and ``Scene`` accept: a dict of the scene format, YAML text,
@@ -33,6 +34,29 @@ class HbondError(ValueError):
     #: :meth:`MaterialPoints.integrate` (``None`` otherwise, and for a NaN
     #: or infinite increment: an argument error that no cut of the step helps).
     step_factor: Optional[float]
+
+class InvalidInput(HbondError):
+    """An invalid input: a scene key, a parameter or an argument that is refused.
+
+    ``field`` names it, by its scene path (``material.bond.strength.shear``,
+    ``stages[1].steps``) or as the argument (``n``, ``de[2, 1]``); the
+    message says the value and why it is refused. A NaN or infinite
+    increment of :meth:`MaterialPoints.integrate` is one (``field``
+    ``de[i, k]``), with the ``point`` it belongs to: no cut of the step helps.
+    """
+
+    field: Optional[str]
+
+class PointFailure(HbondError):
+    """A material point that could not be integrated (the MGIS error report).
+
+    ``point`` is the index of the first point that failed, ``step_factor``
+    the proposed factor (< 1) on the step: integrate again with the step cut
+    by it. The committed state of every point is unchanged.
+    """
+
+    point: int
+    step_factor: float
 
 @final
 class Scene:
@@ -203,10 +227,10 @@ class MaterialPoints:
     The MGIS contract: :meth:`integrate` computes the trial state of every
     point from its committed state, :meth:`update` commits it,
     :meth:`revert` discards it. A point's failure raises
-    :class:`HbondError` with ``point`` and ``step_factor``; a NaN or
-    infinite increment raises it with ``point`` and ``step_factor = None``.
-    More points than the machine's memory holds raise :class:`HbondError`
-    naming ``n``.
+    :class:`PointFailure` with ``point`` and ``step_factor``; a NaN or
+    infinite increment raises :class:`InvalidInput` with ``field``
+    ``de[i, k]``, ``point`` and ``step_factor = None``. More points than the
+    machine's memory holds raise :class:`InvalidInput` naming ``n``.
     """
 
     def __new__(

@@ -40,7 +40,7 @@ from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tup
 import numpy as np
 
 import hbond
-from hbond._hbond import HbondError, MaterialPoints  # type: ignore[import-not-found]
+from hbond._hbond import HbondError, InvalidInput, MaterialPoints, PointFailure  # type: ignore[import-not-found]
 
 log = logging.getLogger("hbond")
 
@@ -72,6 +72,13 @@ def _digest(*parts: Any) -> bytes:
     return h.digest()
 
 
+def _invalid(field: str, message: str) -> InvalidInput:
+    """The :class:`InvalidInput` naming ``field``, as the local class raises it."""
+    err = InvalidInput(message)
+    err.field = field
+    return err
+
+
 def _integrate(mp: Any, de: np.ndarray, tangent: bool) -> Tuple[Any, ...]:
     """One integration of a partition: its outcome and the digest of it.
 
@@ -79,9 +86,7 @@ def _integrate(mp: Any, de: np.ndarray, tangent: bool) -> Tuple[Any, ...]:
     message, events, digest)`` (``point`` local to the partition)."""
     try:
         s, d = mp.integrate(de, tangent)
-    except HbondError as e:
-        if getattr(e, "point", None) is None:
-            raise
+    except PointFailure as e:
         ev = np.array(mp.trial_events)
         step_factor = None if e.step_factor is None else float(e.step_factor)
         return ("failed", int(e.point), step_factor, str(e), ev,
@@ -200,9 +205,7 @@ class _Partition:
         ``("failed", point, step_factor, message)`` (``point`` local to the partition)."""
         try:
             return ("ok", self.mp.locate_jump(to, start, bisections, edge))
-        except HbondError as e:
-            if getattr(e, "point", None) is None:
-                raise
+        except PointFailure as e:
             step_factor = getattr(e, "step_factor", None)
             return ("failed", int(e.point), None if step_factor is None else float(step_factor), str(e))
 
@@ -307,10 +310,10 @@ class DistributedMaterialPoints:
                  snapshot_every: int = 20, timeout: float = 60.0) -> None:
         self._setup(client, snapshot_every, timeout)
         if isinstance(n, bool):
-            raise HbondError(f"invalid value for `n`: {n!r}: a whole number of material points")
+            raise _invalid("n", f"invalid value for `n`: {n!r}: a whole number of material points")
         n = operator.index(n)
         if n < 1:
-            raise HbondError(f"invalid value for `n`: {n}: at least one material point")
+            raise _invalid("n", f"invalid value for `n`: {n}: at least one material point")
         # One local point checks the sections, the pressure and the steps
         # exactly as hbond.MaterialPoints does, before the cluster is touched.
         probe = MaterialPoints(1, material, fabric, numerics, pressure, steps)
@@ -321,12 +324,12 @@ class DistributedMaterialPoints:
             count = min(len(workers), n)
         else:
             if isinstance(partitions, bool) or not isinstance(partitions, (int, np.integer)):
-                raise HbondError(f"invalid value for `partitions`: {partitions!r}: a whole number of partitions, "
-                                 f"from 1 to the number of points ({n})")
+                raise _invalid("partitions", f"invalid value for `partitions`: {partitions!r}: a whole number of "
+                                             f"partitions, from 1 to the number of points ({n})")
             count = int(partitions)
             if not 1 <= count <= n:
-                raise HbondError(f"invalid value for `partitions`: {count}: must lie between 1 and the number of "
-                                 f"points ({n}), each partition holding at least one point")
+                raise _invalid("partitions", f"invalid value for `partitions`: {count}: must lie between 1 and the "
+                                             f"number of points ({n}), each partition holding at least one point")
         self._n = n
         self._parts = [_Part(k, k * n // count, (k + 1) * n // count) for k in range(count)]
         self._events = [np.zeros(p.stop - p.start, dtype=np.int64) for p in self._parts]
@@ -344,18 +347,18 @@ class DistributedMaterialPoints:
     def _setup(self, client: Any, snapshot_every: int, timeout: float) -> None:
         self._lock = threading.RLock()
         if not _is_client(client):
-            raise HbondError(f"invalid value for `client`: a {type(client).__name__} is not a "
-                             "dask.distributed.Client; give a connected one, e.g. Client(LocalCluster())")
+            raise _invalid("client", f"invalid value for `client`: a {type(client).__name__} is not a "
+                                     "dask.distributed.Client; give a connected one, e.g. Client(LocalCluster())")
         status = getattr(client, "status", None)
         if status != "running":
-            raise HbondError(f"invalid value for `client`: {client!r} is not connected to a Dask scheduler "
-                             f"(its status is `{status}`); give a connected client")
+            raise _invalid("client", f"invalid value for `client`: {client!r} is not connected to a Dask scheduler "
+                                     f"(its status is `{status}`); give a connected client")
         if isinstance(snapshot_every, bool) or not isinstance(snapshot_every, (int, np.integer)) \
                 or snapshot_every < 1:
-            raise HbondError(f"invalid value for `snapshot_every`: {snapshot_every!r}: "
-                             "a whole number of commits, at least 1")
+            raise _invalid("snapshot_every", f"invalid value for `snapshot_every`: {snapshot_every!r}: "
+                                             "a whole number of commits, at least 1")
         if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
-            raise HbondError(f"invalid value for `timeout`: {timeout!r}: a finite number of seconds > 0")
+            raise _invalid("timeout", f"invalid value for `timeout`: {timeout!r}: a finite number of seconds > 0")
         self._client = client
         self._scheduler = getattr(client.scheduler, "address", None) or repr(client)
         self._snapshot_every, self._timeout = int(snapshot_every), float(timeout)
@@ -636,7 +639,7 @@ class DistributedMaterialPoints:
         self._pending = False
         self._state = None
 
-    def _point_error(self, k: int, r: Tuple[Any, ...]) -> HbondError:
+    def _point_error(self, k: int, r: Tuple[Any, ...]) -> PointFailure:
         _, point, step_factor, message = r[:4]
         g = self._parts[k].start + point
         prefix = f"material point {point}:"
@@ -644,7 +647,7 @@ class DistributedMaterialPoints:
             message = f"material point {g}:" + message[len(prefix):]
         else:  # pragma: no cover - the format of hbond_core::PointFailure
             message = f"material point {g} (point {point} of partition {k}): {message}"
-        err = HbondError(message)
+        err = PointFailure(message)
         err.point = g
         if step_factor is not None:
             err.step_factor = step_factor
@@ -678,9 +681,9 @@ class DistributedMaterialPoints:
         try:
             arr = np.asarray(de, dtype="float64")
         except Exception as e:  # noqa: BLE001 - as the local class reports it
-            raise HbondError(f"`{name}`: expected an (n, 3) float array: {type(e).__name__}: {e}") from None
+            raise _invalid(name, f"`{name}`: expected an (n, 3) float array: {type(e).__name__}: {e}") from None
         if arr.ndim != 2 or arr.shape != (n, 3):
-            raise HbondError(f"`{name}`: expected an ({n}, 3) float array, got shape {arr.shape}")
+            raise _invalid(name, f"`{name}`: expected an ({n}, 3) float array, got shape {arr.shape}")
         bad = ~np.isfinite(arr)
         if bad.any():
             # An argument error, refused before any point moves (and the
@@ -688,8 +691,9 @@ class DistributedMaterialPoints:
             i, k = (int(x) for x in np.argwhere(bad)[0])
             v = arr[i, k]
             text = "NaN" if np.isnan(v) else ("inf" if v > 0 else "-inf")
-            err = HbondError(f"invalid value for `{name}[{i}, {k}]`: {text}: the strain increment of material point {i} "
-                             "must be finite (an argument error: cutting the step does not help)")
+            err = _invalid(f"{name}[{i}, {k}]",
+                           f"invalid value for `{name}[{i}, {k}]`: {text}: the strain increment of material point {i} "
+                           "must be finite (an argument error: cutting the step does not help)")
             err.point = i
             raise err
         return arr
@@ -735,10 +739,10 @@ class DistributedMaterialPoints:
         if isinstance(bisections, bool) or not isinstance(bisections, (int, np.integer)):
             raise TypeError(f"'{type(bisections).__name__}' object cannot be interpreted as an integer")
         if not 0 <= bisections <= 64:
-            raise HbondError(f"invalid value for `bisections`: {bisections}: must lie between 0 and 64 "
-                             "(64 halvings already narrow the bracket below the resolution of a float)")
+            raise _invalid("bisections", f"invalid value for `bisections`: {bisections}: must lie between 0 and 64 "
+                                         "(64 halvings already narrow the bracket below the resolution of a float)")
         if edge not in ("first", "last"):
-            raise HbondError(f'invalid value for `edge`: {edge!r}: expected "first" or "last"')
+            raise _invalid("edge", f'invalid value for `edge`: {edge!r}: expected "first" or "last"')
         with self._lock:
             arr = self._increments(to, "to")
             first = None if start is None else self._increments(start, "start")
@@ -842,19 +846,20 @@ class DistributedMaterialPoints:
         with self._lock:
             arr = np.asarray(value, "float64")
             if arr.ndim != 1:
-                raise HbondError("`strength_factor`: expected an (n,) float array")
+                raise _invalid("strength_factor", "`strength_factor`: expected an (n,) float array")
             if arr.size != self._n:
-                raise HbondError(f"invalid value for `strength_factor`: {arr.size} values: "
-                                 f"needs one factor per point ({self._n})")
+                raise _invalid("strength_factor", f"invalid value for `strength_factor`: {arr.size} values: "
+                                                  f"needs one factor per point ({self._n})")
             bad = np.flatnonzero(~(np.isfinite(arr) & (arr > 0)))
             if bad.size:
                 # The local class's message for the value, at its global index.
                 i = int(bad[0])
+                field = f"strength_factor[{i}]"
                 try:
                     self._probe_points().strength_factor = arr[i:i + 1]
                 except HbondError as e:
-                    raise HbondError(str(e).replace("`strength_factor[0]`", f"`strength_factor[{i}]`")) from None
-                raise HbondError(f"invalid value for `strength_factor[{i}]`: {arr[i]}: must be finite and positive")
+                    raise _invalid(field, str(e).replace("`strength_factor[0]`", f"`{field}`")) from None
+                raise _invalid(field, f"invalid value for `{field}`: {arr[i]}: must be finite and positive")
             self._apply("set_strength_factor", {p.k: (np.array(arr[p.start:p.stop]),) for p in self._parts})
 
     def _probe_points(self) -> Any:
