@@ -712,3 +712,68 @@ fn finish(
         }),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCENE: &str = "name: short\n\
+        fabric: {directions: 12}\n\
+        stages:\n\
+        \x20 - {name: consolidation, type: isotropic, pressure: 1.0e5, steps: 4}\n\
+        \x20 - {name: shear, type: biaxial, lateral_stress: 1.0e5, axial_strain: 0.01, steps: 20}\n";
+
+    /// A file that cannot be written in the middle of a run (here the
+    /// checkpoint, once the directory is gone) reaches the caller through
+    /// the observer as the run's output error, untouched, with the results
+    /// computed up to that step.
+    #[test]
+    fn an_output_error_passes_through_the_observer_with_the_partial_results() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("run");
+        let scene = crate::scene::from_str(SCENE).unwrap();
+        let gone = dir.clone();
+        let mut remove = |p: &Progress<'_>| {
+            if p.step == 3 {
+                std::fs::remove_dir_all(&gone).unwrap();
+            }
+        };
+        let failure = run_scene(
+            &scene,
+            RunOptions {
+                dir: Some(dir.clone()),
+                keep_rows: true,
+                progress: Some(&mut remove),
+                checkpoint_every: 5,
+                ..RunOptions::default()
+            },
+        )
+        .expect_err("the checkpoint cannot be written");
+        let RunError::Output(OutputError::Io { path, .. }) = &failure.error else {
+            panic!("not an output error: {:?}", failure.error);
+        };
+        assert_eq!(path, &dir.join(format!("{CHECKPOINT_FILE}.tmp")));
+        assert!(!failure.is_interrupt());
+        assert_eq!(failure.to_string(), failure.error.to_string());
+        let partial = failure.partial().expect("the steps before are kept");
+        assert_eq!(partial.history.last().map(|h| h.step), Some(5));
+        assert_eq!(partial.summary.status, RunStatus::Failed);
+        assert_eq!(
+            partial.summary.message.as_deref(),
+            Some(failure.error.to_string().as_str())
+        );
+    }
+
+    /// A scene refused before the run gives no results, and its error.
+    #[test]
+    fn an_invalid_scene_gives_no_partial_results() {
+        let mut scene = crate::scene::from_str(SCENE).unwrap();
+        scene.fabric.directions = 1;
+        let failure = run_scene(&scene, RunOptions::default()).expect_err("refused");
+        assert!(failure.partial.is_none());
+        assert!(
+            matches!(&failure.error, RunError::Scene(e) if e.path == "fabric.directions"),
+            "{failure}"
+        );
+    }
+}
