@@ -26,7 +26,7 @@ pub enum FailureKind {
     WrongLength,
 }
 
-/// Which edge of each point's jump [`Points::locate_jump`] locates along its
+/// Which edge of each point's jump [`crate::Points::locate_jump`] locates along its
 /// path of increments `de(s)`, `s ∈ [0, 1]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
@@ -39,7 +39,7 @@ pub enum JumpEdge {
     Last,
 }
 
-/// The failure of one point in [`Points::integrate`]: the MGIS error report.
+/// The failure of one point in [`crate::Points::integrate`]: the MGIS error report.
 #[derive(Clone, Debug, PartialEq, Error)]
 #[error("material point {point}: {message} (proposed step factor {step})", step = sci(*step_factor))]
 pub struct PointFailure {
