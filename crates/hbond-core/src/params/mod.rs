@@ -41,3 +41,64 @@ fn positive(field: &str, v: f64) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::FieldPath;
+
+    /// The kind of each refusal, for a caller to match on.
+    fn refusal(r: Result<()>) -> (FieldPath, Reason) {
+        match r {
+            Err(HbondError::InvalidParameter { field, reason, .. }) => (field, reason),
+            other => panic!("not a refused parameter: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn refusals_name_the_field_and_say_their_kind() {
+        let m = Material {
+            radius: f64::NAN,
+            ..Material::default()
+        };
+        assert_eq!(
+            refusal(m.validate()),
+            ("material.radius".into(), Reason::NotFinite)
+        );
+        let m = Material {
+            radius: -1.0,
+            ..Material::default()
+        };
+        assert_eq!(
+            refusal(m.validate()),
+            ("material.radius".into(), Reason::NotPositive)
+        );
+        let f = Fabric {
+            directions: 1 << 23,
+            ..Fabric::default()
+        };
+        let (field, reason) = refusal(f.validate());
+        assert_eq!(field, "fabric.directions");
+        assert!(matches!(reason, Reason::TooMany(_)), "{reason:?}");
+        let stages = [Stage::Isotropic {
+            name: None,
+            steps: 0,
+            pressure: 1e5,
+        }];
+        let (field, reason) = refusal(validate_stages(&stages));
+        assert_eq!(field, FieldPath::key("stages").at(0).then("steps"));
+        assert!(matches!(reason, Reason::OutOfRange(_)), "{reason:?}");
+        let tension = [Stage::Isotropic {
+            name: None,
+            steps: 10,
+            pressure: -1e5,
+        }];
+        let unbonded = Material {
+            bond: None,
+            ..Material::default()
+        };
+        let (field, reason) = refusal(validate_reachable(&unbonded, &tension));
+        assert_eq!(field, "stages[0].pressure");
+        assert!(matches!(reason, Reason::Unreachable(_)), "{reason:?}");
+    }
+}
