@@ -38,15 +38,27 @@
 //! work ([`second_order_work`]); [`probe`] probes the response of a state
 //! in every direction.
 
+pub mod constraint;
 pub mod probe;
+mod system;
 
-use crate::error::{HbondError, Result};
-use crate::model::{Matrix3, Model};
-use crate::params::{Constraint, Rhs, Stage};
+use crate::error::{HbondError, HoldFailure, Reason, Result, StageFailure};
+use crate::model::Model;
+use crate::params::Stage;
 use crate::record::{FailureEvent, StepRecord};
+pub use constraint::{Constraint, Rhs};
+use system::{broyden, solve_block, System};
 
 /// Receives the results as they are computed.
+///
+/// An observer that can fail (an output writer whose disk is full) says
+/// how in its own [`Observer::Error`]: the driver stops at the first error
+/// and returns it, untouched, as [`DriverError::Observer`]. An observer that
+/// cannot fail takes [`std::convert::Infallible`].
 pub trait Observer {
+    /// Why the observer refused a record.
+    type Error;
+
     /// Called after every step (and once for the initial state, step 0),
     /// with the failures committed during that step.
     fn on_step(
@@ -54,7 +66,7 @@ pub trait Observer {
         model: &Model,
         record: &StepRecord,
         failures: &[FailureEvent],
-    ) -> Result<()>;
+    ) -> std::result::Result<(), Self::Error>;
 
     /// Polled before every step; `true` stops the run with [`HbondError::Interrupted`].
     fn interrupted(&self) -> bool {
@@ -66,10 +78,50 @@ pub trait Observer {
     /// ([`Driver::resume`]), and once more with `stopping = true` when an
     /// interruption stops the run. A checkpointing observer saves `state`
     /// with the model; the default does nothing.
-    fn checkpoint(&mut self, _model: &Model, _state: &ResumePoint, _stopping: bool) -> Result<()> {
+    fn checkpoint(
+        &mut self,
+        _model: &Model,
+        _state: &ResumePoint,
+        _stopping: bool,
+    ) -> std::result::Result<(), Self::Error> {
         Ok(())
     }
 }
+
+/// Why a run of the driver stopped: the model's error, or the observer's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DriverError<E> {
+    /// The model stopped: an invalid stage, a stage that cannot be held,
+    /// an interruption.
+    #[error(transparent)]
+    Model(#[from] HbondError),
+    /// The observer refused a record (its own error, as it gave it).
+    #[error(transparent)]
+    Observer(E),
+}
+
+impl<E> DriverError<E> {
+    /// The model's error, if it is one.
+    pub fn model(&self) -> Option<&HbondError> {
+        match self {
+            DriverError::Model(e) => Some(e),
+            DriverError::Observer(_) => None,
+        }
+    }
+}
+
+/// The driver's errors with an observer that cannot fail are the model's.
+impl From<DriverError<std::convert::Infallible>> for HbondError {
+    fn from(e: DriverError<std::convert::Infallible>) -> Self {
+        match e {
+            DriverError::Model(e) => e,
+            DriverError::Observer(never) => match never {},
+        }
+    }
+}
+
+/// The result of a run of the driver with an observer whose error is `E`.
+pub type DriverResult<T, E> = std::result::Result<T, DriverError<E>>;
 
 /// Where a run stands after a step: with the committed [`Model`], all the
 /// driver needs to continue as if it had never stopped ([`Driver::resume`]).
@@ -99,7 +151,14 @@ pub struct Recorder {
 }
 
 impl Observer for Recorder {
-    fn on_step(&mut self, _m: &Model, r: &StepRecord, f: &[FailureEvent]) -> Result<()> {
+    type Error = std::convert::Infallible;
+
+    fn on_step(
+        &mut self,
+        _m: &Model,
+        r: &StepRecord,
+        f: &[FailureEvent],
+    ) -> std::result::Result<(), Self::Error> {
         self.history.push(r.clone());
         self.failures.extend_from_slice(f);
         Ok(())
@@ -138,9 +197,13 @@ impl RunStats {
 enum Failure {
     /// The root lies in a jump; carries the evaluations spent.
     Jump(usize),
-    /// No solution: the reason for the user.
-    Lost(String),
+    /// No solution, and why.
+    Lost(StageFailure),
 }
+
+/// The most relaxation increments after a jump before the stage stops
+/// (docs/theory.md §9.5).
+const MAX_RELAXATIONS: usize = 256;
 
 /// Runs stages on a model.
 pub struct Driver<'a> {
@@ -176,7 +239,11 @@ impl<'a> Driver<'a> {
     }
 
     /// Run every stage, reporting the initial state first.
-    pub fn run(&mut self, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
+    pub fn run<E>(
+        &mut self,
+        stages: &[Stage],
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<RunStats, E> {
         self.start(stages, obs)?;
         for (i, s) in stages.iter().enumerate() {
             self.run_stage(i, s, obs)?;
@@ -186,15 +253,25 @@ impl<'a> Driver<'a> {
 
     /// Check `stages` and report the initial state (step 0), as [`Driver::run`]
     /// does before its first stage.
-    pub fn start(&mut self, stages: &[Stage], obs: &mut dyn Observer) -> Result<()> {
+    pub fn start<E>(
+        &mut self,
+        stages: &[Stage],
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         crate::params::validate_stages(stages)?;
         crate::params::validate_reachable(self.model.material(), stages)?;
         let rec = self.model.record(0, 0, 0);
         obs.on_step(self.model, &rec, &[])
+            .map_err(DriverError::Observer)
     }
 
     /// Run one stage (index `index` in its scene).
-    pub fn run_stage(&mut self, index: usize, stage: &Stage, obs: &mut dyn Observer) -> Result<()> {
+    pub fn run_stage<E>(
+        &mut self,
+        index: usize,
+        stage: &Stage,
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         self.run_stage_until(index, stage, stage.steps(), obs)
     }
 
@@ -202,26 +279,32 @@ impl<'a> Driver<'a> {
     /// [`Observer::checkpoint`]), on the model committed at that point: the
     /// steps that follow are those of a run never stopped, bit for bit. The
     /// state at `at` itself is not reported again.
-    pub fn resume(
+    pub fn resume<E>(
         &mut self,
         stages: &[Stage],
         at: &ResumePoint,
-        obs: &mut dyn Observer,
-    ) -> Result<RunStats> {
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<RunStats, E> {
         crate::params::validate_stages(stages)?;
         let Some(stage) = stages.get(at.stage) else {
-            return Err(HbondError::InvalidParameter {
-                field: "resume.stage".into(),
-                value: at.stage.to_string(),
-                reason: format!("the scene has {} stages", stages.len()),
-            });
+            return Err(HbondError::invalid(
+                "resume.stage",
+                at.stage,
+                Reason::Inconsistent(format!("the scene has {} stages", stages.len())),
+            )
+            .into());
         };
         if at.done > stage.steps() {
-            return Err(HbondError::InvalidParameter {
-                field: "resume.done".into(),
-                value: at.done.to_string(),
-                reason: format!("stage {} has {} steps", at.stage + 1, stage.steps()),
-            });
+            return Err(HbondError::invalid(
+                "resume.done",
+                at.done,
+                Reason::Inconsistent(format!(
+                    "stage {} has {} steps",
+                    at.stage + 1,
+                    stage.steps()
+                )),
+            )
+            .into());
         }
         self.step = at.step;
         self.stats = at.stats.clone();
@@ -236,13 +319,13 @@ impl<'a> Driver<'a> {
     /// Run the first `steps` steps of one stage (all of them if `steps` is
     /// larger), with the increments of the whole stage: the state reached is
     /// the state of [`Driver::run_stage`] at that step.
-    pub fn run_stage_until(
+    pub fn run_stage_until<E>(
         &mut self,
         index: usize,
         stage: &Stage,
         steps: usize,
-        obs: &mut dyn Observer,
-    ) -> Result<()> {
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         stage.validate(&format!("stages[{index}]"))?;
         let start = self.model.stress();
         self.guess = [0.0; 3];
@@ -250,15 +333,16 @@ impl<'a> Driver<'a> {
     }
 
     /// Steps `first..=last` of a stage that started at stress `start`.
-    fn stage_steps(
+    #[allow(clippy::too_many_arguments)]
+    fn stage_steps<E>(
         &mut self,
         index: usize,
         stage: &Stage,
         first: usize,
         last: usize,
         start: [f64; 3],
-        obs: &mut dyn Observer,
-    ) -> Result<()> {
+        obs: &mut dyn Observer<Error = E>,
+    ) -> DriverResult<(), E> {
         let name = stage.display_name(index);
         let point = |me: &Self, done: usize| ResumePoint {
             stage: index,
@@ -270,17 +354,21 @@ impl<'a> Driver<'a> {
         };
         for k in first..=last {
             if obs.interrupted() {
-                obs.checkpoint(self.model, &point(self, k - 1), true)?;
+                obs.checkpoint(self.model, &point(self, k - 1), true)
+                    .map_err(DriverError::Observer)?;
                 return Err(HbondError::Interrupted {
                     stage: name,
                     step: self.step,
-                });
+                }
+                .into());
             }
-            let stop = |model: &Model, step: usize, reason: String| HbondError::StageFailed {
-                stage: name.clone(),
-                step,
-                strain: model.strain(),
-                reason,
+            let stop = |model: &Model, step: usize, reason: StageFailure| {
+                DriverError::Model(HbondError::StageFailed {
+                    stage: name.clone(),
+                    step,
+                    strain: model.strain(),
+                    reason,
+                })
             };
             self.step += 1;
             self.model.set_label(index, self.step);
@@ -298,7 +386,8 @@ impl<'a> Driver<'a> {
                         // failure log and the message agree on the state reached.
                         let rec = self.record(index, stage.cycle(k), begin, 0);
                         let new = self.model.failures()[logged..].to_vec();
-                        obs.on_step(self.model, &rec, &new)?;
+                        obs.on_step(self.model, &rec, &new)
+                            .map_err(DriverError::Observer)?;
                     } else {
                         self.step -= 1;
                     }
@@ -319,15 +408,13 @@ impl<'a> Driver<'a> {
                 .chain(rec.strain.iter())
                 .any(|x| !x.is_finite())
             {
-                return Err(stop(
-                    self.model,
-                    self.step,
-                    "the state became non-finite".into(),
-                ));
+                return Err(stop(self.model, self.step, StageFailure::NonFiniteState));
             }
             let new = self.model.failures()[logged..].to_vec();
-            obs.on_step(self.model, &rec, &new)?;
-            obs.checkpoint(self.model, &point(self, k), false)?;
+            obs.on_step(self.model, &rec, &new)
+                .map_err(DriverError::Observer)?;
+            obs.checkpoint(self.model, &point(self, k), false)
+                .map_err(DriverError::Observer)?;
         }
         Ok(())
     }
@@ -370,7 +457,7 @@ impl<'a> Driver<'a> {
                 // The jump's far side is committed: restore equilibrium with
                 // the kinematic rows frozen.
                 let frozen = rows.map(|c| c.frozen());
-                for _ in 0..256 {
+                for _ in 0..MAX_RELAXATIONS {
                     self.stats.relaxations += 1;
                     match self.solve(&frozen) {
                         Ok(k) => return Ok(it + k),
@@ -378,10 +465,9 @@ impl<'a> Driver<'a> {
                         Err(Failure::Lost(r)) => return Err(Failure::Lost(r)),
                     }
                 }
-                Err(Failure::Lost(
-                    "equilibrium could not be restored after 256 relaxations of a failure cascade"
-                        .into(),
-                ))
+                Err(Failure::Lost(StageFailure::CascadeNotRelaxed {
+                    relaxations: MAX_RELAXATIONS,
+                }))
             }
         }
     }
@@ -395,7 +481,7 @@ impl<'a> Driver<'a> {
         if sys.statics.is_empty() {
             let s = self.model.evaluate(sys.base, false);
             if s.iter().any(|x| !x.is_finite()) {
-                let why = crate::model::non_finite_reason(&self.model.trial_strain());
+                let why = StageFailure::of_strain(&self.model.trial_strain());
                 return Err(Failure::Lost(why));
             }
             // Under full strain control a specimen whose cells have all
@@ -503,18 +589,15 @@ impl<'a> Driver<'a> {
             let start = best.map(|b| b.1[0]).unwrap_or(x[0]);
             return self.bracket(&sys, &eps0, tol, start, evals);
         }
-        let labels: Vec<String> = sys.statics.iter().map(Constraint::label).collect();
-        let held: Vec<String> = labels
-            .iter()
-            .zip(&sys.targets)
-            .map(|(l, t)| format!("{l} = {} Pa", crate::error::sci(*t)))
-            .collect();
-        let reason = format!(
-            "the stresses {} cannot be held together: Newton on {} did not converge in {} iterations",
-            held.join(", "),
-            labels.join(", "),
-            numerics.max_iterations
-        );
+        let reason = StageFailure::NotHeldTogether {
+            targets: sys
+                .statics
+                .iter()
+                .map(Constraint::label)
+                .zip(sys.targets.iter().copied())
+                .collect(),
+            iterations: numerics.max_iterations,
+        };
         Err(Failure::Lost(reason))
     }
 
@@ -542,18 +625,18 @@ impl<'a> Driver<'a> {
             let s = me.model.evaluate(de, false);
             sys.residual_of(0, &s, eps0, &de)
         };
-        let lost = |why: &str| {
-            Failure::Lost(format!(
-                "the stress {} = {} Pa cannot be held: {why}",
-                sys.statics[0].label(),
-                crate::error::sci(target)
-            ))
+        let lost = |cause: HoldFailure| {
+            Failure::Lost(StageFailure::NotHeld {
+                label: sys.statics[0].label(),
+                target,
+                cause,
+            })
         };
         let free = [sys.free[0]];
         let x0 = start;
         let r0 = f(self, x0, &mut evals);
         if !r0.is_finite() {
-            return Err(lost("the response is not finite"));
+            return Err(lost(HoldFailure::NonFiniteResponse));
         }
         if r0.abs() <= tol {
             self.accept(&free, &[x0]);
@@ -577,7 +660,7 @@ impl<'a> Driver<'a> {
             }
             rb = f(self, b, &mut evals);
             if !rb.is_finite() {
-                return Err(lost("the response is not finite"));
+                return Err(lost(HoldFailure::NonFiniteResponse));
             }
             if rb.signum() != r0.signum() || rb.abs() <= tol {
                 found = true;
@@ -589,9 +672,9 @@ impl<'a> Driver<'a> {
         }
         if !found {
             return Err(lost(if all_collapsed(self.model) {
-                "every cell has collapsed, so the specimen carries no stress"
+                HoldFailure::Collapsed
             } else {
-                "no strain increment within ±0.5 reaches it (has the specimen lost all its cells?)"
+                HoldFailure::OutOfReach
             }));
         }
         if rb.abs() <= tol {
@@ -612,7 +695,7 @@ impl<'a> Driver<'a> {
             }
             let rm = f(self, m, &mut evals);
             if !rm.is_finite() {
-                return Err(lost("the response is not finite"));
+                return Err(lost(HoldFailure::NonFiniteResponse));
             }
             if rm.abs() <= tol {
                 self.accept(&free, &[m]);
@@ -649,244 +732,10 @@ impl<'a> Driver<'a> {
             b
         };
         if fa == fb {
-            return Err(lost(
-                "the response jumps across it without a bond failure or a collapse",
-            ));
+            return Err(lost(HoldFailure::Jump));
         }
         self.accept(&free, &[x]);
         Err(Failure::Jump(evals))
-    }
-}
-
-/// The three rows of one step with the kinematic rows (those without a
-/// stress term) eliminated by Gauss–Jordan: the strain increment is
-/// `δε = base + N x` over the free components `x`, and the rows with a
-/// stress term are the residual of eq. (52). Under plain strain and stress
-/// control the kinematic rows are unit rows: `N` selects the
-/// stress-controlled components and every sum below reduces to the terms
-/// of the component-wise control, in the same order, so the results are
-/// bit for bit those of a stage that fixes each component.
-struct System {
-    /// The free components, ascending: the unknowns `x`.
-    free: Vec<usize>,
-    /// The components fixed by a kinematic row.
-    fixed: [bool; 3],
-    /// `δε` at `x = 0`.
-    base: [f64; 3],
-    /// `δε_p = base_p − Σ_f m[p][f] x_f` for a fixed component `p`.
-    m: Matrix3,
-    /// The rows with a stress term, in order.
-    statics: Vec<Constraint>,
-    /// Their right-hand sides at the end of the step.
-    targets: Vec<f64>,
-}
-
-/// `Σ a_i v(i)` over the non-zero `a_i`, from the first of them (so a unit
-/// `a` gives `v(j)` exactly).
-fn dot(a: &[f64; 3], v: impl Fn(usize) -> f64) -> f64 {
-    let mut acc: Option<f64> = None;
-    for (i, c) in a.iter().enumerate() {
-        if *c != 0.0 {
-            let t = c * v(i);
-            acc = Some(acc.map_or(t, |s| s + t));
-        }
-    }
-    acc.unwrap_or(0.0)
-}
-
-impl System {
-    fn new(
-        rows: &[Constraint; 3],
-        sigma0: &[f64; 3],
-        eps0: &[f64; 3],
-    ) -> std::result::Result<Self, String> {
-        let singular = || {
-            format!(
-                "the constraint rows {} do not determine the strain increment",
-                rows.iter()
-                    .map(Constraint::label)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        };
-        let mut kin: Vec<([f64; 3], f64)> = Vec::new();
-        let mut statics = Vec::new();
-        let mut targets = Vec::new();
-        for r in rows {
-            let strain_part = |e: &[f64; 3]| dot(&r.strain, |i| e[i]);
-            if r.is_kinematic() {
-                let g = match r.rhs {
-                    Rhs::Increment(g) => g,
-                    Rhs::Target { end, .. } => end - strain_part(eps0),
-                };
-                kin.push((r.strain, g));
-            } else {
-                targets.push(match r.rhs {
-                    Rhs::Target { end, .. } => end,
-                    Rhs::Increment(g) => dot(&r.stress, |i| sigma0[i]) + strain_part(eps0) + g,
-                });
-                statics.push(*r);
-            }
-        }
-        let mut fixed = [false; 3];
-        let mut pivots = Vec::with_capacity(kin.len());
-        for r in 0..kin.len() {
-            let b = kin[r].0;
-            let size = b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let mut best: Option<usize> = None;
-            for c in 0..3 {
-                if !fixed[c] && best.is_none_or(|p| b[c].abs() > b[p].abs()) {
-                    best = Some(c);
-                }
-            }
-            let c = best
-                .filter(|&c| b[c].is_finite() && b[c].abs() > 1e-12 * size && size > 0.0)
-                .ok_or_else(singular)?;
-            let pivot = b[c];
-            if pivot != 1.0 {
-                for v in kin[r].0.iter_mut() {
-                    *v /= pivot;
-                }
-                kin[r].1 /= pivot;
-            }
-            kin[r].0[c] = 1.0;
-            let (row, g) = kin[r];
-            for (s, other) in kin.iter_mut().enumerate() {
-                let f = other.0[c];
-                if s == r || f == 0.0 {
-                    continue;
-                }
-                for (k, &rk) in row.iter().enumerate() {
-                    if k != c && rk != 0.0 {
-                        other.0[k] -= f * rk;
-                    }
-                }
-                other.0[c] = 0.0;
-                other.1 -= f * g;
-            }
-            fixed[c] = true;
-            pivots.push(c);
-        }
-        let free: Vec<usize> = (0..3).filter(|&j| !fixed[j]).collect();
-        if free.len() != statics.len() {
-            return Err(singular());
-        }
-        let mut base = [0.0; 3];
-        let mut m = [[0.0; 3]; 3];
-        for (r, &c) in pivots.iter().enumerate() {
-            base[c] = kin[r].1;
-            for &f in &free {
-                m[c][f] = kin[r].0[f];
-            }
-        }
-        Ok(System {
-            free,
-            fixed,
-            base,
-            m,
-            statics,
-            targets,
-        })
-    }
-
-    /// The strain increment at the unknowns `x`.
-    fn compose(&self, x: &[f64]) -> [f64; 3] {
-        let mut d = self.base;
-        for (k, &f) in self.free.iter().enumerate() {
-            d[f] = x[k];
-        }
-        for (p, dp) in d.iter_mut().enumerate() {
-            if !self.fixed[p] {
-                continue;
-            }
-            for (k, &f) in self.free.iter().enumerate() {
-                if self.m[p][f] != 0.0 {
-                    *dp -= self.m[p][f] * x[k];
-                }
-            }
-        }
-        d
-    }
-
-    /// `∂δε_i/∂x_f`.
-    fn n(&self, i: usize, f: usize) -> f64 {
-        if self.fixed[i] {
-            -self.m[i][f]
-        } else if i == f {
-            1.0
-        } else {
-            0.0
-        }
-    }
-
-    /// `(D N)_{if}`: the stress `σi` per unit of the free component `f`.
-    fn dn(&self, d: &Matrix3, i: usize, f: usize) -> f64 {
-        let mut v = d[i][f];
-        for (p, dip) in d[i].iter().enumerate() {
-            if self.fixed[p] && self.m[p][f] != 0.0 {
-                v -= dip * self.m[p][f];
-            }
-        }
-        v
-    }
-
-    /// The Jacobian of the residual in `x` for the macro tangent `d`:
-    /// `a·D N + b·N` per row.
-    fn jacobian(&self, d: &Matrix3) -> Matrix3 {
-        let mut j = [[0.0; 3]; 3];
-        for (s, row) in self.statics.iter().enumerate() {
-            for (k, &f) in self.free.iter().enumerate() {
-                let mut v = dot(&row.stress, |i| self.dn(d, i, f));
-                if row.strain != [0.0; 3] {
-                    v += dot(&row.strain, |i| self.n(i, f));
-                }
-                j[s][k] = v;
-            }
-        }
-        j
-    }
-
-    /// The residual of row `s`: `a·σ + b·ε − c`.
-    fn residual_of(&self, s: usize, sigma: &[f64; 3], eps0: &[f64; 3], de: &[f64; 3]) -> f64 {
-        let row = &self.statics[s];
-        let mut v = dot(&row.stress, |i| sigma[i]);
-        if row.strain != [0.0; 3] {
-            v += dot(&row.strain, |i| eps0[i] + de[i]);
-        }
-        v - self.targets[s]
-    }
-
-    /// The residuals of every row with a stress term (eq. (52)).
-    fn residual(&self, sigma: &[f64; 3], eps0: &[f64; 3], de: &[f64; 3]) -> Vec<f64> {
-        (0..self.statics.len())
-            .map(|s| self.residual_of(s, sigma, eps0, de))
-            .collect()
-    }
-
-    /// The right-hand side of the predictor (eq. (53)): the rows linearised
-    /// about the begin state with the tangent `d`, `c − a·σ − b·ε − (a·D +
-    /// b)·base`.
-    fn predictor(&self, d: &Matrix3, sigma0: &[f64; 3], eps0: &[f64; 3]) -> Vec<f64> {
-        self.statics
-            .iter()
-            .zip(&self.targets)
-            .map(|(row, t)| {
-                let mixed = row.strain != [0.0; 3];
-                let mut v = t - dot(&row.stress, |i| sigma0[i]);
-                if mixed {
-                    v -= dot(&row.strain, |i| eps0[i]);
-                }
-                for (k, bk) in self.base.iter().enumerate() {
-                    if self.fixed[k] {
-                        v -= dot(&row.stress, |i| d[i][k]) * bk;
-                    }
-                }
-                if mixed {
-                    v -= dot(&row.strain, |i| self.base[i]);
-                }
-                v
-            })
-            .collect()
     }
 }
 
@@ -908,61 +757,10 @@ pub fn second_order_work(ds: [f64; 3], de: [f64; 3]) -> f64 {
     }
 }
 
-/// Broyden's rank-one update of the `n × n` Jacobian `d` from the step
-/// `x0 → x1` and the residuals `r0 → r1` (eq. (55)).
-fn broyden(d: &mut Matrix3, n: usize, x0: &[f64], x1: &[f64], r0: &[f64], r1: &[f64]) {
-    let dx: Vec<f64> = (0..n).map(|k| x1[k] - x0[k]).collect();
-    let dr: Vec<f64> = (0..n).map(|k| r1[k] - r0[k]).collect();
-    let dd: f64 = dx.iter().map(|v| v * v).sum();
-    if dd == 0.0 || !dd.is_finite() {
-        return;
-    }
-    let mut u = vec![0.0; n];
-    for a in 0..n {
-        let jdx: f64 = (0..n).map(|b| d[a][b] * dx[b]).sum();
-        u[a] = (dr[a] - jdx) / dd;
-    }
-    for a in 0..n {
-        for b in 0..n {
-            let v = d[a][b] + u[a] * dx[b];
-            if v.is_finite() {
-                d[a][b] = v;
-            }
-        }
-    }
-}
-
 /// True when every cell of the committed state is collapsed (and no
 /// secondary contact carries stress either: the stress is exactly zero).
 fn all_collapsed(model: &Model) -> bool {
     model.active_fraction() == 0.0 && model.stress() == [0.0; 3]
-}
-
-/// Solve `d[..n, ..n] x = b` (n ≤ 3) by LU with partial pivoting on the
-/// stack (no allocation in the Newton loop), `None` when singular.
-fn solve_block(d: &Matrix3, n: usize, b: &[f64]) -> Option<Vec<f64>> {
-    macro_rules! solve {
-        ($n:literal) => {{
-            let a = nalgebra::SMatrix::<f64, $n, $n>::from_fn(|r, c| d[r][c]);
-            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if scale == 0.0 || !scale.is_finite() {
-                return None;
-            }
-            let lu = a.lu();
-            let det = lu.determinant();
-            if det.abs() <= 1e-13 * scale.powi($n) {
-                return None;
-            }
-            let x = lu.solve(&nalgebra::SVector::<f64, $n>::from_column_slice(b))?;
-            Some(x.iter().copied().collect())
-        }};
-    }
-    match n {
-        1 => solve!(1),
-        2 => solve!(2),
-        3 => solve!(3),
-        _ => None,
-    }
 }
 
 impl Model {
@@ -980,174 +778,18 @@ impl Model {
             pressure,
         };
         stage.validate("consolidation")?;
-        Driver::new(self).run_stage(0, &stage, &mut Recorder::default())
+        Ok(Driver::new(self).run_stage(0, &stage, &mut Recorder::default())?)
     }
 }
 
 /// Run `stages` on a model built for them, reporting to `obs`.
-pub fn run(model: &mut Model, stages: &[Stage], obs: &mut dyn Observer) -> Result<RunStats> {
+pub fn run<E>(
+    model: &mut Model,
+    stages: &[Stage],
+    obs: &mut dyn Observer<Error = E>,
+) -> DriverResult<RunStats, E> {
     Driver::new(model).run(stages, obs)
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::params::{Fabric, Material, Numerics};
-
-    fn consolidated() -> Model {
-        let stages = [Stage::Isotropic {
-            name: None,
-            steps: 10,
-            pressure: 1e5,
-        }];
-        let fabric = Fabric {
-            directions: 36,
-            ..Fabric::default()
-        };
-        let mut m = Model::for_stages(Material::default(), fabric, Numerics::default(), &stages)
-            .expect("valid");
-        run(&mut m, &stages, &mut Recorder::default()).expect("runs");
-        m
-    }
-
-    /// Unit rows leave the increment as given; the isochoric row fixes
-    /// `δε22 = −δε11` exactly.
-    #[test]
-    fn kinematic_rows_are_eliminated() {
-        let (s0, e0) = ([1e5; 3], [1e-3; 3]);
-        let rows = [
-            Constraint::strain(0, 3e-4),
-            Constraint::stress(1, 1e5, 2e5),
-            Constraint::strain(2, 0.0),
-        ];
-        let sys = System::new(&rows, &s0, &e0).unwrap();
-        assert_eq!((sys.free.clone(), sys.base), (vec![1], [3e-4, 0.0, 0.0]));
-        assert_eq!(sys.compose(&[7e-5]), [3e-4, 7e-5, 0.0]);
-        assert_eq!(sys.targets, vec![2e5]);
-        let iso = Constraint {
-            stress: [0.0; 3],
-            strain: [1.0, 1.0, 0.0],
-            rhs: Rhs::Increment(0.0),
-        };
-        let rows = [
-            Constraint::stress(0, 1e5, 2e5),
-            iso,
-            Constraint::strain(2, 0.0),
-        ];
-        let sys = System::new(&rows, &s0, &e0).unwrap();
-        let d = sys.compose(&[1.25e-4]);
-        assert_eq!(d[0], -d[1]);
-        let rows = [Constraint::strain(0, 1e-3), iso, Constraint::strain(2, 0.0)];
-        let sys = System::new(&rows, &s0, &e0).unwrap();
-        assert_eq!(sys.base, [1e-3, -1e-3, 0.0]);
-        // Two rows on the same strain leave the increment undetermined.
-        let rows = [Constraint::strain(0, 1e-3), Constraint::strain(0, 0.0), iso];
-        assert!(System::new(&rows, &s0, &e0).is_err());
-    }
-
-    /// A row mixing stress and strain, `σ11 + K ε11 = c` (a spring on axis
-    /// 1), is held by the same Newton; so is a constant `σ11 − σ22`.
-    #[test]
-    fn mixed_rows_are_held() {
-        let mut m = consolidated();
-        let (s0, e0) = (m.stress(), m.strain());
-        let k = 1e8;
-        let c = s0[0] + k * e0[0] + 5e4;
-        let spring = Constraint {
-            stress: [1.0, 0.0, 0.0],
-            strain: [k, 0.0, 0.0],
-            rhs: Rhs::Target { begin: c, end: c },
-        };
-        let q0 = s0[0] - s0[1];
-        let deviator = Constraint {
-            stress: [1.0, -1.0, 0.0],
-            strain: [0.0; 3],
-            rhs: Rhs::Increment(0.0),
-        };
-        let rows = [spring, deviator, Constraint::strain(2, 0.0)];
-        Driver::new(&mut m)
-            .increment(&rows, 0)
-            .ok()
-            .expect("solved");
-        let (s, e) = (m.stress(), m.strain());
-        let tol = 1e-8 * s.iter().fold(c.abs(), |a, v| a.max(v.abs()));
-        assert!((s[0] + k * e[0] - c).abs() <= tol);
-        assert!((s[0] - s[1] - q0).abs() <= tol);
-        assert!(s[0] > s0[0] + 1e3, "loaded: {s:?}");
-        assert_eq!(spring.label(), "sigma11 + 100000000 eps11");
-        assert_eq!(deviator.label(), "sigma11 - sigma22");
-    }
-
-    /// Records every step, and saves the model and the resume point after
-    /// step `at`.
-    struct Saving {
-        rec: Recorder,
-        at: usize,
-        saved: Option<(Vec<u8>, ResumePoint)>,
-    }
-
-    impl Observer for Saving {
-        fn on_step(&mut self, m: &Model, r: &StepRecord, f: &[FailureEvent]) -> Result<()> {
-            self.rec.on_step(m, r, f)
-        }
-        fn checkpoint(&mut self, m: &Model, at: &ResumePoint, _stopping: bool) -> Result<()> {
-            if at.step == self.at {
-                self.saved = Some((m.to_bytes(), at.clone()));
-            }
-            Ok(())
-        }
-    }
-
-    /// A run saved after a step, restored and resumed, reports the steps
-    /// that follow bit for bit as the run never stopped: across a stage
-    /// boundary, in a stress-controlled stage with failures.
-    #[test]
-    fn resume_from_a_saved_state_is_bitwise_the_same_run() {
-        let stages = [
-            Stage::Isotropic {
-                name: None,
-                steps: 20,
-                pressure: 1e5,
-            },
-            Stage::Biaxial {
-                name: None,
-                steps: 400,
-                lateral_stress: 1e5,
-                axial_strain: 0.02,
-            },
-        ];
-        let fabric = Fabric {
-            directions: 60,
-            ..Fabric::default()
-        };
-        let model = || {
-            Model::for_stages(
-                Material::default(),
-                fabric.clone(),
-                Numerics::default(),
-                &stages,
-            )
-            .expect("valid")
-        };
-        for at in [20, 150] {
-            let mut whole = Saving {
-                rec: Recorder::default(),
-                at,
-                saved: None,
-            };
-            let mut m = model();
-            let stats = run(&mut m, &stages, &mut whole).expect("runs");
-            assert!(!whole.rec.failures.is_empty(), "a path with failures");
-            let (bytes, point) = whole.saved.expect("saved");
-            let mut restored = Model::from_bytes(&bytes).expect("a fresh snapshot");
-            let mut rest = Recorder::default();
-            let resumed = Driver::new(&mut restored)
-                .resume(&stages, &point, &mut rest)
-                .expect("resumes");
-            assert_eq!(resumed, stats);
-            assert_eq!(rest.history[..], whole.rec.history[at + 1..]);
-            assert_eq!(restored.failures(), m.failures());
-            assert_eq!(restored.to_bytes(), m.to_bytes());
-        }
-    }
-}
+mod tests;
