@@ -128,7 +128,7 @@ fn execute(
     scene: &Scene,
     dir: &Path,
     report: &Report,
-    go: impl FnOnce(RunOptions<'_>) -> (Option<RunResult>, Result<(), RunError>),
+    go: impl FnOnce(RunOptions<'_>) -> hbond_io::run::RunOutcome,
 ) -> Result<(), Fail> {
     let (quiet, with_plot, dir) = (report.quiet, report.plot, dir.to_path_buf());
     let (time, bytes) = run_cost(scene);
@@ -168,7 +168,11 @@ fn execute(
         checkpoint_every: report.checkpoint_every,
         ..RunOptions::default()
     };
-    let (result, outcome) = go(opts);
+    // The results computed, also when the run stopped, and why it stopped.
+    let (result, outcome): (_, Result<(), RunError>) = match go(opts) {
+        Ok(r) => (Some(r), Ok(())),
+        Err(f) => (f.partial.map(|r| *r), Err(f.error)),
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
