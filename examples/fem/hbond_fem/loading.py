@@ -247,9 +247,7 @@ class Biaxial:
                     balanced = False
                     continue
                 factor = 0.5
-            except hbond.HbondError as e:
-                if e.point is None:
-                    raise
+            except hbond.PointFailure as e:
                 # The point's proposed factor, but at most a cut by 10: a
                 # factor of 1e-6 (a wild Newton iterate that inverts a point)
                 # says little about the load step.

@@ -75,7 +75,8 @@ def newton(
     assembly ignores it.
     The line search halves a correction that does not reduce the residual
     or that makes a material point fail before the failure is passed on.
-    Raises :class:`NotConverged` (the points reverted) or
+    Raises :class:`NotConverged` (the points reverted), ``hbond.PointFailure``
+    (a point that failed at every trial of the line search) or another
     ``hbond.HbondError``."""
     n, free, fixed = asm.specimen.n, asm.free, asm.fixed
     ndofs = asm.ndofs
@@ -113,9 +114,7 @@ def newton(
             trial = du + alpha * correction
             try:
                 stress, d = points.integrate(asm.strain_of(trial), tangent=True)
-            except hbond.HbondError as e:
-                if e.point is None:
-                    raise
+            except hbond.PointFailure as e:
                 failure = e
                 continue
             f_int = asm.internal_force(stress, total(trial))
