@@ -80,7 +80,7 @@ def test_a_built_in_name_is_a_scene_and_a_file_of_that_name_wins(tmp_path, monke
     assert hbond.Scene("proportional").to_dict()["name"] == "mine"
 
 
-def test_issue26_10_save_refuses_another_runs_directory_unless_forced(scene, tmp_path):
+def test_save_refuses_another_runs_directory_unless_forced(scene, tmp_path):
     # Result.save follows the rule of `hbond run`: a directory that holds a
     # run's results (or figures) is refused, naming them; force=True
     # replaces them and touches no other file.

@@ -57,7 +57,7 @@ def test_a_failing_run_on_the_cluster_is_a_row_and_the_others_go_on(client):
     assert_frames_equal(df, hbond.sweep(small(shear_steps=20), grid))
 
 
-def test_issue26_11_a_sweep_on_the_cluster_streams_its_rows_and_runs_and_resumes(client, tmp_path):
+def test_a_sweep_on_the_cluster_streams_its_rows_and_runs_and_resumes(client, tmp_path):
     out = tmp_path / "sw"
     seen = []
 

@@ -127,7 +127,7 @@ def test_the_speed_against_accuracy_script_runs(tmp_path, capsys):
     assert (tmp_path / "axial_stress_budgets.png").stat().st_size > 1000
 
 
-def test_issue26_item1_a_figure_before_the_peak_and_a_crash_keep_the_steps_done(tmp_path):
+def test_a_figure_before_the_peak_and_a_crash_keep_the_steps_done(tmp_path):
     # A figure step before the peak (no strain since the peak yet) used to
     # raise ZeroDivisionError in band(since_peak=True) and leave the output
     # directory empty; response.csv was written only at the end.
@@ -161,7 +161,7 @@ def test_issue26_item1_a_figure_before_the_peak_and_a_crash_keep_the_steps_done(
     assert (out / "axial_stress.png").stat().st_size > 1000
 
 
-def test_issue26_15_the_final_message_says_what_was_committed_out_of_balance(tmp_path, capsys):
+def test_the_final_message_says_what_was_committed_out_of_balance(tmp_path, capsys):
     # The example ended "4 unbalanced commits in cascades, 0 steps ended
     # unbalanced (relaxation budget spent ...)": the first count was of the
     # intermediate commits of cascades (each balanced again within its

@@ -238,7 +238,7 @@ def test_a_model_shared_by_threads_serialises_its_calls():
     assert np.array_equal(m.stress, serial.stress)
 
 
-def test_issue26_5_one_stiffness_given_keeps_the_other_default():
+def test_one_stiffness_given_keeps_the_other_default():
     # A key left out at any level takes its default: here one of the two
     # stiffnesses of the particles and of the bond.
     m = hbond.Model(material={"particle_stiffness": {"normal": 3.0e8}, "bond": {"stiffness": {"tangential": 1.0e8}}},

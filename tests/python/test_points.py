@@ -190,7 +190,7 @@ def test_bytes_are_checked():
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
-def test_issue26_9_a_non_finite_increment_is_an_argument_error_without_a_step_factor(bad):
+def test_a_non_finite_increment_is_an_argument_error_without_a_step_factor(bad):
     # Cutting the step cannot make a NaN finite: the error names the
     # component, and proposes no step factor for a step-cutting loop.
     mp = points(4, pressure=1e5, steps=10)
@@ -209,7 +209,7 @@ def test_issue26_9_a_non_finite_increment_is_an_argument_error_without_a_step_fa
         mp.update()
 
 
-def test_issue26_8_too_many_points_raise_instead_of_aborting():
+def test_too_many_points_raise_instead_of_aborting():
     # 10**9 points of 4 cells need over a terabyte: refused, naming `n`.
     with pytest.raises((MemoryError, hbond.HbondError)) as e:
         hbond.MaterialPoints(10**9, fabric={"directions": 4})

@@ -1,5 +1,5 @@
-//! Regression tests named after the items of issue 26 they pin ("what a
-//! new user hits in the first hour, third take").
+//! Regression tests of what a new user of the C interface meets first: an
+//! increment that is not finite, too many points, one stiffness given.
 
 use hbond_capi::*;
 use std::ffi::{CStr, CString};
@@ -30,7 +30,7 @@ fn free(p: *mut hbond_points) {
 /// proposes no step factor and the failure report proposes no cut (1), so
 /// that the documented step-cutting loop cannot spin on it.
 #[test]
-fn issue26_9_a_non_finite_increment_proposes_no_step_factor() {
+fn a_non_finite_increment_proposes_no_step_factor() {
     let (s, p) = new_points("fabric: {directions: 30}\nnumerics: {threads: 1}\n", 2, 1e5);
     assert_eq!(s, HBOND_OK, "{}", last_error());
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
@@ -61,7 +61,7 @@ fn issue26_9_a_non_finite_increment_proposes_no_step_factor() {
 /// `HBOND_ERR_INVALID_ARGUMENT` naming `n` and the bytes needed, instead of
 /// aborting the process in the allocator.
 #[test]
-fn issue26_8_too_many_points_is_an_error_not_an_abort() {
+fn too_many_points_is_an_error_not_an_abort() {
     for n in [1_000_000_000, usize::MAX / 2] {
         let (s, p) = new_points("fabric: {directions: 4}\n", n, 0.0);
         let msg = last_error();
@@ -87,7 +87,7 @@ fn issue26_8_too_many_points_is_an_error_not_an_abort() {
 /// Item 5: the YAML of `hbond_points_new` takes the default of a key left
 /// out at any level, one of two stiffnesses included.
 #[test]
-fn issue26_5_one_stiffness_given_keeps_the_other_default() {
+fn one_stiffness_given_keeps_the_other_default() {
     for yaml in [
         "material: {particle_stiffness: {normal: 3.0e8}}\nfabric: {directions: 4}\n",
         "material: {bond: {stiffness: {tangential: 1.0e8}}}\nfabric: {directions: 4}\n",
