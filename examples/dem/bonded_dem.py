@@ -26,8 +26,9 @@ eps_v = eps11 + eps22 (docs/theory.md eq. (2)).
 Every row (one every ``--every`` of axial strain) carries the quasi-static
 checks: the inertial number I = rate d sqrt(rho / p), the kinetic energy
 over the work scale p A eps (``ke_ratio``), and the unbalanced force
-ratio. ``--rate-check`` runs the biaxial test again at half the rate and
-reports the largest difference in q.
+ratio. ``--tests ... rate`` runs the biaxial test at the middle pressure
+again at half the rate, to half the strain (``rate-half-p1``), for a rate
+check against the full-rate test (tests/python/test_dem.py compares them).
 
 The MPI library: the ``lammps`` wheel links ``libmpi.so.12``, which the
 ``mpich`` wheel installs into ``<prefix>/lib`` of the environment, outside
