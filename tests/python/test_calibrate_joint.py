@@ -148,6 +148,25 @@ def test_bad_joint_input_is_an_hbond_error_naming_it():
         hbond.calibrate([(s, dict(t, eps_v=[0.0, 1e-4]))], params=b)
 
 
+def test_bad_joint_input_is_an_invalid_input_with_its_field():
+    s = at_pressure(1e5, directions=30, steps=20)
+    t = {"eps11": [0.0, 0.001, 0.002], "q": [0.0, 1e5, 2e5]}
+    b = {"fabric.opening_angle_deg": (40, 50)}
+    cases = [
+        (lambda: hbond.calibrate([(s, t)], params=b, weights={"tau": 1}), "weights[0]"),
+        (lambda: hbond.calibrate([(s, t), (s, {"eps11": [0, 1e-3]})], params=b), "tests[1].target"),
+        (lambda: hbond.calibrate(s, {"eps11": [0, 1e-3]}, b), "target"),
+        (lambda: hbond.calibrate([(s, t)], params={"fabric.opening_angle_deg": (50, 40)}), "fabric.opening_angle_deg"),
+        (lambda: hbond.calibrate([], params=b), "tests"),
+        (lambda: hbond.dem_target({"eps11": [0.0]}, 1e5), "data"),
+        (lambda: hbond.dem_target({"eps11": [0.0]}, -1.0), "stress_scale"),
+    ]
+    for call, field in cases:
+        with pytest.raises(hbond.InvalidInput) as e:
+            call()
+        assert isinstance(e.value, hbond.HbondError) and e.value.field == field, (field, e.value)
+
+
 def test_targets_in_other_units_are_refused_naming_both_figures():
     s = at_pressure(1e5, directions=30, steps=20)
     b = {"fabric.opening_angle_deg": (40, 50)}

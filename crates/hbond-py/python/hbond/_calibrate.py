@@ -23,7 +23,7 @@ import numpy as np
 
 from hbond import _hbond
 from hbond._distributed import _METHODS, _need, _Runner
-from hbond._hbond import HbondError, Result, Scene  # type: ignore[import-not-found]
+from hbond._hbond import InvalidInput, Result, Scene  # type: ignore[import-not-found]
 
 #: The curves a target may give, and the names a weight may take.
 _COLUMNS = ("q", "eps_v", "failure")
@@ -77,6 +77,20 @@ class Calibration:
 Calibration.__module__ = "hbond"
 
 
+def _invalid(field: str, message: str) -> InvalidInput:
+    """The :class:`hbond.InvalidInput` naming ``field`` (an argument, or a test's target)."""
+    err = InvalidInput(message)
+    err.field = field
+    return err
+
+
+def _field(what: str) -> str:
+    """The field of a target's errors: ``target``, ``tests[1].target`` or ``data`` (dem_target)."""
+    if what == "dem_target":
+        return "data"
+    return what.replace(" target", ".target")
+
+
 def curve(result: Result) -> Dict[str, np.ndarray]:
     """The curve of a run's last stage: ``eps11`` (from the start of the
     stage), ``q`` [Pa], ``eps_v`` (from the start of the stage), ``p`` [Pa]
@@ -111,7 +125,7 @@ def _target(target: Any, what: str = "target") -> Dict[str, np.ndarray]:
     """The columns of a target as float arrays, checked: ``eps11``, ``q`` and the optional ones."""
     if not _has(target, "eps11") or not _has(target, "q"):
         missing = [c for c in ("eps11", "q") if not _has(target, c)]
-        raise HbondError(
+        raise _invalid(_field(what),
             f"{what}: no column `{missing[0]}`; give a DataFrame or dict with `eps11` (the axial strain "
             "from the start of the shear stage) and `q` [Pa], and optionally `eps_v`, `failure` "
             "(the broken-bond fraction) and `p` [Pa]")
@@ -122,24 +136,24 @@ def _target(target: Any, what: str = "target") -> Dict[str, np.ndarray]:
         try:
             a = np.asarray(target[c], dtype=np.float64)
         except (TypeError, ValueError) as e:
-            raise HbondError(f"{what}: column `{c}` is not numbers: {e}") from None
+            raise _invalid(_field(what), f"{what}: column `{c}` is not numbers: {e}") from None
         if a.ndim != 1 or a.size < 2:
-            raise HbondError(f"{what}: column `{c}` must be a 1-D column of at least 2 numbers, has shape {a.shape}")
+            raise _invalid(_field(what), f"{what}: column `{c}` must be a 1-D column of at least 2 numbers, has shape {a.shape}")
         if not np.all(np.isfinite(a)):
-            raise HbondError(f"{what}: column `{c}` has a value that is not finite at row "
+            raise _invalid(_field(what), f"{what}: column `{c}` has a value that is not finite at row "
                              f"{int(np.flatnonzero(~np.isfinite(a))[0])}")
         out[c] = a
     n = out["eps11"].size
     for c, a in out.items():
         if a.size != n:
-            raise HbondError(f"{what}: column `{c}` has {a.size} rows, `eps11` has {n}")
+            raise _invalid(_field(what), f"{what}: column `{c}` has {a.size} rows, `eps11` has {n}")
     top = float(np.max(np.abs(out["eps11"])))
     if top > 0.5:
-        raise HbondError(
+        raise _invalid(_field(what),
             f"{what}: column `eps11` reaches {top:g}: inconsistent units; strains are fractions "
             "(0.04 for 4 %), not percent")
     if "failure" in out and (np.min(out["failure"]) < 0 or np.max(out["failure"]) > 1):
-        raise HbondError(f"{what}: column `failure` leaves [0, 1] (from {np.min(out['failure']):g} to "
+        raise _invalid(_field(what), f"{what}: column `failure` leaves [0, 1] (from {np.min(out['failure']):g} to "
                          f"{np.max(out['failure']):g}); give the broken-bond fraction, not a count or percent")
     return out
 
@@ -168,28 +182,28 @@ def _check_units(scene: Scene, tgt: Dict[str, np.ndarray], what: str) -> None:
         if 1e-3 <= given / p0 <= 1e3:
             return
     if not 0.5 <= given / p0 <= 2.0:
-        raise HbondError(
+        raise _invalid(_field(what),
             f"{what}: {how} is {given:g} while the scene starts its last stage at a pressure of {p0:g} Pa: "
             "inconsistent units; give stresses in Pa (hbond.dem_target converts a DEM curve, docs/dem.md)")
 
 
 def _bounds(scenes: Sequence[Scene], params: Any) -> Tuple[List[str], np.ndarray, np.ndarray]:
     if not isinstance(params, Mapping) or not params:
-        raise HbondError(
+        raise _invalid("params",
             "params: give a dict of dotted scene paths to (low, high) bounds, "
             "e.g. {'fabric.opening_angle_deg': (40, 55)}")
     keys, lo, hi = [], [], []
     for k, b in params.items():
         if not isinstance(k, str):
-            raise HbondError(f"params: the key {k!r} is not a dotted scene path")
+            raise _invalid("params", f"params: the key {k!r} is not a dotted scene path")
         try:
             low, high = (float(x) for x in b)
         except (TypeError, ValueError):
-            raise HbondError(f"`{k}`: the bounds {b!r} are not two numbers (low, high)") from None
+            raise _invalid(k, f"`{k}`: the bounds {b!r} are not two numbers (low, high)") from None
         if not (math.isfinite(low) and math.isfinite(high)):
-            raise HbondError(f"`{k}`: the bounds ({low}, {high}) must be finite")
+            raise _invalid(k, f"`{k}`: the bounds ({low}, {high}) must be finite")
         if not low < high:
-            raise HbondError(f"`{k}`: the bounds ({low}, {high}) are invalid: low must be below high")
+            raise _invalid(k, f"`{k}`: the bounds ({low}, {high}) are invalid: low must be below high")
         # Both bounds must make a valid scene of every test: this names an unknown path.
         for scene in scenes:
             _hbond._sweep_plan(scene, [([k], [[low], [high]])])
@@ -206,18 +220,18 @@ def _weights(weights: Any, n: int) -> List[Dict[str, float]]:
     if isinstance(weights, Mapping):
         weights = [weights] * n
     if isinstance(weights, (str, bytes)) or not isinstance(weights, Sequence):
-        raise HbondError(f"weights: {weights!r} is neither a dict of `q`, `eps_v`, `failure` nor a list of them")
+        raise _invalid("weights", f"weights: {weights!r} is neither a dict of `q`, `eps_v`, `failure` nor a list of them")
     if len(weights) != n:
-        raise HbondError(f"weights: {len(weights)} dicts of weights for {n} tests; give one per test, or one dict")
+        raise _invalid("weights", f"weights: {len(weights)} dicts of weights for {n} tests; give one per test, or one dict")
     out = []
     for i, w in enumerate(weights):
         if not isinstance(w, Mapping):
-            raise HbondError(f"weights[{i}]: {w!r} is not a dict of `q`, `eps_v`, `failure`")
+            raise _invalid(f"weights[{i}]", f"weights[{i}]: {w!r} is not a dict of `q`, `eps_v`, `failure`")
         for k, v in w.items():
             if k not in _COLUMNS:
-                raise HbondError(f"weights[{i}]: `{k}` is not one of {', '.join(_COLUMNS)}")
+                raise _invalid(f"weights[{i}]", f"weights[{i}]: `{k}` is not one of {', '.join(_COLUMNS)}")
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-                raise HbondError(f"weights[{i}]: `{k}` = {v!r} must be a finite number >= 0")
+                raise _invalid(f"weights[{i}]", f"weights[{i}]: `{k}` = {v!r} must be a finite number >= 0")
         out.append({c: float(w.get(c, 1.0)) for c in _COLUMNS})
     return out
 
@@ -241,7 +255,7 @@ class _Objective:
             self.scales.append(s)
             total += sum(w[c] for c in s)
         if total <= 0:
-            raise HbondError("weights: every weight of every curve given is 0; nothing to fit")
+            raise _invalid("weights", "weights: every weight of every curve given is 0; nothing to fit")
         # Residual c of test k scaled by sqrt(w_c / (rows_k W)): the sum of squares is the weighted mean.
         self.factors = [{c: math.sqrt(w[c] / (t["eps11"].size * total)) for c in s}
                         for t, w, s in zip(targets, weights, self.scales)]
@@ -296,7 +310,7 @@ def _tests(first: Any, target: Any, params: Any) -> Tuple[List[Tuple[Any, Any]],
         not first or all(isinstance(t, (list, tuple)) for t in first))
     if not joint and isinstance(first, (list, tuple)) and isinstance(target, (list, tuple)):
         # Two lists, of scenes and of targets.
-        raise HbondError(
+        raise _invalid("tests",
             f"tests: a list of {len(first)} scenes and a list of {len(target)} targets; give one list of "
             "(scene, target) pairs, e.g. list(zip(scenes, targets))"
             + ("" if len(first) == len(target) else ": the lists differ in length"))
@@ -306,13 +320,13 @@ def _tests(first: Any, target: Any, params: Any) -> Tuple[List[Tuple[Any, Any]],
         if params is None and isinstance(target, Mapping) and not _has(target, "eps11"):
             params = target  # calibrate(tests, {path: bounds})
         else:
-            raise HbondError("target: give the targets inside `tests`, as (scene, target) pairs, "
+            raise _invalid("target", "target: give the targets inside `tests`, as (scene, target) pairs, "
                              "not as a second argument")
     if not first:
-        raise HbondError("tests: empty; give a list of (scene, target) pairs")
+        raise _invalid("tests", "tests: empty; give a list of (scene, target) pairs")
     for i, t in enumerate(first):
         if len(t) != 2:
-            raise HbondError(f"tests[{i}]: has {len(t)} items; each test is a (scene, target) pair")
+            raise _invalid(f"tests[{i}]", f"tests[{i}]: has {len(t)} items; each test is a (scene, target) pair")
     return [tuple(t) for t in first], params, True  # type: ignore[misc]
 
 
@@ -365,7 +379,8 @@ def calibrate(tests: Any, target: Any = None, params: Optional[Mapping[str, Tupl
     it says nothing of the model's own error.
 
     Returns a :class:`Calibration`. Bad input raises
-    :class:`hbond.HbondError` naming it: an unknown path, bounds with
+    :class:`hbond.InvalidInput` (an :class:`hbond.HbondError`) naming it,
+    with its ``field`` (``params``, ``weights[0]``, ``tests[1].target``, ...): an unknown path, bounds with
     ``low >= high``, a target without ``eps11`` or in other units, lists of
     scenes and targets that do not pair up, weights of unknown curves.
     """
@@ -374,7 +389,7 @@ def calibrate(tests: Any, target: Any = None, params: Optional[Mapping[str, Tupl
     t0 = time.perf_counter()
     pairs, params, joint = _tests(tests, target, params)
     if method not in _METHODS:
-        raise HbondError(f"method: `{method}` is not one of {', '.join(_METHODS)}")
+        raise _invalid("method", f"method: `{method}` is not one of {', '.join(_METHODS)}")
     scenes, targets = [], []
     for i, (scene, tgt) in enumerate(pairs):
         what = f"tests[{i}] target" if joint else "target"
@@ -390,11 +405,11 @@ def calibrate(tests: Any, target: Any = None, params: Optional[Mapping[str, Tupl
     if x0 is not None:
         for k in x0:
             if k not in keys:
-                raise HbondError(f"x0: `{k}` is not one of the params ({', '.join(keys)})")
+                raise _invalid("x0", f"x0: `{k}` is not one of the params ({', '.join(keys)})")
         u0 = np.array([(float(x0.get(k, (lo[i] + hi[i]) / 2)) - lo[i]) / (hi[i] - lo[i])
                        for i, k in enumerate(keys)])
         if np.any((u0 < 0) | (u0 > 1)):
-            raise HbondError("x0: a starting value lies outside its bounds")
+            raise _invalid("x0", "x0: a starting value lies outside its bounds")
     options = dict(options or {})
     with _Runner(client) as runner:
         obj = _Objective(scenes, keys, targets, w, runner, lo, hi)
@@ -529,7 +544,8 @@ def dem_target(data: Any, stress_scale: float, failure: bool = True) -> Dict[str
     (docs/dem.md, "Units"). Returns ``eps11``, ``q`` [Pa], ``eps_v``,
     ``p`` [Pa] and ``failure``. A missing column, a column that is not
     numbers and a scale that is not a positive number raise
-    :class:`hbond.HbondError` naming them.
+    :class:`hbond.InvalidInput` naming them (``field`` ``data`` or
+    ``stress_scale``).
     """
     if isinstance(data, (str, os.PathLike)):
         pd = _need("pandas", "dem_target")
@@ -537,14 +553,14 @@ def dem_target(data: Any, stress_scale: float, failure: bool = True) -> Dict[str
         try:
             data = pd.read_csv(path)
         except (OSError, ValueError) as e:
-            raise HbondError(f"dem_target: cannot read `{path}`: {e}") from None
+            raise _invalid("data", f"dem_target: cannot read `{path}`: {e}") from None
     if isinstance(stress_scale, bool) or not isinstance(stress_scale, (int, float)) \
             or not math.isfinite(stress_scale) or stress_scale <= 0:
-        raise HbondError(f"stress_scale: {stress_scale!r} is not a positive number (the Pa of one DEM stress unit)")
+        raise _invalid("stress_scale", f"stress_scale: {stress_scale!r} is not a positive number (the Pa of one DEM stress unit)")
     need = ["eps11", "q", "eps_v", "p"] + (["broken_fraction"] if failure else [])
     for c in need:
         if not _has(data, c):
-            raise HbondError(
+            raise _invalid("data",
                 f"dem_target: no column `{c}`; a DEM test needs {', '.join(f'`{n}`' for n in need)} "
                 "(examples/dem/bonded_dem.py writes them)")
     out: Dict[str, np.ndarray] = {}
@@ -552,7 +568,7 @@ def dem_target(data: Any, stress_scale: float, failure: bool = True) -> Dict[str
         try:
             a = np.asarray(data[c], dtype=np.float64)
         except (TypeError, ValueError) as e:
-            raise HbondError(f"dem_target: column `{c}` is not numbers: {e}") from None
+            raise _invalid("data", f"dem_target: column `{c}` is not numbers: {e}") from None
         out["failure" if c == "broken_fraction" else c] = a
     out["q"] = out["q"] * float(stress_scale)
     out["p"] = out["p"] * float(stress_scale)
