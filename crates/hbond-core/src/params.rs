@@ -19,6 +19,7 @@ pub const MAX_STEPS_PER_STAGE: usize = 100_000_000;
 /// left out takes its default, [`Stiffness::PAPER`], for the particles and
 /// the bond alike.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Stiffness {
     /// Normal stiffness `kn` [N/m].
@@ -55,6 +56,7 @@ impl Default for Stiffness {
 /// is either a number or a map such as `{distribution: weibull, scale: S,
 /// modulus: m}`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(from = "StrengthWire", into = "StrengthWire")]
 pub struct Strength {
     /// Compressive strength `Rnc`: the bond fails when `Fn ≥ Rnc`.
@@ -88,6 +90,7 @@ impl Scatter {
 /// A distribution of one bond strength \[N\] (docs/theory.md §13.1,
 /// eqs. (67)–(70)), written in a scene as a map tagged by `distribution`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum Distribution {
@@ -201,7 +204,9 @@ impl Distribution {
 /// One strength as a scene writes it: a number (`null` or `.inf`:
 /// infinite) or a distribution.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema), schemars(untagged))]
 enum StrengthValue {
+    #[cfg_attr(feature = "schema", schemars(with = "Option<f64>"))]
     Fixed(f64),
     Drawn(Distribution),
 }
@@ -258,6 +263,7 @@ impl<'de> Deserialize<'de> for StrengthValue {
 
 /// The scene form of [`Strength`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 struct StrengthWire {
     compression: StrengthValue,
@@ -353,6 +359,7 @@ impl Strength {
 
 /// How the three strengths of one bond are drawn (docs/theory.md §13.1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Correlation {
@@ -365,6 +372,7 @@ pub enum Correlation {
 
 /// The failure criterion of a bond (docs/theory.md §4.1 and §13.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Envelope {
@@ -393,6 +401,7 @@ mod inf_as_null {
 /// The solid bond between grains: its stiffness (in series with the two
 /// particles, docs/theory.md §3.1, eq. (11)) and its brittle strengths.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Bond {
     /// Bond stiffness `knb`, `ktb` [N/m].
@@ -438,6 +447,7 @@ impl Default for Bond {
 
 /// Grain and bond material (docs/theory.md §2.1, §3 and §4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Material {
     /// Grain radius `r` \[m\].
@@ -471,6 +481,7 @@ impl Default for Material {
 
 /// Orientation anisotropy of the fabric (docs/theory.md §7.1, eq. (37)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Anisotropy {
     /// Amplitude `a ∈ [0, 1)` of `w(θ) ∝ 1 + a cos 2(θ − θa)`.
@@ -491,6 +502,7 @@ impl Default for Anisotropy {
 /// Convention for the volume of one cell (docs/theory.md §8, eqs. (45)–(48));
 /// it sets `V0` (eq. (41)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum CellVolume {
@@ -512,6 +524,7 @@ pub enum CellVolume {
 
 /// The statistical set of cells (docs/theory.md §2.1 and §7.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Fabric {
     /// Initial opening angle `α0` \[deg\], in the admissible range (30°, 90°).
@@ -542,6 +555,7 @@ impl Default for Fabric {
 
 /// How a cell integrates one strain increment (docs/theory.md §9.1–9.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Scheme {
@@ -553,6 +567,7 @@ pub enum Scheme {
 
 /// How the cell geometry (`l1`, `l2`) is advanced over an increment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Kinematics {
@@ -567,6 +582,7 @@ pub enum Kinematics {
 /// Whether to use the mirror symmetry θ ↔ π − θ (compute one half of the
 /// cells; docs/theory.md §7.2, §10.4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Symmetry {
@@ -578,6 +594,7 @@ pub enum Symmetry {
 
 /// Numerical settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Numerics {
     /// Event location (default) or plain stepping.
@@ -627,6 +644,7 @@ impl Default for Numerics {
 
 /// One macroscopic component of a `general` stage.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Component {
     /// Strain-controlled: the total increment over the stage.
@@ -642,6 +660,7 @@ pub enum Component {
 /// `steps` equal increments. Each step's control is three linear
 /// constraint rows ([`Stage::constraints`], docs/theory.md §9.4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum Stage {
@@ -690,12 +709,15 @@ pub enum Stage {
         steps: usize,
         /// Component 11.
         #[serde(default, alias = "s11", skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "schema", schemars(extend("x-aliases" = ["s11"])))]
         e11: Option<Component>,
         /// Component 22.
         #[serde(default, alias = "s22", skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "schema", schemars(extend("x-aliases" = ["s22"])))]
         e22: Option<Component>,
         /// Component 12 (tensor shear component).
         #[serde(default, alias = "s12", skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "schema", schemars(extend("x-aliases" = ["s12"])))]
         e12: Option<Component>,
     },
     /// A triangle wave of `ε11` or `σ11`: each cycle goes from the value at
@@ -733,6 +755,7 @@ pub enum Stage {
 /// The driven component of a `cyclic` stage: exactly one of `e11` (a
 /// strain wave) and `s11` (a stress wave).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct CyclicControl {
     /// Strain control: `ε11` follows the wave of this amplitude.
@@ -745,6 +768,7 @@ pub struct CyclicControl {
 
 /// The amplitude of a cyclic wave.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Amplitude {
     /// `A > 0`: a strain, or a stress \[Pa\].
@@ -753,6 +777,7 @@ pub struct Amplitude {
 
 /// What holds the lateral direction of a `cyclic` stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Lateral {
     /// `σ22` held at its value at the start of the stage: a drained test
