@@ -5,8 +5,9 @@
 //!
 //! - [`scene`]: YAML scenes, `--set` overrides and validation into a
 //!   resolved [`Scene`](scene::Scene) with every default filled in;
-//! - [`schema`]: the reference of every scene key, with its default read
-//!   from the code;
+//! - [`schema`]: the scene schema, derived from the types (schemars), and
+//!   the reference of every scene key built from it (`hbond schema`), with
+//!   its default read from the code;
 //! - [`rows`]: one typed row per output file ([`HistoryRow`](rows::HistoryRow),
 //!   [`FailureRow`](rows::FailureRow), [`CellRow`](rows::CellRow)), with the
 //!   single column list used by every writer, reader and plot;

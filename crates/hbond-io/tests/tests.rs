@@ -6,7 +6,9 @@
 //! - [`hard_cases`]: the hard cases that read a scene or write the files;
 //! - [`reliability`]: the steps whose error estimate dips are marked;
 //! - [`directions_auto`]: `fabric.directions: auto`, its estimate and its
-//!   bad targets.
+//!   bad targets;
+//! - [`schema`]: the scene schema, derived from the types, is the README's
+//!   reference and what the validators and the parser accept.
 //!
 //! [`util`] holds the temporary directory, the scene builders and the
 //! invariant checker they share. The tests that run the `hbond` binary are
@@ -20,4 +22,5 @@ mod loading;
 mod never_lost;
 mod regression;
 mod reliability;
+mod schema;
 mod validation;

@@ -6,17 +6,18 @@
 
 use super::SceneError;
 use serde::de::{self, DeserializeSeed, IgnoredAny, MapAccess, SeqAccess, Visitor};
+use std::cell::Cell;
 use std::fmt;
 
 /// One segment of a scene path: a mapping key or a list index.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub(super) enum Seg {
+pub(crate) enum Seg {
     Key(String),
     Index(usize),
 }
 
 /// Split a scene path (`stages[1].e11.strain`, `stages.1.steps`) into segments.
-pub(super) fn segments(path: &str) -> Vec<Seg> {
+pub(crate) fn segments(path: &str) -> Vec<Seg> {
     let mut out = Vec::new();
     for part in path.replace('[', ".").replace(']', "").split('.') {
         if part.is_empty() || part == "?" {
@@ -31,7 +32,7 @@ pub(super) fn segments(path: &str) -> Vec<Seg> {
 }
 
 /// Render segments as a scene path, `stages[1].steps`.
-pub(super) fn render_path(segs: &[Seg]) -> String {
+pub(crate) fn render_path(segs: &[Seg]) -> String {
     let mut s = String::new();
     for seg in segs {
         match seg {
@@ -47,59 +48,68 @@ pub(super) fn render_path(segs: &[Seg]) -> String {
     s
 }
 
-const FOUND: &str = "hbond-locate-found";
+/// The error of the walk at its node; the walk sets its flag as it fails
+/// there, so a syntax error of the text is not taken for the node.
+const FOUND: &str = "the node of the path";
 
-/// Fails at whatever node it is given.
-struct Here;
+/// Fails at whatever node it is given, and says so in its flag.
+struct Here<'a>(&'a Cell<bool>);
 
-impl<'de> Visitor<'de> for Here {
+impl Here<'_> {
+    fn found<E: de::Error>(&self) -> E {
+        self.0.set(true);
+        E::custom(FOUND)
+    }
+}
+
+impl<'de> Visitor<'de> for Here<'_> {
     type Value = ();
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
         f.write_str("any node")
     }
     fn visit_bool<E: de::Error>(self, _: bool) -> Result<(), E> {
-        Err(E::custom(FOUND))
+        Err(self.found())
     }
     fn visit_i64<E: de::Error>(self, _: i64) -> Result<(), E> {
-        Err(E::custom(FOUND))
+        Err(self.found())
     }
     fn visit_u64<E: de::Error>(self, _: u64) -> Result<(), E> {
-        Err(E::custom(FOUND))
+        Err(self.found())
     }
     fn visit_f64<E: de::Error>(self, _: f64) -> Result<(), E> {
-        Err(E::custom(FOUND))
+        Err(self.found())
     }
     fn visit_str<E: de::Error>(self, _: &str) -> Result<(), E> {
-        Err(E::custom(FOUND))
+        Err(self.found())
     }
     fn visit_unit<E: de::Error>(self) -> Result<(), E> {
-        Err(E::custom(FOUND))
+        Err(self.found())
     }
     fn visit_none<E: de::Error>(self) -> Result<(), E> {
-        Err(E::custom(FOUND))
+        Err(self.found())
     }
     fn visit_some<D: de::Deserializer<'de>>(self, _: D) -> Result<(), D::Error> {
-        Err(de::Error::custom(FOUND))
+        Err(self.found())
     }
     fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<(), A::Error> {
-        Err(de::Error::custom(FOUND))
+        Err(self.found())
     }
     fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<(), A::Error> {
-        Err(de::Error::custom(FOUND))
+        Err(self.found())
     }
     fn visit_enum<A: de::EnumAccess<'de>>(self, _: A) -> Result<(), A::Error> {
-        Err(de::Error::custom(FOUND))
+        Err(self.found())
     }
 }
 
-/// Walks down `.0`; at its end, fails at the node.
-struct Walk<'a>(&'a [Seg]);
+/// Walks down its path; at its end, fails at the node.
+struct Walk<'a>(&'a [Seg], &'a Cell<bool>);
 
 impl<'de> DeserializeSeed<'de> for Walk<'_> {
     type Value = ();
     fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
         if self.0.is_empty() {
-            d.deserialize_any(Here)
+            d.deserialize_any(Here(self.1))
         } else {
             d.deserialize_any(self)
         }
@@ -110,6 +120,7 @@ impl<'de> DeserializeSeed<'de> for Walk<'_> {
 struct Key<'a> {
     want: &'a str,
     last: bool,
+    found: &'a Cell<bool>,
 }
 
 impl<'de> DeserializeSeed<'de> for Key<'_> {
@@ -128,7 +139,7 @@ impl<'de> Visitor<'de> for Key<'_> {
         let hit = k == self.want;
         if hit && self.last {
             // Fail inside the key's own deserializer, so the key's location is attached.
-            return Err(E::custom(FOUND));
+            return Err(Here(self.found).found());
         }
         Ok(hit)
     }
@@ -168,9 +179,10 @@ impl<'de> Visitor<'de> for Walk<'_> {
             return Ok(());
         };
         let last = self.0.len() == 1;
-        while let Some(hit) = map.next_key_seed(Key { want, last })? {
+        let found = self.1;
+        while let Some(hit) = map.next_key_seed(Key { want, last, found })? {
             if hit {
-                map.next_value_seed(Walk(&self.0[1..]))?;
+                map.next_value_seed(Walk(&self.0[1..], found))?;
             } else {
                 map.next_value::<IgnoredAny>()?;
             }
@@ -185,7 +197,7 @@ impl<'de> Visitor<'de> for Walk<'_> {
         let mut i = 0;
         loop {
             let found = if i == *want {
-                seq.next_element_seed(Walk(&self.0[1..]))?
+                seq.next_element_seed(Walk(&self.0[1..], self.1))?
             } else {
                 seq.next_element::<IgnoredAny>()?.map(|_| ())
             };
@@ -222,8 +234,9 @@ pub(super) fn find(text: &str, path: &[Seg]) -> Option<(usize, usize)> {
         return None;
     }
     let de = serde_yaml::Deserializer::from_str(text);
-    match Walk(path).deserialize(de) {
-        Err(e) if e.to_string().contains(FOUND) => e.location().map(|l| (l.line(), l.column())),
+    let found = Cell::new(false);
+    match Walk(path, &found).deserialize(de) {
+        Err(e) if found.get() => e.location().map(|l| (l.line(), l.column())),
         _ => None,
     }
 }

@@ -13,8 +13,12 @@
 //!
 //! - `parse`: YAML text or value to a validated scene ([`from_str`],
 //!   [`from_str_with`], [`from_path`], [`from_value`], [`sections_from_str`]);
-//! - `messages`: serde's errors in the scene's terms, with a suggestion for
-//!   a misspelt key ([`suggest`]);
+//! - `typed`: deserialization whose errors are kinds with their data (an
+//!   unknown key and the valid ones, a missing key, a value of the wrong
+//!   type), not message texts;
+//! - `messages`: those errors in the scene's terms, what a value must be
+//!   taken from the schema ([`crate::schema`]), with a suggestion for a
+//!   misspelt key ([`suggest`]);
 //! - `locate`: scene paths, and the line and column of a path in the text
 //!   or the `--set` that put a value there;
 //! - `overrides`: `--set KEY=VALUE` ([`parse_assignment`],
@@ -23,10 +27,11 @@
 //!   [`read_source`], [`default_scene`]).
 
 mod builtin;
-mod locate;
+pub(crate) mod locate;
 mod messages;
 mod overrides;
 mod parse;
+pub(crate) mod typed;
 
 pub use builtin::{builtin, default_scene, read_source, Source, BUILTIN};
 pub use messages::suggest;
@@ -41,11 +46,12 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// Output settings of a scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Output {
     /// Output directory; default `hbond-out/<name>`.
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("format" = "path"))]
     pub dir: Option<PathBuf>,
     /// Write every n-th step (the last step of each stage is always written).
     pub every: usize,
@@ -68,7 +74,7 @@ fn default_name() -> String {
 }
 
 /// A complete scene: material, fabric, numerics, stages and output.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Name of the scene (and of its default output directory).

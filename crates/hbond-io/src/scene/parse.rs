@@ -4,8 +4,9 @@
 //! `material`/`fabric`/`numerics` sections of a material point.
 
 use super::locate::{self, located, render_path, segments, Seg};
-use super::messages::{humanize, humanize_at, refine_stage_error, suggest};
+use super::messages::{message, suggest, syntax};
 use super::overrides::apply_override;
+use super::typed::{self, DeError};
 use super::{validate, AutoDirections, Scene, SceneError};
 use hbond_core::params::{Fabric, Material, Numerics};
 use std::path::Path;
@@ -41,21 +42,26 @@ pub(super) fn deserialize_scene(value: &serde_yaml::Value) -> Result<Scene, (Vec
     whole_numbers(&mut value);
     let auto = take_auto(&mut value)?;
     let value = &value;
-    let scene = serde_path_to_error::deserialize::<_, Scene>(value.clone()).map_err(|e| {
+    let scene = typed::from_value::<Scene>(value).map_err(|e| {
         let mut segs = segments(&e.path().to_string());
-        let mut message = humanize_at(&e.into_inner().to_string(), &render_path(&segs));
-        if let [Seg::Key(k), Seg::Index(i)] = segs.as_slice() {
-            if k == "stages" {
-                if let Some((sub, msg)) = value
-                    .get("stages")
-                    .and_then(|s| s.get(*i))
-                    .and_then(refine_stage_error)
-                {
-                    segs.extend(sub);
-                    message = msg;
+        let mut error = e.into_inner();
+        // serde places an error inside a union tagged by a key (a stage, a
+        // distribution) at the union; the schema check names the key.
+        if let Some((deeper, e)) = crate::schema::check::first(value) {
+            if deeper.len() > segs.len() && deeper[..segs.len()] == segs[..] {
+                segs = deeper;
+                // serde's own list of the valid keys is in their order.
+                let same_key = matches!(
+                    (&error, &e),
+                    (DeError::UnknownField { field: a, .. }, DeError::UnknownField { field: b, .. })
+                        if a == b
+                );
+                if !same_key {
+                    error = e;
                 }
             }
         }
+        let message = message(&error, &render_path(&segs));
         (segs, message)
     })?;
     Ok(Scene {
@@ -174,7 +180,7 @@ pub fn from_str_with(text: &str, overrides: &[(String, String)]) -> Result<Scene
         path: String::new(),
         line: e.location().map(|l| l.line()),
         column: e.location().map(|l| l.column()),
-        message: humanize(&e.to_string()),
+        message: syntax(&e),
     })?;
     if overrides.is_empty() {
         return resolve(&value, Some(text), overrides);
@@ -231,7 +237,7 @@ pub fn sections_from_str(text: &str) -> Result<Sections, SceneError> {
         path: String::new(),
         line: e.location().map(|l| l.line()),
         column: e.location().map(|l| l.column()),
-        message: humanize(&e.to_string()),
+        message: syntax(&e),
     })?;
     let mut map = match value {
         Value::Null => serde_yaml::Mapping::new(),
