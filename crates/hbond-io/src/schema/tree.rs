@@ -327,7 +327,7 @@ impl<'a> Walker<'a> {
             (true, Some(p)) => {
                 let first = kids[0].schema;
                 for k in kids {
-                    self.leaf_of_shared(&join(path, &k.seg), k.schema, k.required);
+                    self.shared_key(&join(path, &k.seg), k.schema, k.required);
                 }
                 self.node(&join(path, p), first, Required::No, None);
             }
@@ -339,8 +339,9 @@ impl<'a> Walker<'a> {
         }
     }
 
-    /// A key whose keys are listed once under a placeholder.
-    fn leaf_of_shared(&mut self, path: &str, s: &'a J, required: Required) {
+    /// One of the keys of a mapping whose keys share one definition: its
+    /// own keys are listed once, under the placeholder.
+    fn shared_key(&mut self, path: &str, s: &'a J, required: Required) {
         let alts = self.alts(s);
         self.out.push(Node {
             path: path.to_string(),
