@@ -128,14 +128,34 @@ pub(super) fn message(e: &DeError, path: &str) -> String {
 }
 
 /// The message of a YAML syntax error: serde_yaml's, without the location
-/// it appends, which the error renders itself.
+/// of the error (rendered from [`serde_yaml::Error::location`], which the
+/// scene error shows as its line and column); the location of a context
+/// (`while parsing a flow sequence at line 1 column 9`) stays.
 pub(super) fn syntax(e: &serde_yaml::Error) -> String {
     let text = e.to_string();
     match e.location() {
-        Some(l) => {
-            let at = format!(" at line {} column {}", l.line(), l.column());
-            text.strip_suffix(&at).unwrap_or(&text).to_string()
-        }
+        Some(l) => text.replacen(
+            &format!(" at line {} column {}", l.line(), l.column()),
+            "",
+            1,
+        ),
         None => text,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::from_str;
+
+    /// A syntax error names its line and column once, with its context.
+    #[test]
+    fn a_syntax_error_is_located_once() {
+        let e = from_str("fabric: [1\nstages: []\n").unwrap_err();
+        assert_eq!((e.line, e.column), (Some(2), Some(7)));
+        assert!(!e.message.contains("line 2 column 7"), "{e}");
+        assert!(
+            e.message.contains("did not find expected ',' or ']'"),
+            "{e}"
+        );
     }
 }
