@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 /// How a cell integrates one strain increment (docs/theory.md §9.1–9.2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Scheme {
@@ -19,6 +20,7 @@ pub enum Scheme {
 
 /// How the cell geometry (`l1`, `l2`) is advanced over an increment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Kinematics {
@@ -33,6 +35,7 @@ pub enum Kinematics {
 /// Whether to use the mirror symmetry θ ↔ π − θ (compute one half of the
 /// cells; docs/theory.md §7.2, §10.4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Symmetry {
@@ -44,6 +47,7 @@ pub enum Symmetry {
 
 /// Numerical settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Numerics {
     /// Event location (default) or plain stepping.

@@ -13,6 +13,7 @@ pub const MAX_STEPS_PER_STAGE: usize = 100_000_000;
 
 /// One macroscopic component of a `general` stage.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Component {
     /// Strain-controlled: the total increment over the stage.
@@ -28,6 +29,7 @@ pub enum Component {
 /// `steps` equal increments. Each step's control is three linear
 /// constraint rows ([`Stage::constraints`], docs/theory.md §9.4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum Stage {
@@ -76,12 +78,15 @@ pub enum Stage {
         steps: usize,
         /// Component 11.
         #[serde(default, alias = "s11", skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "schema", schemars(extend("x-aliases" = ["s11"])))]
         e11: Option<Component>,
         /// Component 22.
         #[serde(default, alias = "s22", skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "schema", schemars(extend("x-aliases" = ["s22"])))]
         e22: Option<Component>,
         /// Component 12 (tensor shear component).
         #[serde(default, alias = "s12", skip_serializing_if = "Option::is_none")]
+        #[cfg_attr(feature = "schema", schemars(extend("x-aliases" = ["s12"])))]
         e12: Option<Component>,
     },
     /// A triangle wave of `ε11` or `σ11`: each cycle goes from the value at
@@ -119,6 +124,7 @@ pub enum Stage {
 /// The driven component of a `cyclic` stage: exactly one of `e11` (a
 /// strain wave) and `s11` (a stress wave).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct CyclicControl {
     /// Strain control: `ε11` follows the wave of this amplitude.
@@ -131,6 +137,7 @@ pub struct CyclicControl {
 
 /// The amplitude of a cyclic wave.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Amplitude {
     /// `A > 0`: a strain, or a stress \[Pa\].
@@ -139,6 +146,7 @@ pub struct Amplitude {
 
 /// What holds the lateral direction of a `cyclic` stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Lateral {
     /// `σ22` held at its value at the start of the stage: a drained test
