@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 /// Orientation anisotropy of the fabric (docs/theory.md §7.1, eq. (37)).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Anisotropy {
     /// Amplitude `a ∈ [0, 1)` of `w(θ) ∝ 1 + a cos 2(θ − θa)`.
@@ -28,6 +29,7 @@ impl Default for Anisotropy {
 /// Convention for the volume of one cell (docs/theory.md §8, eqs. (45)–(48));
 /// it sets `V0` (eq. (41)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum CellVolume {
@@ -49,6 +51,7 @@ pub enum CellVolume {
 
 /// The statistical set of cells (docs/theory.md §2.1 and §7.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Fabric {
     /// Initial opening angle `α0` \[deg\], in the admissible range (30°, 90°).

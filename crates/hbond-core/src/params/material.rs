@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 /// left out takes its default, [`Stiffness::PAPER`], for the particles and
 /// the bond alike.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Stiffness {
     /// Normal stiffness `kn` [N/m].
@@ -46,6 +47,7 @@ impl Default for Stiffness {
 /// is either a number or a map such as `{distribution: weibull, scale: S,
 /// modulus: m}`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(from = "StrengthWire", into = "StrengthWire")]
 pub struct Strength {
     /// Compressive strength `Rnc`: the bond fails when `Fn ≥ Rnc`.
@@ -79,6 +81,7 @@ impl Scatter {
 /// A distribution of one bond strength \[N\] (docs/theory.md §13.1,
 /// eqs. (67)–(70)), written in a scene as a map tagged by `distribution`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum Distribution {
@@ -195,7 +198,9 @@ impl Distribution {
 /// One strength as a scene writes it: a number (`null` or `.inf`:
 /// infinite) or a distribution.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema), schemars(untagged))]
 enum StrengthValue {
+    #[cfg_attr(feature = "schema", schemars(with = "Option<f64>"))]
     Fixed(f64),
     Drawn(Distribution),
 }
@@ -252,6 +257,7 @@ impl<'de> Deserialize<'de> for StrengthValue {
 
 /// The scene form of [`Strength`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 struct StrengthWire {
     compression: StrengthValue,
@@ -347,6 +353,7 @@ impl Strength {
 
 /// How the three strengths of one bond are drawn (docs/theory.md §13.1).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Correlation {
@@ -359,6 +366,7 @@ pub enum Correlation {
 
 /// The failure criterion of a bond (docs/theory.md §4.1 and §13.4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Envelope {
@@ -387,6 +395,7 @@ mod inf_as_null {
 /// The solid bond between grains: its stiffness (in series with the two
 /// particles, docs/theory.md §3.1, eq. (11)) and its brittle strengths.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Bond {
     /// Bond stiffness `knb`, `ktb` [N/m].
@@ -432,6 +441,7 @@ impl Default for Bond {
 
 /// Grain and bond material (docs/theory.md §2.1, §3 and §4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields, default)]
 pub struct Material {
     /// Grain radius `r` \[m\].
