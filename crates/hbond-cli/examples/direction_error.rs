@@ -229,7 +229,7 @@ fn main() {
          give \"below ½\" among the marked steps and among the others; L1 is the \
          integral over ε11 (Pa). `cargo run --release -p hbond-cli --example \
          direction_error` regenerates this section.\n",
-        100.0 * hbond_core::estimate::ENVELOPE,
+        100.0 * hbond_core::direction_error::ENVELOPE,
         ns.iter()
             .map(|n| n.to_string())
             .collect::<Vec<_>>()

@@ -75,15 +75,6 @@ pub mod points;
 pub mod record;
 pub mod snapshot;
 
-// The former names of `kernel`, `draws` and `direction_error`, kept so that
-// code written against them still compiles.
-#[doc(hidden)]
-pub use direction_error as estimate;
-#[doc(hidden)]
-pub use draws as scatter;
-#[doc(hidden)]
-pub use kernel as cell;
-
 pub use cell_arrays::CellArrays;
 pub use contact::{ContactState, FailureMode, Slip};
 pub use contract::Integrator;

@@ -66,7 +66,7 @@ fn the_estimate_is_the_envelope_and_the_marks_are_the_dips() {
         let dip = raw[k].q_error < 0.3 * window && window > 1e-9 * scale;
         assert_eq!(!r.q_error_reliable, dip, "step {}", r.step);
         let envelope = (0..=k)
-            .filter(|&j| same(j) && path[k] - path[j] <= hbond_core::estimate::ENVELOPE)
+            .filter(|&j| same(j) && path[k] - path[j] <= hbond_core::direction_error::ENVELOPE)
             .map(|j| raw[j].q_error)
             .fold(0.0, f64::max);
         assert_eq!(r.q_error.to_bits(), envelope.to_bits(), "step {}", r.step);

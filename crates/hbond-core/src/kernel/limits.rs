@@ -11,7 +11,7 @@ use crate::num::Num;
 /// by the cell's symmetry, so they share bond 1's strengths; the two axial
 /// contacts share bond 2's. Contact 2 carries no tangential force, so bond
 /// 2 has no shear limit here.
-/// Over the kernel's lanes (crate::cells), one strength per lane.
+/// Over the kernel's lanes (crate::cell_arrays), one strength per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits<T = f64> {
     /// `Rnc` of bond 1.
