@@ -99,7 +99,7 @@ fn bytes_of_points(directions: usize, n: usize) -> (usize, usize) {
 /// covers what the points take, and is not far above it (within 2×), so
 /// that a request the machine can hold is not refused.
 #[test]
-fn issue26_8_the_estimate_of_points_memory_covers_the_points() {
+fn the_estimate_of_points_memory_covers_the_points() {
     let _one_at_a_time = serial();
     for directions in [4, 30, 360] {
         let n = 2000;

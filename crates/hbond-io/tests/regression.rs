@@ -1,5 +1,6 @@
-//! Regression tests named after the items of issue 26 they pin ("what a
-//! new user hits in the first hour, third take").
+//! Regression tests of what a new user meets first: defaults of keys left
+//! out, the comments on defaults, a run directory that is not forced, the
+//! README's list of commands and figures, overflowing numbers named.
 
 use hbond_io::scene;
 use serde_yaml::{Mapping, Value};
@@ -50,7 +51,7 @@ fn without(v: &Value, path: &[String]) -> Value {
 /// scene of every default. Every mapping of the format is covered, present
 /// and future.
 #[test]
-fn issue26_5_every_key_left_out_at_any_level_takes_its_default() {
+fn every_key_left_out_at_any_level_takes_its_default() {
     let base = scene::from_str(STAGES).expect("the stages alone are a scene");
     let full = base.to_plain_value();
     let stages = full.get("stages").expect("stages").clone();
@@ -86,7 +87,7 @@ fn issue26_5_every_key_left_out_at_any_level_takes_its_default() {
 /// default, in a scene and in the sections of a material point (the C
 /// interface's YAML).
 #[test]
-fn issue26_5_one_stiffness_given_keeps_the_other_default() {
+fn one_stiffness_given_keeps_the_other_default() {
     let s = scene::from_str(&format!(
         "material:\n  particle_stiffness: {{normal: 3.0e8}}\n  bond: {{stiffness: {{tangential: 1.0e8}}}}\n{STAGES}"
     ))
@@ -107,7 +108,7 @@ fn issue26_5_one_stiffness_given_keeps_the_other_default() {
 /// keeps the bond (the default), so its comment must not offer omitting it
 /// for an unbonded specimen; `null` is the way.
 #[test]
-fn issue26_6_the_comments_on_defaults_hold() {
+fn the_comments_on_defaults_hold() {
     let text = scene::builtin("paper-biaxial-bonded").expect("a built-in scene");
     let line = text
         .lines()
@@ -175,7 +176,7 @@ fn issue26_6_the_comments_on_defaults_hold() {
 /// `hbond run`: another run's files and figures refuse, named, and forcing
 /// removes them and nothing else.
 #[test]
-fn issue26_10_a_run_directory_refuses_unless_forced() {
+fn a_run_directory_refuses_unless_forced() {
     use hbond_io::dir;
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
@@ -217,7 +218,7 @@ fn repo_file(rel: &str) -> String {
 /// it says what `./scripts/paper` builds, and `Cargo.toml` states no
 /// made-up repository.
 #[test]
-fn issue26_14_the_readme_lists_every_command_and_figure() {
+fn the_readme_lists_every_command_and_figure() {
     let readme = repo_file("README.md");
     let main = repo_file("crates/hbond-cli/src/main.rs");
     let body = main
@@ -267,7 +268,7 @@ fn issue26_14_the_readme_lists_every_command_and_figure() {
 /// Item 15: a number too large for a double is an overflow, not a unit
 /// mistake; `inf` (not YAML) suggests `.inf`; in a file and with `--set`.
 #[test]
-fn issue26_15_overflow_and_inf_are_named() {
+fn overflow_and_inf_are_named() {
     let e = scene::from_str(&format!(
         "material: {{bond: {{strength: {{shear: 1e400}}}}}}\n{STAGES}"
     ))

@@ -106,8 +106,8 @@ pub fn cases() -> Vec<Case> {
             Some(2),
             &["missing required key `pressure`"],
         ),
-        // A stiffness component left out takes its default (issue 26 item
-        // 5, tests/regression.rs): no longer an error.
+        // A stiffness component left out takes its default
+        // (tests/regression.rs): no longer an error.
         // A stiffness ≤ 0.
         case(
             "zero particle stiffness",
