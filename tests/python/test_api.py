@@ -10,7 +10,7 @@ import pytest
 import hbond
 
 PUBLIC = ["DistributedMaterialPoints", "HbondError", "InvalidInput", "PointFailure", "MaterialPoints", "Model", "Result",
-          "Scene", "default_scene", "run", "Calibration", "Ensemble", "calibrate", "ensemble", "sweep"]
+          "Scene", "default_scene", "run", "Calibration", "Ensemble", "calibrate", "dem_target", "ensemble", "sweep"]
 
 
 def test_every_public_item_has_a_docstring():

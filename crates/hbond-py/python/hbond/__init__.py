@@ -29,4 +29,4 @@ from hbond._points_dist import DistributedMaterialPoints
 
 __all__ = ["HbondError", "InvalidInput", "PointFailure", "MaterialPoints", "Model", "Result", "Scene", "__version__",
            "default_scene", "run",
-           "Calibration", "Ensemble", "calibrate", "ensemble", "sweep", "DistributedMaterialPoints"]
+           "Calibration", "Ensemble", "calibrate", "dem_target", "ensemble", "sweep", "DistributedMaterialPoints"]
