@@ -131,6 +131,27 @@ def test_invalid_input_carries_the_field(scene, field):
     assert e.result is None
 
 
+def test_a_scene_argument_that_is_no_scene_is_invalid_input(tmp_path):
+    # A directory, a missing file, a value of another type, an unknown
+    # built-in scene: each names the argument it came in.
+    cases = [(lambda: hbond.Scene(str(tmp_path)), "scene", "is a directory"),
+             (lambda: hbond.Scene(str(tmp_path / "missing.yaml")), "scene", "missing.yaml"),
+             (lambda: hbond.Scene(42), "scene", "a Python int is not a scene"),
+             (lambda: hbond.Scene.builtin("paper-biaxial-bonde"), "name", "did you mean `paper-biaxial-bonded`")]
+    for make, field, says in cases:
+        with pytest.raises(hbond.InvalidInput) as info:
+            make()
+        assert info.value.field == field, str(info.value)
+        assert says in str(info.value)
+
+
+def test_a_sweep_axis_that_is_malformed_is_invalid_input():
+    with pytest.raises(hbond.InvalidInput) as info:
+        hbond.sweep("paper-biaxial-bonded", {"material.bond": [{"a": 1}]})
+    assert info.value.field == "material.bond"
+    assert "a mapping is not a sweep value" in str(info.value)
+
+
 def test_invalid_model_and_point_arguments_are_invalid_input():
     with pytest.raises(hbond.InvalidInput) as info:
         hbond.Model(fabric={"opening_angle_deg": math.nan})

@@ -127,7 +127,7 @@ pub(crate) fn scene_error(e: &SceneError) -> PyErr {
 }
 
 /// The `InvalidInput` of the scene error `e`, with `message`.
-fn scene_input(e: &SceneError, message: String) -> PyErr {
+pub(crate) fn scene_input(e: &SceneError, message: String) -> PyErr {
     let field = match e.path.as_str() {
         "" | "." => "scene",
         p => p,

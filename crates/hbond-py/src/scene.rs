@@ -1,7 +1,7 @@
 //! `hbond.Scene`: a validated scene, read from a dict, YAML text or a file.
 
 use crate::conv;
-use crate::errors::{hbond_error, scene_error};
+use crate::errors::{hbond_error, invalid_input, scene_error, scene_input};
 use hbond_io::scene::{self, Scene};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyString, PyType};
@@ -58,14 +58,20 @@ pub(crate) fn scene_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scene> {
             if text.contains('\n') || text.contains(':') {
                 scene_error(&e)
             } else if std::path::Path::new(text).is_dir() {
-                hbond_error(format!(
-                    "`{text}` is a directory, not a scene file: give its scene file \
+                invalid_input(
+                    "scene",
+                    format!(
+                        "`{text}` is a directory, not a scene file: give its scene file \
                      (a run directory holds one, `{text}/scene.yaml`)"
-                ))
+                    ),
+                )
             } else {
-                hbond_error(format!(
-                    "`{text}` is neither a scene file (no such file) nor a YAML scene: {e}"
-                ))
+                invalid_input(
+                    "scene",
+                    format!(
+                        "`{text}` is neither a scene file (no such file) nor a YAML scene: {e}"
+                    ),
+                )
             }
         });
     }
@@ -77,7 +83,7 @@ pub(crate) fn scene_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scene> {
         let value = conv::to_value(obj, "")?;
         return scene::from_value(value).map_err(|e| scene_error(&e));
     }
-    Err(hbond_error(format!(
+    Err(invalid_input("scene", format!(
         "scene: invalid type: a Python {} is not a scene (expected a dict, YAML text, a path, an hbond.Scene or None)",
         obj.get_type().name()?
     )))
@@ -85,14 +91,17 @@ pub(crate) fn scene_from(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Scene> {
 
 fn from_path(p: PathBuf) -> PyResult<Scene> {
     if p.is_dir() {
-        return Err(hbond_error(format!(
-            "`{}` is a directory, not a scene file: give its scene file \
+        return Err(invalid_input(
+            "scene",
+            format!(
+                "`{}` is a directory, not a scene file: give its scene file \
              (a run directory holds one, `{}`)",
-            p.display(),
-            p.join("scene.yaml").display()
-        )));
+                p.display(),
+                p.join("scene.yaml").display()
+            ),
+        ));
     }
-    scene::from_path(&p, &[]).map_err(|e| hbond_error(format!("{}: {e}", p.display())))
+    scene::from_path(&p, &[]).map_err(|e| scene_input(&e, format!("{}: {e}", p.display())))
 }
 
 #[pymethods]
@@ -117,10 +126,13 @@ impl PyScene {
             let hint = scene::suggest(name, names.iter().copied())
                 .map(|s| format!("; did you mean `{s}`?"))
                 .unwrap_or_default();
-            return Err(hbond_error(format!(
-                "no built-in scene `{name}`{hint} (available: {})",
-                names.join(", ")
-            )));
+            return Err(invalid_input(
+                "name",
+                format!(
+                    "no built-in scene `{name}`{hint} (available: {})",
+                    names.join(", ")
+                ),
+            ));
         };
         Ok(PyScene {
             inner: scene::from_str(text).map_err(|e| scene_error(&e))?,

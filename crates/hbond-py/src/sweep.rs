@@ -17,7 +17,7 @@
 //!   results are kept) and gives back the rows of a resumed sweep.
 
 use crate::conv;
-use crate::errors::{detached, guarded, hbond_error};
+use crate::errors::{detached, guarded, hbond_error, invalid_input};
 use crate::result::PyRunResult;
 use crate::scene::{scene_from, PyScene};
 use hbond_io::run::RunOptions;
@@ -48,9 +48,12 @@ fn yaml_text(v: &Value, key: &str) -> PyResult<String> {
             let parts: PyResult<Vec<String>> = items.iter().map(|x| yaml_text(x, key)).collect();
             Ok(format!("[{}]", parts?.join(", ")))
         }
-        Value::Mapping(_) | Value::Tagged(_) => Err(hbond_error(format!(
+        Value::Mapping(_) | Value::Tagged(_) => Err(invalid_input(
+            key,
+            format!(
             "`{key}`: a mapping is not a sweep value; sweep a scalar or a list at its dotted path"
-        ))),
+        ),
+        )),
         _ => serde_yaml::to_string(v)
             .map(|s| s.trim_end().to_string())
             .map_err(|e| hbond_error(format!("`{key}`: cannot write the value as YAML: {e}"))),
@@ -76,9 +79,11 @@ fn sweep_of(axes: &[PyAxis<'_>]) -> PyResult<Sweep> {
                 .collect();
             pts.push(vals?);
         }
-        out.push(Axis::linked(keys.clone(), pts).map_err(|e| hbond_error(e.to_string()))?);
+        out.push(
+            Axis::linked(keys.clone(), pts).map_err(|e| invalid_input("axes", e.to_string()))?,
+        );
     }
-    Sweep::new(out).map_err(|e| hbond_error(e.to_string()))
+    Sweep::new(out).map_err(|e| invalid_input("axes", e.to_string()))
 }
 
 /// Plan a sweep of `scene` over `axes`, each `(keys, points)` with one
