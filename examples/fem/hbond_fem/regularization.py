@@ -65,6 +65,12 @@ def band_width(x: np.ndarray, y: np.ndarray, g: np.ndarray, fit: Dict[str, float
     return float(xr - xl)
 
 
+
+def width_text(width: float, digits: int) -> str:
+    """A band width [m] for a table or a title, or "no band" when none was
+    measured (a zone that spans the specimen has no half-maximum edges)."""
+    return f"{width:.{digits}f} m" if np.isfinite(width) else "no band"
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """The command line of ``examples/fem/regularization.py`` (this module's docstring)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -113,7 +119,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         late = ref["axial_strain"][peak + 1 : n] >= a.after - 1e-12
         print(
             f"| {run['label']} | {b['inclination_deg']:.1f}° | {b['aspect']:.1f} | {b['max_over_median']:.1f} | "
-            f"{run['width']:.3f} m | {r['axial_stress'].max() / 1e3:.1f} kPa at {100 * r['axial_strain'][int(np.argmax(r['axial_stress']))]:.2f} % | "
+            f"{width_text(run['width'], 3)} | {r['axial_stress'].max() / 1e3:.1f} kPa at {100 * r['axial_strain'][int(np.argmax(r['axial_stress']))]:.2f} % | "
             f"{100 * diff.max():.1f} % / {100 * diff[late].max():.1f} % |"
         )
     vmax = max(float(np.max(run["spec"].element_values(run["g"]))) for run in runs)
@@ -129,7 +135,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         ax.set_ylim(p[1].min() - 0.02, p[1].max() + 0.02)
         ax.set_aspect("equal")
         b = run["fit"]
-        ax.set_title(f"{run['label']}\n{b['inclination_deg']:.1f}°, FWHM {run['width']:.2f} m", fontsize=8, loc="left")
+        ax.set_title(f"{run['label']}\n{b['inclination_deg']:.1f}°, FWHM {width_text(run['width'], 2)}", fontsize=8, loc="left")
         ax.tick_params(labelsize=7)
         if ax is not axes[0][0]:
             ax.set_yticklabels([])
