@@ -2,17 +2,17 @@
 //! biaxial and the proportional (λ = −1) paper scenes, over steps per
 //! loading stage, directions and schemes, against a reference run, to
 //! choose the default scheme and resolution. The curves are compared with
-//! [`hbond_cli::analysis::interpolate_xy`] and drawn in the colours of
-//! [`hbond_cli::chart::palette`].
+//! [`hbond_figures::analysis::interpolate_xy`] and drawn in the colours of
+//! [`hbond_figures::chart::palette`].
 //!
 //! `./scripts/accuracy` runs it; it writes `docs/accuracy.md`,
 //! `docs/accuracy.csv` and `docs/figures/work-precision.svg`.
 //!
 //! `cargo run --release -p hbond-cli --example accuracy -- [--quick] [SCENE ...]`
 
-use hbond_cli::analysis::interpolate_xy;
-use hbond_cli::chart::{palette, FONT};
 use hbond_core::params::{Kinematics, Scheme};
+use hbond_figures::analysis::interpolate_xy;
+use hbond_figures::chart::{palette, FONT};
 use hbond_io::rows::{FailureRow, HistoryRow};
 use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene::{self, Scene};

@@ -9,7 +9,7 @@
 //!
 //! `cargo run --release -p hbond-cli --example direction_error -- [--quick]`
 
-use hbond_cli::chart::{self, curve, Chart};
+use hbond_figures::chart::{self, curve, Chart};
 use hbond_io::rows::HistoryRow;
 use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene::{self, Scene};

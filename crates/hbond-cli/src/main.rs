@@ -7,6 +7,7 @@
 //! output is not an error.
 
 mod cmd;
+mod sweep_runner;
 
 use clap::{CommandFactory, Parser, Subcommand};
 use cmd::{out, plot, print, probe, run, sweep, Fail};

@@ -5,15 +5,15 @@
 
 use super::numbers::{opt, Numbers};
 use super::{series, Runs, EPS1};
-use hbond_cli::analysis::{
+use hbond_core::FailureMode::{self, Compression, Shear, Traction};
+use hbond_figures::analysis::{
     argmax, failure_rate_peaks, first_peak, jump, peak_rate, rate, ratio_reached, second_peak,
     Point, Rate, RATE_WINDOW,
 };
-use hbond_cli::chart::{
+use hbond_figures::chart::{
     curve, line, mark, side_by_side, Chart, DrawResult, BLUE, BONDED, GREY, MODES, ORANGE, RED,
     UNBONDED,
 };
-use hbond_core::FailureMode::{self, Compression, Shear, Traction};
 use plotters::prelude::SeriesLabelPosition;
 use std::path::Path;
 
@@ -37,7 +37,8 @@ fn point_d(h: &[Point]) -> f64 {
 
 /// The failure ratio at ε1 = `e`, and by mode.
 fn at_modes(b: &[Point], e: f64) -> String {
-    let l = |f: &dyn Fn(&Point) -> f64| 100.0 * hbond_cli::analysis::interpolate(b, e, |p| p.e1, f);
+    let l =
+        |f: &dyn Fn(&Point) -> f64| 100.0 * hbond_figures::analysis::interpolate(b, e, |p| p.e1, f);
     format!(
         "R = {:.1} % (c {:.1}, t {:.1}, s {:.1})",
         l(&|x| x.ratio),
@@ -233,7 +234,11 @@ pub fn fig10(p: &Path, r: &Runs) -> DrawResult {
 }
 
 /// The onsets of the three modes (compression, shear, traction).
-fn onsets(l: &hbond_cli::analysis::Loading, contact: Option<u8>, modes: &[FailureMode]) -> String {
+fn onsets(
+    l: &hbond_figures::analysis::Loading,
+    contact: Option<u8>,
+    modes: &[FailureMode],
+) -> String {
     modes
         .iter()
         .map(|&m| opt(l.first_failure(m, contact), "%"))

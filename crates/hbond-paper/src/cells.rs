@@ -5,15 +5,15 @@
 
 use super::numbers::{opt, Numbers};
 use super::{Run, Runs, EPS1};
-use hbond_cli::analysis::{
+use hbond_core::FailureMode::{self, Compression, Shear, Traction};
+use hbond_figures::analysis::{
     collapse_strain, domains, failure_rate_peaks, sequence_code, state_before, theta_range, Band,
     CellPoint, Failure,
 };
-use hbond_cli::chart::{
+use hbond_figures::chart::{
     curve, figure, line, mark, mode_colour, pale, side_by_side, swatch, t, tick, Chart, DrawResult,
     FailureMap, ForcePlane, BLUE, FONT, GREEN, GREY, INK, LIGHT, MODES, PURPLE, RED,
 };
-use hbond_core::FailureMode::{self, Compression, Shear, Traction};
 use hbond_io::rows::ContactLabel;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -317,7 +317,7 @@ pub fn fig17_numbers(n: &mut Numbers, r: &Runs) {
 }
 
 /// A dashed line at each failure of a cell, labelled with its strain.
-fn failure_lines(ch: &[&Failure]) -> Vec<hbond_cli::chart::Line> {
+fn failure_lines(ch: &[&Failure]) -> Vec<hbond_figures::chart::Line> {
     ch.iter()
         .map(|f| {
             line(

@@ -1,7 +1,7 @@
 //! # hbond-paper: the reproduction of the H-bond paper
 //!
-//! Research tooling on top of `hbond-cli`'s [`analysis`](hbond_cli::analysis)
-//! and [`chart`](hbond_cli::chart) layers, kept out of the `hbond` binary and
+//! Research tooling on top of `hbond-figures`'s [`analysis`](hbond_figures::analysis)
+//! and [`chart`](hbond_figures::chart) layers, kept out of the `hbond` binary and
 //! of the Python wheel (`publish = false`). It owns one SVG per paper
 //! figure, Fig. 9 to Fig. 21, drawn from the run directories of the paper
 //! scenes (`examples/paper/*.yaml`), the numbers `docs/paper.md` quotes
@@ -13,7 +13,7 @@
 //! [`FIGURES`]) and each figure's numbers theirs, grouped by the part of
 //! the paper: [`biaxial`] (Figs. 9, 10, 13–15), [`proportional`]
 //! (Figs. 11–12) and [`cells`] (Figs. 16–21); [`numbers()`] writes the whole
-//! Markdown file. Every measurement is the [`analysis`](hbond_cli::analysis)
+//! Markdown file. Every measurement is the [`analysis`](hbond_figures::analysis)
 //! module's, so the regression tests of this crate (`tests/paper.rs`)
 //! check the same numbers.
 //!
@@ -39,8 +39,8 @@ pub mod statements;
 
 pub use numbers::{numbers, Numbers};
 
-use hbond_cli::analysis::{Loading, Point};
-use hbond_cli::chart::{DrawResult, Envelope};
+use hbond_figures::analysis::{Loading, Point};
+use hbond_figures::chart::{DrawResult, Envelope};
 use hbond_io::output::{read_run, RunResult};
 use hbond_io::run::{run_scene, RunOptions};
 use hbond_io::scene::{self, Scene};

@@ -3,11 +3,11 @@
 
 use super::numbers::{opt, Numbers};
 use super::{series, Runs, EPS1};
-use hbond_cli::analysis::{argmax, curve_shape, first_peak};
-use hbond_cli::chart::{
+use hbond_core::FailureMode::{Compression, Traction};
+use hbond_figures::analysis::{argmax, curve_shape, first_peak};
+use hbond_figures::chart::{
     curve, figure, Chart, DrawResult, FailureMap, BLUE, BONDED, MODES_FIG12, RED,
 };
-use hbond_core::FailureMode::{Compression, Traction};
 use plotters::prelude::SeriesLabelPosition;
 use std::path::Path;
 

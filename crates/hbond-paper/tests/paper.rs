@@ -8,14 +8,14 @@
 //!
 //! Strains are measured from the end of the consolidation, in %, as in
 //! docs/paper.md. The measurements (peaks, onsets, rates, jumps, the
-//! chronology of a cell) are those of `hbond_cli::analysis`, the module
+//! chronology of a cell) are those of `hbond_figures::analysis`, the module
 //! that also writes the paper's numbers (`docs/paper/numbers.md`). The runs
 //! are shared by the tests (computed once each).
 
-use hbond_cli::analysis::{
+use hbond_core::FailureMode;
+use hbond_figures::analysis::{
     argmax, failure_rate_peaks, first_peak, jump, peak_rate, rate, CellPoint, Loading, Point,
 };
-use hbond_core::FailureMode;
 use hbond_io::output::RunResult;
 use hbond_io::rows::ContactLabel;
 use hbond_io::run::{run_scene, RunOptions};

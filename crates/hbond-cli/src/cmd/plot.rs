@@ -4,7 +4,7 @@
 
 use super::{out, Fail};
 use clap::Args;
-use hbond_cli::plot;
+use hbond_figures::plot;
 use hbond_io::scene;
 use std::path::{Path, PathBuf};
 

@@ -4,8 +4,8 @@
 
 use super::{load, out, Fail};
 use clap::Args;
-use hbond_cli::plot;
 use hbond_core::driver::probe::{ProbeControl, ProbeStatus};
+use hbond_figures::plot;
 use hbond_io::probe::{probe_scene, write_probe, ProbeRequest, ProbeResult};
 use hbond_io::rows::Row;
 use hbond_io::scene;

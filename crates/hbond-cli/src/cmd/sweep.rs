@@ -1,13 +1,13 @@
 //! `hbond sweep`: a scene run for every combination of parameter values,
 //! in parallel, into one sweep directory; refused, replaced or resumed when
 //! the directory holds an earlier sweep. The grid and its runs are
-//! [`hbond_cli::sweep`]'s; this module owns the command line, the cost
+//! [`crate::sweep_runner`]'s; this module owns the command line, the cost
 //! check, the progress and the table printed at the end.
 
 use super::cost::{cost_detail, duration, refuse_large, run_cost, size, OUTPUT_LIMIT};
 use super::{interrupt_flag, out, plot::plot_files, progress, refuse_repeats, scene_text, Fail};
+use crate::sweep_runner::{self as sweep, Axis, SweepOptions, SweepRow, SweepStatus};
 use clap::Args;
-use hbond_cli::sweep::{self, Axis, SweepOptions, SweepRow, SweepStatus};
 use hbond_io::scene;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;

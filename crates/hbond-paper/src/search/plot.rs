@@ -6,7 +6,7 @@ use super::file::Row;
 use super::front::{pareto, ranked};
 use super::grid::{short, ParamSet};
 use crate::statements::{self, Scale, Verdict, STATEMENTS};
-use hbond_cli::chart::{figure, t, Area, DrawResult, FONT, GREY, INK};
+use hbond_figures::chart::{figure, t, Area, DrawResult, FONT, GREY, INK};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::collections::HashMap;

@@ -8,7 +8,7 @@ use super::file::{file_key, read, write, Appender, Row};
 use super::grid::ParamSet;
 use crate::statements::{self, Verdict, STATEMENTS};
 use crate::{Run, Runs, UNBONDED};
-use hbond_cli::analysis::{argmax, first_peak};
+use hbond_figures::analysis::{argmax, first_peak};
 use rayon::prelude::*;
 use std::collections::{HashMap, HashSet};
 use std::path::Path;

@@ -5,8 +5,8 @@
 use super::measure::*;
 use super::Verdict;
 use crate::{Run, Runs};
-use hbond_cli::analysis::CellPoint;
 use hbond_core::FailureMode::{Compression, Shear, Traction};
+use hbond_figures::analysis::CellPoint;
 use hbond_io::rows::ContactLabel;
 
 /// 16.1: the first failure of bond 2 and the first of bond 1 are both in

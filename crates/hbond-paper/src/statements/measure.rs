@@ -1,9 +1,9 @@
 //! The measurements the checks share: the peaks, onsets, sequences and
-//! cells of a paper run, read through [`hbond_cli::analysis`].
+//! cells of a paper run, read through [`hbond_figures::analysis`].
 
 use crate::{Run, Runs};
-use hbond_cli::analysis::{domain, failure_rate_peaks, first_peak, CellPoint, Failure, Point};
 use hbond_core::FailureMode::{self};
+use hbond_figures::analysis::{domain, failure_rate_peaks, first_peak, CellPoint, Failure, Point};
 
 /// The drop after a local maximum of q that makes it the first peak (as in
 /// the figures and the numbers).

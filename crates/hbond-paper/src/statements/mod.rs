@@ -2,7 +2,7 @@
 //! on the seven paper runs: the rows of `docs/paper.md`, in its order and
 //! with its numbers (9.1 to 21.2).
 //!
-//! A check reads the runs through the [`analysis`](hbond_cli::analysis) module
+//! A check reads the runs through the [`analysis`](hbond_figures::analysis) module
 //! (peaks, onsets, rates, jumps, the failure sequence of a cell, the
 //! domains) and returns a [`Verdict`]. The thresholds say what the words
 //! of the paper mean here ("a higher peak": 20 % above the unbonded peak;

@@ -5,11 +5,11 @@
 use super::measure::*;
 use super::Verdict;
 use crate::{Run, Runs};
-use hbond_cli::analysis::{
+use hbond_core::FailureMode::{self, Compression, Shear, Traction};
+use hbond_figures::analysis::{
     curve_shape, failure_rate_peaks, first_peak, jump, peak_rate, rate, ratio_reached, second_peak,
     Point, Rate, RATE_WINDOW,
 };
-use hbond_core::FailureMode::{self, Compression, Shear, Traction};
 
 /// 9.1: the bonded first peak comes early (ε1 < 2 %) and lies 20 % above
 /// the unbonded curve's peak. Partly: it lies above the unbonded q at the

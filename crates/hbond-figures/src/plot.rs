@@ -35,11 +35,11 @@ use crate::chart::{
     self, curve, line, mark, mode_colour, span0, Area, Chart, Curve, DrawResult, Envelope,
     FailureMap, ForcePlane, Panel, BLUE, GREEN, INK, MODES, PURPLE, RED,
 };
-use crate::sweep::SweepStatus;
 use hbond_core::driver::probe::ProbeControl;
 use hbond_core::FailureMode;
 use hbond_io::output::read_run;
 use hbond_io::rows::{self, FailureRow, HistoryRow, ProbeRow, ReadError};
+use hbond_io::sweep::SweepStatus;
 use plotters::prelude::SeriesLabelPosition;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

@@ -28,7 +28,6 @@
 
 pub use hbond_io::sweep::{
     parse_link, parse_set, Axis, Combination, Sweep, SweepCsv, SweepError, SweepRow, SweepStatus,
-    SWEEP_COLUMNS,
 };
 
 use hbond_io::output::OutputError;
@@ -125,18 +124,6 @@ pub fn open_sweep<'a>(
         csv: opened.csv,
         done: opened.done,
     })
-}
-
-/// Run every combination of `sweep` on the scene `text` (YAML) with the
-/// `fixed` overrides: [`open_sweep`], then [`OpenSweep::run`].
-pub fn run_sweep(
-    text: &str,
-    fixed: &[(String, String)],
-    sweep: &Sweep,
-    opts: &SweepOptions,
-    on_done: &(dyn Fn(&SweepRow) + Sync),
-) -> Result<Vec<SweepRow>, RunSweepError> {
-    open_sweep(text, fixed, sweep, opts)?.run(opts, on_done)
 }
 
 impl OpenSweep<'_> {
