@@ -95,6 +95,19 @@ macro_rules! soa {
         }
 
         impl $chunk<'_> {
+            /// Copy the cells `start..start + len` of `src` to
+            /// `off..off + len`, field by field.
+            #[inline(always)]
+            pub(crate) fn copy_from(&mut self, off: usize, src: &$name, start: usize, len: usize) {
+                $(self.$f[off..off + len].copy_from_slice(&src.$f[start..start + len]);)*
+            }
+
+            /// Cell `i` of the chunk, as plain data.
+            #[inline(always)]
+            pub(crate) fn get(&self, i: usize) -> Cell {
+                Cell { $($f: self.$f[i],)* }
+            }
+
             /// Store `buf` and its failures at `off..off + buf.len()`, field
             /// by field.
             #[inline(always)]
@@ -361,10 +374,7 @@ fn advance_range_any(
     debug_assert!(len <= CHUNK);
     let mut sums = Sums::default();
     let law = u.law;
-    let mut buf = [BLANK; CHUNK];
-    let mut fails = [NO_FAILURES; CHUNK];
-    let buf = &mut buf[..len];
-    begin.load(start, buf);
+    out.copy_from(off, begin, start, len);
     let lims = u.limits.map(|l| &l[start..start + len]);
     let uniform = Limits::uniform(law);
     let o = u.orient;
@@ -380,52 +390,67 @@ fn advance_range_any(
     let mut lengths = [(0.0, 0.0, 0.0, 0.0); CHUNK];
     let mut dl = [(0.0, 0.0); CHUNK];
     for j in 0..len {
-        let (l1, l2) = (buf[j].l1(), buf[j].l2());
+        let i = off + j;
+        // Cell::l1 and Cell::l2 (eq. (4)), on the arrays.
+        let l1 = out.d2[i] + out.d1[i] * 2.0 * out.ca[i];
+        let l2 = out.d1[i] * 2.0 * out.sa[i];
         dl[j] = length_increments(u.kin, l1, l2, cos[j], sin[j], &u.de);
         lengths[j] = (l1, l2, dl[j].0, dl[j].1);
     }
-    // The cells whose increment meets no event, a few at a time
-    // (crate::kernel::lanes); the others one by one below.
+    // The cells whose increment meets no event, a few at a time and in
+    // place (crate::kernel::lanes); the others one by one below.
     let mut laned = [false; CHUNK];
     let mut dsigma = [[[0.0; 2]; 2]; CHUNK];
+    let mut sigma_v = [(0.0, 0.0); CHUNK];
     if lanes::applies(law) {
         let (dl, laned) = (&dl[..len], &mut laned[..len]);
+        let mut res = lanes::Out {
+            sigma_v: &mut sigma_v[..],
+            dsigma: &mut dsigma[..],
+        };
         if u.tangent == Tangent::Consistent {
-            let dsigma = &mut dsigma[..];
-            let mut out = lanes::WithTangent { law, dsigma };
-            lanes::advance::<Dual<Lanes>>(law, lim, buf, dl, laned, &mut out);
+            lanes::advance::<Dual<Lanes>>(law, lim, out, off, dl, laned, &mut res);
         } else {
-            lanes::advance::<Lanes>(law, lim, buf, dl, laned, &mut lanes::State);
+            lanes::advance::<Lanes>(law, lim, out, off, dl, laned, &mut res);
         }
     }
     for j in 0..len {
-        let cell = &mut buf[j];
-        let was_collapsed = cell.collapsed;
+        let i = off + j;
         let (c, s, w) = (cos[j], sin[j], weight[j]);
         let (l1, l2, dl1, dl2) = lengths[j];
-        let lim = lim(j);
-        let (f, m) = if laned[j] {
-            (NO_FAILURES, dsigma[j])
-        } else if u.tangent == Tangent::Consistent {
-            let mut g = Cell::<Dual>::lift(cell);
-            let f = g.advance_with(law, &lim, Dual::var(dl1, 0), Dual::var(dl2, 1));
-            let (nn, tt) = g.sigma_v(law);
-            *cell = g.value();
-            (f, [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]])
+        let (sv, m) = if laned[j] {
+            out.fails[i] = NO_FAILURES;
+            (sigma_v[j], dsigma[j])
         } else {
-            (cell.advance_with(law, &lim, dl1, dl2), [[0.0; 2]; 2])
+            let mut cell = out.get(i);
+            let was_collapsed = cell.collapsed;
+            let lim = lim(j);
+            let (f, m) = if u.tangent == Tangent::Consistent {
+                let mut g = Cell::<Dual>::lift(&cell);
+                let f = g.advance_with(law, &lim, Dual::var(dl1, 0), Dual::var(dl2, 1));
+                let (nn, tt) = g.sigma_v(law);
+                cell = g.value();
+                (f, [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]])
+            } else {
+                (cell.advance_with(law, &lim, dl1, dl2), [[0.0; 2]; 2])
+            };
+            if f[0] >= 0.0 || f[1] >= 0.0 {
+                sums.failures += 1;
+            }
+            if cell.collapsed && !was_collapsed {
+                sums.collapses += 1;
+            }
+            out.set(i, &cell, f);
+            (cell.sigma_v(law), m)
         };
-        if f[0] >= 0.0 || f[1] >= 0.0 {
-            sums.failures += 1;
-        }
-        if cell.collapsed && !was_collapsed {
-            sums.collapses += 1;
-        }
         // `M = ∂(σV)/∂(δl1, δl2)` and the factors `g` of `∂(δl1, δl2)/∂Δε`.
         let t = match u.tangent {
             Tangent::None => None,
             // Eq. (59) at the end state.
-            Tangent::Trial => Some((cell.local_tangent(law), -cell.l1(), -cell.l2())),
+            Tangent::Trial => {
+                let cell = out.get(i);
+                Some((cell.local_tangent(law), -cell.l1(), -cell.l2()))
+            }
             // The derivative of eq. (7) (lengths at the start) or eq. (8).
             Tangent::Consistent => Some(match u.kin {
                 Kinematics::Euler => (m, -l1, -l2),
@@ -437,10 +462,8 @@ fn advance_range_any(
                 }
             }),
         };
-        accumulate(&mut sums, cell.sigma_v(law), w, c, s, t);
-        fails[j] = f;
+        accumulate(&mut sums, sv, w, c, s, t);
     }
-    out.store(off, buf, &fails);
     sums
 }
 

@@ -22,6 +22,7 @@
 //! The elliptic envelope and the plain scheme always take the one-cell path.
 
 use super::{crosses, form_of, Cell, Form, Limits, EQUILIBRIUM_TOL};
+use crate::cell_arrays::CellChunk;
 use crate::contact::{ContactLaw, ContactState, Slip};
 use crate::num::{Arith, Dual, Lanes, Mask, Num, LANES};
 use crate::params::{Envelope, Scheme};
@@ -45,10 +46,25 @@ pub(crate) trait Lane: Arith {
     fn at(self, l: usize) -> Self::One;
     /// Set lane `l` to lane `l` of `o`.
     fn take(&mut self, l: usize, o: Self);
+    /// `a` in the lanes of `m`, `b` in the others.
+    fn select(m: &Mask, a: Self, b: Self) -> Self;
+    /// Whether the type carries derivatives.
+    const DUAL: bool;
+    /// The value of one cell's number and its derivatives (zero for `f64`).
+    fn parts(x: Self::One) -> (f64, [f64; 2]);
 }
 
 impl Lane for Lanes {
     type One = f64;
+    #[inline(always)]
+    fn select(m: &Mask, a: Self, b: Self) -> Self {
+        Lanes(from_fn(|l| if m[l] { a.0[l] } else { b.0[l] }))
+    }
+    const DUAL: bool = false;
+    #[inline(always)]
+    fn parts(x: f64) -> (f64, [f64; 2]) {
+        (x, [0.0; 2])
+    }
     #[inline(always)]
     fn value(self) -> Lanes {
         self
@@ -73,6 +89,21 @@ impl Lane for Lanes {
 
 impl Lane for Dual<Lanes> {
     type One = Dual;
+    #[inline(always)]
+    fn select(m: &Mask, a: Self, b: Self) -> Self {
+        Dual {
+            v: Lanes::select(m, a.v, b.v),
+            d: [
+                Lanes::select(m, a.d[0], b.d[0]),
+                Lanes::select(m, a.d[1], b.d[1]),
+            ],
+        }
+    }
+    const DUAL: bool = true;
+    #[inline(always)]
+    fn parts(x: Dual) -> (f64, [f64; 2]) {
+        (x.v, x.d)
+    }
     #[inline(always)]
     fn value(self) -> Lanes {
         self.v
@@ -139,11 +170,11 @@ fn states(class: usize) -> (ContactState, ContactState) {
 
 /// The class of a cell, or `None` for the one-cell path.
 #[inline(always)]
-fn class(law: &ContactLaw, c: &Cell) -> Option<usize> {
-    if c.collapsed {
+fn class(law: &ContactLaw, collapsed: bool, c1: ContactState, c2: ContactState) -> Option<usize> {
+    if collapsed {
         return Some(COLLAPSED);
     }
-    let a = match c.c1 {
+    let a = match c1 {
         ContactState::Bonded if matches!(law.envelope, Envelope::Elliptic) => return None,
         ContactState::Bonded => 0,
         ContactState::Broken(Slip::Stick) => 1,
@@ -151,7 +182,7 @@ fn class(law: &ContactLaw, c: &Cell) -> Option<usize> {
         ContactState::Broken(Slip::Negative) => 3,
         ContactState::Open => return None,
     };
-    let b = match c.c2 {
+    let b = match c2 {
         ContactState::Bonded => 0,
         ContactState::Broken(Slip::Stick) => 1,
         _ => return None,
@@ -159,63 +190,39 @@ fn class(law: &ContactLaw, c: &Cell) -> Option<usize> {
     Some(2 * a + b)
 }
 
-/// Where the result of a lane goes.
-pub(crate) trait Store<L: Lane> {
-    /// Take the result of cell `j` (now `cell`) from lane `l` of `c`
-    /// ([`scatter`]).
-    fn store(&mut self, j: usize, cell: &mut Cell, c: &Cell<L>, l: usize);
-}
-
-/// The state only.
-pub(crate) struct State;
-
-impl Store<Lanes> for State {
-    #[inline(always)]
-    fn store(&mut self, _: usize, cell: &mut Cell, c: &Cell<Lanes>, l: usize) {
-        scatter(c, l, cell);
-    }
-}
-
-/// The state, and the derivatives `∂(σV)/∂(δl1, δl2)` of each cell's
-/// meso-stress (docs/theory.md eq. (58)).
-pub(crate) struct WithTangent<'a> {
-    /// The contact law.
-    pub(crate) law: &'a ContactLaw,
-    /// Per cell: rows nn, tt; columns δl1, δl2.
+/// The output of [`advance`] for each cell it advances: `(σV)nn, (σV)tt`
+/// in the cell frame, with the secondary contacts (docs/theory.md eqs. (35),
+/// (39)), and with `Dual<Lanes>` their derivatives with respect to
+/// `(δl1, δl2)` (rows nn, tt; columns δl1, δl2; eq. (58)).
+pub(crate) struct Out<'a> {
+    /// Per cell: `((σV)nn, (σV)tt)`.
+    pub(crate) sigma_v: &'a mut [(f64, f64)],
+    /// Per cell: the derivatives, written with `Dual<Lanes>` only.
     pub(crate) dsigma: &'a mut [[[f64; 2]; 2]],
 }
 
-impl Store<Dual<Lanes>> for WithTangent<'_> {
-    #[inline(always)]
-    fn store(&mut self, j: usize, cell: &mut Cell, c: &Cell<Dual<Lanes>>, l: usize) {
-        let mut g = Cell::<Dual>::lift(cell);
-        scatter(c, l, &mut g);
-        let (nn, tt) = g.sigma_v(self.law);
-        self.dsigma[j] = [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]];
-        *cell = g.value();
-    }
-}
-
-/// Advance the cells of `cells` that the lanes can, by the length
-/// increments `dl`, with strengths `lim(j)`, over the number type `L`.
-/// `out` takes each result, and `done[j]` is set for each cell advanced
-/// (with no bond failure and no collapse); the others are left as they
-/// were.
+/// Advance the cells of the chunk `cells` at `off..off + dl.len()` that
+/// the lanes can, in place, by the length increments `dl`, with strengths
+/// `lim(j)`, over the number type `L`. `done[j]` is set for each cell
+/// advanced (with no bond failure and no collapse), and `out` takes its
+/// meso-stress; the others are left as they were.
 #[inline(always)]
 pub(crate) fn advance<L: Lane>(
     law: &ContactLaw,
     lim: impl Fn(usize) -> Limits,
-    cells: &mut [Cell],
+    cells: &mut CellChunk<'_>,
+    off: usize,
     dl: &[(f64, f64)],
     done: &mut [bool],
-    out: &mut impl Store<L>,
+    out: &mut Out<'_>,
 ) {
-    let n = cells.len();
-    debug_assert!(n <= MAX_CELLS && dl.len() == n && done.len() == n);
+    let n = dl.len();
+    debug_assert!(n <= MAX_CELLS && done.len() == n);
     let mut members = [[0u8; MAX_CELLS]; CLASSES];
     let mut count = [0usize; CLASSES];
-    for (j, c) in cells.iter().enumerate() {
-        if let Some(k) = class(law, c) {
+    for j in 0..n {
+        let i = off + j;
+        if let Some(k) = class(law, cells.collapsed[i], cells.c1[i], cells.c2[i]) {
             members[k][count[k]] = j as u8;
             count[k] += 1;
         }
@@ -224,22 +231,23 @@ pub(crate) fn advance<L: Lane>(
         for group in members[k][..count[k]].chunks(LANES) {
             // A short group repeats its last cell; the copies are not stored.
             let ix: [usize; LANES] = from_fn(|l| group[l.min(group.len() - 1)] as usize);
+            let at: [usize; LANES] = ix.map(|j| off + j);
             let dl1 = L::input(Lanes(from_fn(|l| dl[ix[l]].0)), 0);
             let dl2 = L::input(Lanes(from_fn(|l| dl[ix[l]].1)), 1);
-            let mut c: Cell<L> = gather(cells, &ix);
+            let mut c: Cell<L> = gather(cells, &at);
             let ok = if k == COLLAPSED {
-                let cl = |state: fn(&Cell) -> (ContactState, f64)| {
+                c.collapsed = true;
+                let cl = |state: &[ContactState], d0: &[f64]| {
                     Lanes(from_fn(|l| {
-                        let (s, d0) = state(&cells[ix[l]]);
-                        if s == ContactState::Bonded {
+                        if state[at[l]] == ContactState::Bonded {
                             2.0 * law.radius
                         } else {
-                            d0
+                            d0[at[l]]
                         }
                     }))
                 };
-                let cl1 = cl(|c| (c.c1, c.d0_1));
-                let cl2 = cl(|c| (c.c2, c.d0_2));
+                let cl1 = cl(cells.c1, cells.d0_1);
+                let cl2 = cl(cells.c2, cells.d0_2);
                 collapsed(law, &mut c, (cl1, cl2), dl1, dl2)
             } else {
                 (c.c1, c.c2) = states(k);
@@ -253,9 +261,17 @@ pub(crate) fn advance<L: Lane>(
                 };
                 bonded_or_broken(law, &lanes, &mut c, dl1, dl2)
             };
+            let (nn, tt) = primary_sigma_v(&c);
+            let (l1, l2) = (c.l1(), c.l2());
             for (l, &j) in ix.iter().enumerate().take(group.len()) {
                 if ok[l] {
-                    out.store(j, &mut cells[j], &c, l);
+                    scatter(&c, l, cells, at[l]);
+                    let (nn, tt) = secondary(law, nn.at(l), tt.at(l), l1.at(l), l2.at(l));
+                    let ((nn, dnn), (tt, dtt)) = (L::parts(nn), L::parts(tt));
+                    out.sigma_v[j] = (nn, tt);
+                    if L::DUAL {
+                        out.dsigma[j] = [dnn, dtt];
+                    }
                     done[j] = true;
                 }
             }
@@ -263,21 +279,50 @@ pub(crate) fn advance<L: Lane>(
     }
 }
 
-/// The lengths, angle and forces of the cells `ix`, one per lane.
+/// `((σV)nn, (σV)tt)` of the contacts of the cells (docs/theory.md
+/// eq. (35)), zero for collapsed ones: [`Cell::sigma_v`] without its
+/// secondary contacts, over the lanes.
 #[inline(always)]
-fn gather<L: Lane>(cells: &[Cell], ix: &[usize; LANES]) -> Cell<L> {
-    let g = |f: fn(&Cell) -> f64| L::lift(Lanes(from_fn(|l| f(&cells[ix[l]]))));
+fn primary_sigma_v<L: Lane>(c: &Cell<L>) -> (L, L) {
+    if c.collapsed {
+        return (L::c(0.0), L::c(0.0));
+    }
+    let (s, cc) = (c.sa, c.ca);
+    let nn = c.d1 * 4.0 * (c.fn1 * cc * cc + c.ft1 * s * cc) + c.fn2 * 2.0 * c.d2;
+    let tt = c.d1 * 4.0 * (c.fn1 * s * s - c.ft1 * s * cc);
+    (nn, tt)
+}
+
+/// The secondary contacts' terms of [`Cell::sigma_v`] added to one lane's
+/// `(nn, tt)` (docs/theory.md eq. (39)), with the same operations.
+#[inline(always)]
+fn secondary<T: Num>(law: &ContactLaw, mut nn: T, mut tt: T, l1: T, l2: T) -> (T, T) {
+    let two_r = 2.0 * law.radius;
+    if l1.v() < two_r {
+        nn = nn + (T::c(two_r) - l1) * law.kn_broken * l1;
+    }
+    if l2.v() < two_r {
+        tt = tt + (T::c(two_r) - l2) * (2.0 * law.kn_broken) * l2;
+    }
+    (nn, tt)
+}
+
+/// The lengths, angle and forces of the cells at `at` of the chunk, one
+/// per lane.
+#[inline(always)]
+fn gather<L: Lane>(cells: &CellChunk<'_>, at: &[usize; LANES]) -> Cell<L> {
+    let g = |f: &[f64]| L::lift(Lanes(from_fn(|l| f[at[l]])));
     Cell {
-        d1: g(|c| c.d1),
-        d2: g(|c| c.d2),
-        alpha: g(|c| c.alpha),
-        sa: g(|c| c.sa),
-        ca: g(|c| c.ca),
-        fn1: g(|c| c.fn1),
-        ft1: g(|c| c.ft1),
-        fn2: g(|c| c.fn2),
-        d0_1: g(|c| c.d0_1),
-        d0_2: g(|c| c.d0_2),
+        d1: g(cells.d1),
+        d2: g(cells.d2),
+        alpha: g(cells.alpha),
+        sa: g(cells.sa),
+        ca: g(cells.ca),
+        fn1: g(cells.fn1),
+        ft1: g(cells.ft1),
+        fn2: g(cells.fn2),
+        d0_1: g(cells.d0_1),
+        d0_2: g(cells.d0_2),
         c1: ContactState::Open,
         c2: ContactState::Open,
         collapsed: false,
@@ -286,19 +331,20 @@ fn gather<L: Lane>(cells: &[Cell], ix: &[usize; LANES]) -> Cell<L> {
     }
 }
 
-/// Store lane `l` of `c` into `cell`: the fields an increment without an
-/// event changes.
+/// Store the values of lane `l` of `c` into cell `i` of the chunk: the
+/// fields an increment without an event changes.
 #[inline(always)]
-pub(crate) fn scatter<L: Lane>(c: &Cell<L>, l: usize, cell: &mut Cell<L::One>) {
-    cell.d1 = c.d1.at(l);
-    cell.d2 = c.d2.at(l);
-    if !cell.collapsed {
-        cell.alpha = c.alpha.at(l);
-        cell.sa = c.sa.at(l);
-        cell.ca = c.ca.at(l);
-        cell.fn1 = c.fn1.at(l);
-        cell.ft1 = c.ft1.at(l);
-        cell.fn2 = c.fn2.at(l);
+fn scatter<L: Lane>(c: &Cell<L>, l: usize, cells: &mut CellChunk<'_>, i: usize) {
+    let v = |x: L| x.value().0[l];
+    cells.d1[i] = v(c.d1);
+    cells.d2[i] = v(c.d2);
+    if !c.collapsed {
+        cells.alpha[i] = v(c.alpha);
+        cells.sa[i] = v(c.sa);
+        cells.ca[i] = v(c.ca);
+        cells.fn1[i] = v(c.fn1);
+        cells.ft1[i] = v(c.ft1);
+        cells.fn2[i] = v(c.fn2);
     }
 }
 
@@ -406,6 +452,9 @@ fn bonded_or_broken<L: Lane>(
             or(crossed(c, law, lim, form, t), wide_turn(x.da)),
         );
         let next = moved(c, &x, t);
+        let v = |x: L| x.value().0;
+        let (d1, d2, a) = (v(next.d1), v(next.d2), v(next.alpha));
+        let mut accept = [false; LANES];
         for l in 0..LANES {
             if !active[l] {
                 continue;
@@ -414,11 +463,16 @@ fn bonded_or_broken<L: Lane>(
                 // The one-cell path takes its general event loop here.
                 miss[l] = true;
                 active[l] = false;
-                continue;
+            } else if d1[l] > 0.0 && d2[l] > 0.0 && a[l] > 0.0 && a[l] < PI {
+                accept[l] = true;
+            } else {
+                // An inadmissible correction is undone, and the cell stops.
+                active[l] = false;
             }
-            let v = |x: L| x.value().0[l];
-            let (d1, d2, a) = (v(next.d1), v(next.d2), v(next.alpha));
-            if d1 > 0.0 && d2 > 0.0 && a > 0.0 && a < PI {
+        }
+        if L::DUAL {
+            // Three numbers a lane: moved lane by lane.
+            for l in (0..LANES).filter(|&l| accept[l]) {
                 c.d1.take(l, next.d1);
                 c.d2.take(l, next.d2);
                 c.alpha.take(l, next.alpha);
@@ -427,10 +481,17 @@ fn bonded_or_broken<L: Lane>(
                 c.fn1.take(l, next.fn1);
                 c.ft1.take(l, next.ft1);
                 c.fn2.take(l, next.fn2);
-            } else {
-                // An inadmissible correction is undone, and the cell stops.
-                active[l] = false;
             }
+        } else {
+            // One number a lane: blended.
+            c.d1 = L::select(&accept, next.d1, c.d1);
+            c.d2 = L::select(&accept, next.d2, c.d2);
+            c.alpha = L::select(&accept, next.alpha, c.alpha);
+            c.sa = L::select(&accept, next.sa, c.sa);
+            c.ca = L::select(&accept, next.ca, c.ca);
+            c.fn1 = L::select(&accept, next.fn1, c.fn1);
+            c.ft1 = L::select(&accept, next.ft1, c.ft1);
+            c.fn2 = L::select(&accept, next.fn2, c.fn2);
         }
     }
     from_fn(|l| !miss[l])
@@ -464,6 +525,7 @@ fn collapsed<L: Lane>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cell_arrays::CellArrays;
     use crate::driver::{self, Recorder};
     use crate::params::{Fabric, Material, Numerics, Stage, Symmetry};
     use crate::Model;
@@ -509,17 +571,35 @@ mod tests {
             let at = k * MAX_CELLS;
             let dl = &dl[at..at + chunk.len()];
             let lim = |j: usize| lims[at + j];
-            let mut lanes = chunk.to_vec();
-            let mut done = vec![false; chunk.len()];
-            advance::<Lanes>(law, lim, &mut lanes, dl, &mut done, &mut State);
-            let mut duals = chunk.to_vec();
-            let mut done_d = vec![false; chunk.len()];
-            let mut dsigma = vec![[[0.0; 2]; 2]; chunk.len()];
-            let mut out = WithTangent {
-                law,
+            let arrays = |cells: &[Cell]| {
+                let mut a = CellArrays::filled(cells.len(), cells[0]);
+                let mut ch = a.as_chunk();
+                for (i, c) in cells.iter().enumerate() {
+                    ch.set(i, c, crate::kernel::NO_FAILURES);
+                }
+                a
+            };
+            let n = chunk.len();
+            let mut sv = vec![(0.0, 0.0); n];
+            let mut sv_d = vec![(0.0, 0.0); n];
+            let mut dsigma = vec![[[0.0; 2]; 2]; n];
+            let mut unused = vec![[[0.0; 2]; 2]; n];
+            let mut a = arrays(chunk);
+            let mut done = vec![false; n];
+            let mut out = Out {
+                sigma_v: &mut sv,
+                dsigma: &mut unused,
+            };
+            advance::<Lanes>(law, lim, &mut a.as_chunk(), 0, dl, &mut done, &mut out);
+            let lanes: Vec<Cell> = a.iter().collect();
+            let mut a = arrays(chunk);
+            let mut done_d = vec![false; n];
+            let mut out = Out {
+                sigma_v: &mut sv_d,
                 dsigma: &mut dsigma,
             };
-            advance::<Dual<Lanes>>(law, lim, &mut duals, dl, &mut done_d, &mut out);
+            advance::<Dual<Lanes>>(law, lim, &mut a.as_chunk(), 0, dl, &mut done_d, &mut out);
+            let duals: Vec<Cell> = a.iter().collect();
             assert_eq!(
                 done, done_d,
                 "the same cells take the lanes with the tangent"
@@ -538,6 +618,8 @@ mod tests {
                     assert_eq!(duals[j], one, "cell {} (tangent)", at + j);
                     let want = [[nn.d[0], nn.d[1]], [tt.d[0], tt.d[1]]];
                     assert_eq!(dsigma[j], want, "derivatives of cell {}", at + j);
+                    assert_eq!(sv[j], one.sigma_v(law), "stress of cell {}", at + j);
+                    assert_eq!(sv_d[j], (nn.v, tt.v), "stress of cell {} (tangent)", at + j);
                 } else {
                     assert_eq!(lanes[j], chunk[j], "a missed cell is left as it was");
                     assert_eq!(duals[j], chunk[j]);
