@@ -196,6 +196,27 @@ pub(crate) fn form_of(c1: ContactState) -> Form {
     }
 }
 
+/// `(nn, tt)` of [`Cell::contact_sigma_v`] with the secondary contacts of
+/// a cell of lengths `(l1, l2)` added (docs/theory.md eq. (39)): a length
+/// below `2r` brings its two grains into an unbonded contact.
+#[inline(always)]
+pub(crate) fn secondary_sigma_v<T: Num>(
+    law: &ContactLaw,
+    mut nn: T,
+    mut tt: T,
+    l1: T,
+    l2: T,
+) -> (T, T) {
+    let two_r = 2.0 * law.radius;
+    if l1.v() < two_r {
+        nn = nn + (T::c(two_r) - l1) * law.kn_broken * l1;
+    }
+    if l2.v() < two_r {
+        tt = tt + (T::c(two_r) - l2) * (2.0 * law.kn_broken) * l2;
+    }
+    (nn, tt)
+}
+
 impl Cell<f64> {
     /// The initial cell: `d1 = d2 = 2r`, `α = α0`, no force (docs/theory.md eq. (5)).
     pub(crate) fn initial(law: &ContactLaw, alpha0: f64) -> Cell {
@@ -451,6 +472,20 @@ impl<T: Arith> Cell<T> {
         }
     }
 
+    /// `((σV)nn, (σV)tt)` of the cell's own contacts (docs/theory.md
+    /// eq. (35)), zero for a collapsed cell: [`Cell::sigma_v`] without the
+    /// secondary contacts.
+    #[inline(always)]
+    pub(crate) fn contact_sigma_v(&self) -> (T, T) {
+        if self.collapsed {
+            return (T::c(0.0), T::c(0.0));
+        }
+        let (s, c) = (self.sa, self.ca);
+        let nn = self.d1 * 4.0 * (self.fn1 * c * c + self.ft1 * s * c) + self.fn2 * 2.0 * self.d2;
+        let tt = self.d1 * 4.0 * (self.fn1 * s * s - self.ft1 * s * c);
+        (nn, tt)
+    }
+
     /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with
     /// `δα = 0` (docs/theory.md eq. (32)).
     #[inline(always)]
@@ -540,21 +575,8 @@ impl<T: Num> Cell<T> {
     /// the secondary contacts (docs/theory.md eqs. (35), (39)).
     #[inline(always)]
     pub fn sigma_v(&self, law: &ContactLaw) -> (T, T) {
-        let (mut nn, mut tt) = (T::c(0.0), T::c(0.0));
-        if !self.collapsed {
-            let (s, c) = (self.sa, self.ca);
-            nn = self.d1 * 4.0 * (self.fn1 * c * c + self.ft1 * s * c) + self.fn2 * 2.0 * self.d2;
-            tt = self.d1 * 4.0 * (self.fn1 * s * s - self.ft1 * s * c);
-        }
-        let two_r = 2.0 * law.radius;
-        let (l1, l2) = (self.l1(), self.l2());
-        if l1.v() < two_r {
-            nn = nn + (T::c(two_r) - l1) * law.kn_broken * l1;
-        }
-        if l2.v() < two_r {
-            tt = tt + (T::c(two_r) - l2) * (2.0 * law.kn_broken) * l2;
-        }
-        (nn, tt)
+        let (nn, tt) = self.contact_sigma_v();
+        secondary_sigma_v(law, nn, tt, self.l1(), self.l2())
     }
 
     /// Solve the 3×3 system for `(δl1, δl2)`, with the right-hand side of row

@@ -21,7 +21,7 @@
 //! untouched, and the caller advances it alone with [`Cell::advance_with`].
 //! The elliptic envelope and the plain scheme always take the one-cell path.
 
-use super::{crosses, form_of, Cell, Form, Limits, EQUILIBRIUM_TOL};
+use super::{crosses, form_of, secondary_sigma_v, Cell, Form, Limits, EQUILIBRIUM_TOL};
 use crate::cell_arrays::CellChunk;
 use crate::contact::{ContactLaw, ContactState, Slip};
 use crate::num::{Arith, Dual, Lanes, Mask, Num, LANES};
@@ -261,12 +261,12 @@ pub(crate) fn advance<L: Lane>(
                 };
                 bonded_or_broken(law, &lanes, &mut c, dl1, dl2)
             };
-            let (nn, tt) = primary_sigma_v(&c);
+            let (nn, tt) = c.contact_sigma_v();
             let (l1, l2) = (c.l1(), c.l2());
             for (l, &j) in ix.iter().enumerate().take(group.len()) {
                 if ok[l] {
                     scatter(&c, l, cells, at[l]);
-                    let (nn, tt) = secondary(law, nn.at(l), tt.at(l), l1.at(l), l2.at(l));
+                    let (nn, tt) = secondary_sigma_v(law, nn.at(l), tt.at(l), l1.at(l), l2.at(l));
                     let ((nn, dnn), (tt, dtt)) = (L::parts(nn), L::parts(tt));
                     out.sigma_v[j] = (nn, tt);
                     if L::DUAL {
@@ -277,34 +277,6 @@ pub(crate) fn advance<L: Lane>(
             }
         }
     }
-}
-
-/// `((σV)nn, (σV)tt)` of the contacts of the cells (docs/theory.md
-/// eq. (35)), zero for collapsed ones: [`Cell::sigma_v`] without its
-/// secondary contacts, over the lanes.
-#[inline(always)]
-fn primary_sigma_v<L: Lane>(c: &Cell<L>) -> (L, L) {
-    if c.collapsed {
-        return (L::c(0.0), L::c(0.0));
-    }
-    let (s, cc) = (c.sa, c.ca);
-    let nn = c.d1 * 4.0 * (c.fn1 * cc * cc + c.ft1 * s * cc) + c.fn2 * 2.0 * c.d2;
-    let tt = c.d1 * 4.0 * (c.fn1 * s * s - c.ft1 * s * cc);
-    (nn, tt)
-}
-
-/// The secondary contacts' terms of [`Cell::sigma_v`] added to one lane's
-/// `(nn, tt)` (docs/theory.md eq. (39)), with the same operations.
-#[inline(always)]
-fn secondary<T: Num>(law: &ContactLaw, mut nn: T, mut tt: T, l1: T, l2: T) -> (T, T) {
-    let two_r = 2.0 * law.radius;
-    if l1.v() < two_r {
-        nn = nn + (T::c(two_r) - l1) * law.kn_broken * l1;
-    }
-    if l2.v() < two_r {
-        tt = tt + (T::c(two_r) - l2) * (2.0 * law.kn_broken) * l2;
-    }
-    (nn, tt)
 }
 
 /// The lengths, angle and forces of the cells at `at` of the chunk, one
