@@ -372,15 +372,7 @@ class Biaxial:
         Sides with fewer than 5 points, or whose points lie on one line of
         Gauss points (a column: no inclination to fit), are left out."""
         g = self.gamma - self.gamma_at_peak if since_peak else self.gamma
-        x0 = self.xq[0].ravel()[int(np.argmax(g))]
-        x = self.xq[0].ravel()
-        out: Dict[str, Dict[str, float]] = {}
-        for side, keep in (("left", x <= x0), ("right", x >= x0)):
-            if np.count_nonzero(keep & (g >= fraction * g.max())) >= 5:
-                b = self.band(fraction, since_peak, where=keep)
-                if b["aspect"] < 1e3:
-                    out[side] = b
-        return out
+        return post.fit_branches(self.xq[0].ravel(), self.xq[1].ravel(), g, self.width / self.nx, fraction)
 
     def past_peak(self) -> bool:
         """Whether some shear strain accumulated since the peak so far (a

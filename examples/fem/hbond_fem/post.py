@@ -112,6 +112,21 @@ def fit_band(x: np.ndarray, y: np.ndarray, g: np.ndarray, h: float, fraction: fl
     }
 
 
+def fit_branches(x: np.ndarray, y: np.ndarray, g: np.ndarray, h: float, fraction: float = 0.5) -> Dict[str, Dict[str, float]]:
+    """The band of :func:`fit_band` as two branches: the points split at the
+    abscissa of the largest ``g``, each side fitted by its own line (keys
+    ``"left"``, ``"right"``). Sides with fewer than 5 points, or whose points
+    lie on one line (a column: no inclination to fit), are left out."""
+    x0 = x[int(np.argmax(g))]
+    out: Dict[str, Dict[str, float]] = {}
+    for side, keep in (("left", x <= x0), ("right", x >= x0)):
+        if np.count_nonzero(keep & (g >= fraction * g.max())) >= 5:
+            b = fit_band(x, y, g, h, fraction, where=keep)
+            if b["aspect"] < 1e3:
+                out[side] = b
+    return out
+
+
 def plot_field(path: pathlib.Path, spec, values: np.ndarray, title: str) -> None:
     """``values`` per element on the mesh of ``spec`` (a :class:`hbond_fem.Biaxial`)
     deformed by its displacement ``spec.u``, as a PNG."""
