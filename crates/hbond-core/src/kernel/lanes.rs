@@ -442,7 +442,11 @@ fn bonded_or_broken<L: Lane>(
                 active[l] = false;
             }
         }
-        if L::DUAL {
+        if accept == [true; LANES] {
+            // Every lane moves: the whole correction.
+            (c.d1, c.d2, c.alpha, c.sa, c.ca) = (next.d1, next.d2, next.alpha, next.sa, next.ca);
+            (c.fn1, c.ft1, c.fn2) = (next.fn1, next.ft1, next.fn2);
+        } else if L::DUAL {
             // Three numbers a lane: moved lane by lane.
             for l in (0..LANES).filter(|&l| accept[l]) {
                 c.d1.take(l, next.d1);
