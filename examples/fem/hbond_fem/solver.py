@@ -109,14 +109,11 @@ def newton(
         # response is piecewise smooth: stick-slip and failures make kinks
         # on which a plain Newton iteration can cycle), or when it makes a
         # material point fail.
-        # The trials integrate the stress only (the same stresses, bit for
-        # bit, as with the tangent); the tangent of the chosen one is
-        # integrated only when another iteration needs it.
-        failure, chosen, last = None, None, None
+        failure, chosen = None, None
         for alpha in alphas:
-            trial = last = du + alpha * correction
+            trial = du + alpha * correction
             try:
-                stress, _ = points.integrate(asm.strain_of(trial), tangent=False)
+                stress, d = points.integrate(asm.strain_of(trial), tangent=True)
             except hbond.PointFailure as e:
                 failure = e
                 continue
@@ -124,22 +121,22 @@ def newton(
             r = f_int - asm.fext
             res_t = np.linalg.norm(r[free]) / asm.reference(f_int)
             if chosen is None or res_t < chosen[0]:
-                chosen = (res_t, trial, stress, f_int, r, int(np.sum(points.trial_events)))
+                chosen = (res_t, trial, stress, d, f_int, r, int(np.sum(points.trial_events)))
             if res_t <= (1.0 - 0.1 * alpha) * res or res_t <= options.tol:
                 break
         if chosen is None:
             raise failure  # type: ignore[misc]
-        res, du, stress, f_int, r, ev = chosen
+        res, du, stress, d, f_int, r, ev = chosen
+        if chosen[1] is not trial:
+            # The best trial was not the last integrated: integrate it again.
+            stress, d = points.integrate(asm.strain_of(du), tangent=True)
         history.append(res)
-        if res <= options.tol:
-            if du is not last:
-                # The best trial was not the last integrated: integrate it again.
-                stress, _ = points.integrate(asm.strain_of(du), tangent=False)
-            return du, it, history, stress, f_int
         events.append(ev)
         iterates = (iterates + [du.copy()])[-2:]
         if res < best[0]:
             best = (res, du.copy())
+        if res <= options.tol:
+            return du, it, history, stress, f_int
         if not np.isfinite(res):
             break
         # No progress in 8 iterations: Newton is cycling.
@@ -149,8 +146,6 @@ def newton(
         # the last two iterations and the residual did not halve.
         if early and it >= 3 and res > 0.5 * history[-2] and events[-1] != events[-2] != events[-3]:
             break
-        # The tangent of the chosen trial, whose trial state it leaves.
-        _, d = points.integrate(asm.strain_of(du), tangent=True)
         k = asm.stiffness(d)
         correction = np.zeros(ndofs)
         correction[free] = solve(asm, k[free][:, free].tocsc(), -r[free])
