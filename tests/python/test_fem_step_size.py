@@ -69,3 +69,4 @@ def test_the_step_size_table_gives_each_run_against_the_first(tmp_path, capsys):
     # The last column: the two branches of the band, each a line of its own.
     assert fast.rstrip(" |").count("°") >= 3 and " / " in fast.split("|")[-2], fast
     assert (tmp_path / "out" / "axial_stress_steps.png").stat().st_size > 0
+    assert (tmp_path / "out" / "shear_since_peak_steps.png").stat().st_size > 0

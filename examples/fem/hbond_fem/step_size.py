@@ -13,7 +13,8 @@ branches split at the largest strain, :func:`hbond_fem.post.fit_branches`,
 which a wedge under a platen needs), the steps that ended
 out of balance and the median of their residuals; with the differences
 from the reference. Printed as a Markdown table; draws
-``OUT/axial_stress_steps.png``.
+``OUT/axial_stress_steps.png`` and ``OUT/shear_since_peak_steps.png`` (the
+fields of the runs side by side).
 """
 
 from __future__ import annotations
@@ -62,6 +63,9 @@ def measure(d: pathlib.Path, step: int, h: float, tol: float) -> Dict[str, float
         "residual_median": float(np.median(res[out])) if out.any() else 0.0,
         "strain": e,
         "stress": s,
+        "x": f["x"],
+        "y": f["y"],
+        "g": g,
     }
 
 
@@ -120,5 +124,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     fig.tight_layout()
     a.out.mkdir(parents=True, exist_ok=True)
     fig.savefig(a.out / "axial_stress_steps.png")
+    plt.close(fig)
+    # The shear strain since the peak at each run's last step, interpolated
+    # between its Gauss points, on one scale.
+    vmax = max(float(r["g"].max()) for r in runs)
+    fig, axes = plt.subplots(1, len(runs), figsize=(2.3 * len(runs) + 0.8, 4.6), dpi=110, squeeze=False)
+    for ax, label, r in zip(axes[0], labels, runs):
+        sc = ax.tripcolor(r["x"], r["y"], r["g"], shading="gouraud", cmap="viridis", vmin=0.0, vmax=vmax)
+        ax.set_aspect("equal")
+        ax.set_title(f"{label}\n{r['inclination']:.1f}°", fontsize=8, loc="left")
+        ax.tick_params(labelsize=7)
+        if ax is not axes[0][0]:
+            ax.set_yticklabels([])
+    fig.colorbar(sc, ax=list(axes[0]), shrink=0.8, label="shear strain since the peak, last step")
+    fig.savefig(a.out / "shear_since_peak_steps.png", bbox_inches="tight")
     plt.close(fig)
     return 0
