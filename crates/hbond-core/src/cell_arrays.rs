@@ -2,9 +2,11 @@
 //!
 //! Each field of [`Cell`] lives in its own array, indexed by the simulated
 //! cell. An update reads the begin-of-step arrays and writes the trial
-//! arrays (MTest's split of begin state and scratch), in fixed chunks of
-//! [`CHUNK`] cells. Each chunk sums its cells' weighted meso-stresses (and
-//! tangents) in order; the chunk sums are then added in chunk order. The
+//! arrays (MTest's split of begin state and scratch), in fixed windows of
+//! [`WINDOW`] cells (two chunks: the lanes of [`crate::kernel`] group the
+//! cells of a whole window). Each chunk of [`CHUNK`] cells sums its cells'
+//! weighted meso-stresses (and tangents) in order; the chunk sums are then
+//! added in chunk order. The
 //! arithmetic is therefore the same for any thread count, and the same with
 //! the `parallel` feature on or off: results are bitwise reproducible
 //! (docs/theory.md §10.13).
@@ -21,8 +23,26 @@ use crate::num::{Dual, Lanes};
 use crate::params::Kinematics;
 use serde::{Deserialize, Serialize};
 
-/// Cells per work unit.
+/// Cells per sum: each chunk sums its cells in order, and the chunks are
+/// summed in order (module docs).
 pub const CHUNK: usize = 64;
+
+/// Cells per work unit: two chunks, whose cells the lanes group together
+/// (fewer part-filled groups), each still summed on its own.
+pub const WINDOW: usize = 2 * CHUNK;
+
+/// The sums of a window's chunks, in order: the first, and the second when
+/// the window has more than [`CHUNK`] cells.
+pub(crate) type WindowSums = (Sums, Option<Sums>);
+
+/// Add the sums of a window to `total`, chunk by chunk.
+#[inline]
+pub(crate) fn add_window(total: &mut Sums, w: &WindowSums) {
+    total.add(&w.0);
+    if let Some(second) = &w.1 {
+        total.add(second);
+    }
+}
 
 /// Below this many cells an update runs on the calling thread: the rayon
 /// fork-join would cost more than it saves.
@@ -321,10 +341,11 @@ pub(crate) struct Update<'a> {
     pub(crate) tangent: Tangent,
 }
 
-/// Advance the cells `start..start + len` of `begin` by the update's strain
-/// increment into `out` at `off..off + len`, and sum them in order: the
-/// stress by eq. (40), the tangent by eq. (59) (module docs). The one loop
-/// over cells of [`crate::Model`] and [`crate::Points`].
+/// Advance the cells `start..start + len` (a window, `len ≤ WINDOW`) of
+/// `begin` by the update's strain increment into `out` at `off..off + len`,
+/// and sum them in order, chunk by chunk: the stress by eq. (40), the
+/// tangent by eq. (59) (module docs). The one loop over cells of
+/// [`crate::Model`] and [`crate::Points`].
 ///
 /// On x86-64 processors with AVX2 the same code is compiled a second time
 /// for them, and chosen at run time: the lanes of [`crate::num::Lanes`] then
@@ -338,7 +359,7 @@ pub(crate) fn advance_range(
     off: usize,
     start: usize,
     len: usize,
-) -> Sums {
+) -> WindowSums {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2, checked just above.
@@ -357,7 +378,7 @@ unsafe fn advance_range_avx2(
     off: usize,
     start: usize,
     len: usize,
-) -> Sums {
+) -> WindowSums {
     advance_range_any(u, begin, out, off, start, len)
 }
 
@@ -370,9 +391,9 @@ fn advance_range_any(
     off: usize,
     start: usize,
     len: usize,
-) -> Sums {
-    debug_assert!(len <= CHUNK);
-    let mut sums = Sums::default();
+) -> WindowSums {
+    debug_assert!(len <= WINDOW);
+    let mut sums = [Sums::default(); 2];
     let law = u.law;
     out.copy_from(off, begin, start, len);
     let lims = u.limits.map(|l| &l[start..start + len]);
@@ -387,8 +408,8 @@ fn advance_range_any(
         Some(l) => l[j].scaled(u.factor),
         None => uniform,
     };
-    let mut lengths = [(0.0, 0.0, 0.0, 0.0); CHUNK];
-    let mut dl = [(0.0, 0.0); CHUNK];
+    let mut lengths = [(0.0, 0.0, 0.0, 0.0); WINDOW];
+    let mut dl = [(0.0, 0.0); WINDOW];
     for j in 0..len {
         let i = off + j;
         // Cell::l1 and Cell::l2 (eq. (4)), on the arrays.
@@ -399,9 +420,9 @@ fn advance_range_any(
     }
     // The cells whose increment meets no event, a few at a time and in
     // place (crate::kernel::lanes); the others one by one below.
-    let mut laned = [false; CHUNK];
-    let mut dsigma = [[[0.0; 2]; 2]; CHUNK];
-    let mut sigma_v = [(0.0, 0.0); CHUNK];
+    let mut laned = [false; WINDOW];
+    let mut dsigma = [[[0.0; 2]; 2]; WINDOW];
+    let mut sigma_v = [(0.0, 0.0); WINDOW];
     if lanes::applies(law) {
         let (dl, laned) = (&dl[..len], &mut laned[..len]);
         let mut res = lanes::Out {
@@ -417,6 +438,7 @@ fn advance_range_any(
     for j in 0..len {
         let i = off + j;
         let (c, s, w) = (cos[j], sin[j], weight[j]);
+        let sums = &mut sums[j / CHUNK];
         let (l1, l2, dl1, dl2) = lengths[j];
         let (sv, m) = if laned[j] {
             out.fails[i] = NO_FAILURES;
@@ -462,9 +484,9 @@ fn advance_range_any(
                 }
             }),
         };
-        accumulate(&mut sums, sv, w, c, s, t);
+        accumulate(sums, sv, w, c, s, t);
     }
-    sums
+    (sums[0], (len > CHUNK).then_some(sums[1]))
 }
 
 /// Advance every cell from `begin` by the update into `out`, chunk by chunk
@@ -475,16 +497,16 @@ pub(crate) fn update(
     out: &mut CellArrays,
     parallel: bool,
 ) -> Sums {
-    let work = |(k, mut ch): (usize, CellChunk<'_>)| -> Sums {
+    let work = |(k, mut ch): (usize, CellChunk<'_>)| -> WindowSums {
         let len = ch.d1.len();
-        advance_range(u, begin, &mut ch, 0, k * CHUNK, len)
+        advance_range(u, begin, &mut ch, 0, k * WINDOW, len)
     };
-    let chunks = out.chunks_mut(CHUNK);
-    let partial: Vec<Sums> =
-        run_chunks(chunks, work, parallel && begin.len() >= PARALLEL_THRESHOLD);
+    let windows = out.chunks_mut(WINDOW);
+    let partial: Vec<WindowSums> =
+        run_chunks(windows, work, parallel && begin.len() >= PARALLEL_THRESHOLD);
     let mut total = Sums::default();
     for p in &partial {
-        total.add(p);
+        add_window(&mut total, p);
     }
     total
 }
@@ -571,9 +593,10 @@ where
 }
 
 #[cfg(feature = "parallel")]
-fn run_chunks<'a, F>(chunks: Vec<CellChunk<'a>>, work: F, parallel: bool) -> Vec<Sums>
+fn run_chunks<'a, F, R>(chunks: Vec<CellChunk<'a>>, work: F, parallel: bool) -> Vec<R>
 where
-    F: Fn((usize, CellChunk<'a>)) -> Sums + Sync + Send,
+    F: Fn((usize, CellChunk<'a>)) -> R + Sync + Send,
+    R: Send,
 {
     use rayon::prelude::*;
     if parallel {
@@ -594,9 +617,9 @@ where
 }
 
 #[cfg(not(feature = "parallel"))]
-fn run_chunks<'a, F>(chunks: Vec<CellChunk<'a>>, work: F, _parallel: bool) -> Vec<Sums>
+fn run_chunks<'a, F, R>(chunks: Vec<CellChunk<'a>>, work: F, _parallel: bool) -> Vec<R>
 where
-    F: Fn((usize, CellChunk<'a>)) -> Sums,
+    F: Fn((usize, CellChunk<'a>)) -> R,
 {
     chunks.into_iter().enumerate().map(work).collect()
 }

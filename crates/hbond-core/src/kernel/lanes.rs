@@ -142,7 +142,7 @@ const CLASSES: usize = 9;
 const COLLAPSED: usize = 8;
 
 /// The most cells one call advances: a chunk of [`crate::cell_arrays`].
-const MAX_CELLS: usize = crate::cell_arrays::CHUNK;
+const MAX_CELLS: usize = crate::cell_arrays::WINDOW;
 
 /// Whether the lane path serves the law: the event scheme, with events
 /// located (`max_events ≥ 1`).

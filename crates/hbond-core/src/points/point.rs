@@ -4,7 +4,7 @@
 //! (docs/theory.md §9.1, §9.7).
 use super::failure::{check_increment, Failed};
 use super::{FailureKind, JumpEdge};
-use crate::cell_arrays::{self, CellArrays, Sums, Tangent, Update, CHUNK};
+use crate::cell_arrays::{self, add_window, CellArrays, Sums, Tangent, Update, WINDOW};
 use crate::contact::ContactLaw;
 use crate::fabric::Orientations;
 use crate::model::Matrix3;
@@ -88,23 +88,23 @@ pub(super) fn integrate_parallel(
     trial: &mut CellArrays,
 ) -> Sums {
     use rayon::prelude::*;
-    let chunks = trial.chunks_mut(CHUNK);
+    let chunks = trial.chunks_mut(WINDOW);
     let min = chunks
         .len()
         .div_ceil(4 * rayon::current_num_threads())
         .max(1);
-    let partial: Vec<Sums> = chunks
+    let partial: Vec<cell_arrays::WindowSums> = chunks
         .into_par_iter()
         .enumerate()
         .with_min_len(min)
         .map(|(k, mut ch)| {
             let len = ch.d1.len();
-            cell_arrays::advance_range(u, begin, &mut ch, 0, k * CHUNK, len)
+            cell_arrays::advance_range(u, begin, &mut ch, 0, k * WINDOW, len)
         })
         .collect();
     let mut total = Sums::default();
     for p in &partial {
-        total.add(p);
+        add_window(&mut total, p);
     }
     total
 }
@@ -173,20 +173,14 @@ impl Point {
         let total = if cell_parallel {
             integrate_parallel(&u, &self.state, &mut self.trial)
         } else {
-            // Chunk by chunk, summed as the threads would sum them.
+            // Window by window, summed chunk by chunk as the threads would sum them.
             let n = self.state.len();
             let mut out = self.trial.as_chunk();
             let mut total = Sums::default();
-            for start in (0..n).step_by(CHUNK) {
-                let len = CHUNK.min(n - start);
-                total.add(&cell_arrays::advance_range(
-                    &u,
-                    &self.state,
-                    &mut out,
-                    start,
-                    start,
-                    len,
-                ));
+            for start in (0..n).step_by(WINDOW) {
+                let len = WINDOW.min(n - start);
+                let w = cell_arrays::advance_range(&u, &self.state, &mut out, start, start, len);
+                add_window(&mut total, &w);
             }
             total
         };
