@@ -190,3 +190,46 @@ def test_the_band_width_is_the_full_width_at_half_maximum_across_the_band():
     fit = fit_band(x, y, g, spec.width / spec.nx)
     w = band_width(x, y, g, fit, centre)
     assert abs(w - expected) <= 0.05 * expected, (w, expected)
+
+
+def test_the_active_band_is_measured_between_two_saved_steps(tmp_path, capsys):
+    # Two saved steps of a 20×40 run: by step 80 a wide band at −50° (the
+    # diffuse strain of the drop); from step 80 to 100 a narrow one at 45°
+    # (FWHM 2.355 × 0.05 m) on top. Since the peak the wide band dominates;
+    # with --since 80 the narrow one is measured alone.
+    from hbond_fem.regularization import main as reg_main
+
+    spec = fem.Specimen(20, 40)
+    x, y = spec.xq[0].ravel(), spec.xq[1].ravel()
+
+    def band(deg, sigma):
+        t = np.radians(deg)
+        return np.exp(-0.5 * ((-(x - 0.5) * np.sin(t) + (y - 1.0) * np.cos(t)) / sigma) ** 2)
+
+    run = tmp_path / "run"
+    run.mkdir()
+    wide = 1e-3 + 4.0 * band(-50.0, 0.25)
+    u = np.zeros(spec.basis.N)
+    zero = np.zeros_like(x)
+    np.savez(run / "fields_step0080.npz", x=x, y=y, gamma=wide, gamma_at_peak=zero, u=u)
+    np.savez(run / "fields_step0100.npz", x=x, y=y, gamma=wide + band(45.0, 0.05), gamma_at_peak=zero, u=u)
+    rows = ["step,axial_strain,axial_stress,volumetric_strain,bond_failure_ratio,newton_iterations,step_cuts,relaxations,residual"]
+    rows += [f"{i},{0.0002 * i!r},{5e5 - 1e3 * abs(i - 40)!r},0.0,0.0,2,0,0,0.0" for i in range(1, 101)]
+    (run / "response.csv").write_text("\n".join(rows) + "\n")
+    spec_arg = f"{run}:synthetic:20:40"
+    expected = 2.0 * math.sqrt(2.0 * math.log(2.0)) * 0.05
+
+    def table_row(extra):
+        assert reg_main([str(tmp_path / "out"), spec_arg, "--step", "100", *extra]) == 0
+        return [line for line in capsys.readouterr().out.splitlines() if line.startswith("| synthetic |")][0].split("|")
+
+    since_peak = table_row([])
+    # The fit sees the wide band (cut by the sides) with the narrow one on it.
+    assert float(since_peak[5].strip(" m")) > 2.0 * expected, since_peak
+    active = table_row(["--since", "80"])
+    assert float(active[2].strip(" °")) == pytest.approx(45.0, abs=2.0), active
+    width = float(active[5].strip(" m"))
+    assert width == pytest.approx(expected, rel=0.15), (width, expected)
+    assert (tmp_path / "out" / "shear_since_peak.png").stat().st_size > 0
+    with pytest.raises(SystemExit):
+        reg_main([str(tmp_path / "out"), spec_arg, "--step", "100", "--since", "100"])

@@ -1,15 +1,20 @@
 """The mesh-objectivity study of the regularization (docs/fem.md,
 "Regularization"), from the outputs of examples/fem/biaxial.py.
 
-    python examples/fem/regularization.py OUT DIR:LABEL:NX:NY[:SKEW:JITTER] ... [--step 60] [--after 0.0085]
+    python examples/fem/regularization.py OUT DIR:LABEL:NX:NY[:SKEW:JITTER] ... [--step 60] [--since S] [--after 0.0085]
 
 For each run directory: the band of shear strain since the peak at
-``--step`` (its saved fields), fitted by one line (:func:`hbond_fem.post.fit_band`),
+``--step`` (its saved fields), or with ``--since S`` the band of the shear
+strain between the saved steps ``S`` and ``--step`` (the band that is
+active then, without the diffuse strain of the drop), fitted by one line (:func:`hbond_fem.post.fit_band`),
 its width from the profile of the strain across that line
 (:func:`band_width`), and the load–displacement curve; printed as a
 Markdown table with every run's largest relative difference from the
 first run's curve after its peak, and from the axial strain ``--after``
-on (past the drop, where a shift of the drop in strain does not count). Draws ``OUT/shear_since_peak.png`` (the fields
+on (past the drop, where a shift of the drop in strain does not count),
+and the axial strain of each run's drop (:func:`hbond_fem.step_size.drop_strain`,
+with the mean stress from ``--after`` on as the residual) beside the
+first run's: how far the cliff moved. Draws ``OUT/shear_since_peak.png`` (the fields
 side by side, on one colour scale) and ``OUT/axial_stress.png``.
 """
 
@@ -23,6 +28,7 @@ import numpy as np
 
 from .loading import Biaxial
 from .post import fit_band, read_response
+from .step_size import drop_strain
 
 
 def band_width(x: np.ndarray, y: np.ndarray, g: np.ndarray, fit: Dict[str, float], centre: np.ndarray, core: float = 0.5, bin_size: float = 0.02) -> float:
@@ -77,6 +83,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("out", type=pathlib.Path)
     ap.add_argument("runs", nargs="+", help="DIR:LABEL:NX:NY[:SKEW:JITTER]")
     ap.add_argument("--step", type=int, default=60)
+    ap.add_argument("--since", type=int, default=None, help="measure the shear strain since this saved step, not since the peak")
     ap.add_argument(
         "--after", type=float, default=0.0085, help="axial strain from which the curves are compared past the drop (default 0.85 %%)"
     )
@@ -95,7 +102,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         skew, jitter = (float(parts[4]), float(parts[5])) if len(parts) > 4 else (0.0, 0.0)
         spec = Biaxial(nx=nx, ny=ny, directions=6, consolidation_steps=1, mesh_skew=skew, mesh_jitter=jitter)
         f = np.load(d / f"fields_step{a.step:04d}.npz")
-        g = f["gamma"] - f["gamma_at_peak"]
+        if a.since is None:
+            g = f["gamma"] - f["gamma_at_peak"]
+        else:
+            if a.since >= a.step:
+                ap.error(f"--since {a.since}: must be before --step {a.step}")
+            g = f["gamma"] - np.load(d / f"fields_step{a.since:04d}.npz")["gamma"]
         x, y = f["x"], f["y"]
         fit = fit_band(x, y, g, spec.width / nx)
         sel = g >= 0.5 * g.max()
@@ -106,11 +118,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         runs.append(dict(label=label, spec=spec, g=g, fit=fit, width=width, r=r))
     ref = runs[0]["r"]
     peak = int(np.argmax(ref["axial_stress"]))
+
+    def drop(r: Dict[str, np.ndarray]) -> float:
+        late = r["axial_strain"] >= a.after - 1e-12
+        return drop_strain(r["axial_strain"], r["axial_stress"], float(r["axial_stress"][late].mean()) if late.any() else 0.0)
+
+    ref_drop = drop(ref)
     print(
-        "| run | inclination | aspect | largest / median | width (FWHM) | peak | largest difference from the first run: "
+        "| run | inclination | aspect | largest / median | width (FWHM) | peak | drop at ε1 (from the first run's) | largest difference from the first run: "
         f"after the peak / from {100 * a.after:g} % |"
     )
-    print("| --- | --- | --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for run in runs:
         r, b = run["r"], run["fit"]
         n = min(len(r["axial_stress"]), len(ref["axial_stress"]))
@@ -120,6 +138,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(
             f"| {run['label']} | {b['inclination_deg']:.1f}° | {b['aspect']:.1f} | {b['max_over_median']:.1f} | "
             f"{width_text(run['width'], 3)} | {r['axial_stress'].max() / 1e3:.1f} kPa at {100 * r['axial_strain'][int(np.argmax(r['axial_stress']))]:.2f} % | "
+            f"{100 * drop(r):.2f} % ({100 * (drop(r) - ref_drop):+.2f} %) | "
             f"{100 * diff.max():.1f} % / {100 * diff[late].max():.1f} % |"
         )
     vmax = max(float(np.max(run["spec"].element_values(run["g"]))) for run in runs)
@@ -139,7 +158,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         ax.tick_params(labelsize=7)
         if ax is not axes[0][0]:
             ax.set_yticklabels([])
-    fig.colorbar(pc, ax=list(axes[0]), shrink=0.8, label=f"shear strain since the peak, step {a.step}")
+    fig.colorbar(pc, ax=list(axes[0]), shrink=0.8, label=f"shear strain since the peak, step {a.step}" if a.since is None else f"shear strain from step {a.since} to {a.step}")
     fig.savefig(a.out / "shear_since_peak.png", bbox_inches="tight")
     plt.close(fig)
     fig, (ax, zoom) = plt.subplots(1, 2, figsize=(9.0, 4.0), dpi=110)
