@@ -195,16 +195,17 @@ def test_the_band_width_is_the_full_width_at_half_maximum_across_the_band():
 def test_the_active_band_is_measured_between_two_saved_steps(tmp_path, capsys):
     # Two saved steps of a 20×40 run: by step 80 a wide band at −50° (the
     # diffuse strain of the drop); from step 80 to 100 a narrow one at 45°
-    # (FWHM 2.355 × 0.05 m) on top. Since the peak the wide band dominates;
-    # with --since 80 the narrow one is measured alone.
+    # (FWHM 2.355 × 0.05 m) on top, and a weaker one parallel to it, 0.6 m
+    # away. Since the peak the wide band dominates; with --since 80 the
+    # narrow one is measured alone, without its parallel neighbour.
     from hbond_fem.regularization import main as reg_main
 
     spec = fem.Specimen(20, 40)
     x, y = spec.xq[0].ravel(), spec.xq[1].ravel()
 
-    def band(deg, sigma):
+    def band(deg, sigma, offset=0.0):
         t = np.radians(deg)
-        return np.exp(-0.5 * ((-(x - 0.5) * np.sin(t) + (y - 1.0) * np.cos(t)) / sigma) ** 2)
+        return np.exp(-0.5 * ((-(x - 0.5) * np.sin(t) + (y - 1.0) * np.cos(t) - offset) / sigma) ** 2)
 
     run = tmp_path / "run"
     run.mkdir()
@@ -212,7 +213,7 @@ def test_the_active_band_is_measured_between_two_saved_steps(tmp_path, capsys):
     u = np.zeros(spec.basis.N)
     zero = np.zeros_like(x)
     np.savez(run / "fields_step0080.npz", x=x, y=y, gamma=wide, gamma_at_peak=zero, u=u)
-    np.savez(run / "fields_step0100.npz", x=x, y=y, gamma=wide + band(45.0, 0.05), gamma_at_peak=zero, u=u)
+    np.savez(run / "fields_step0100.npz", x=x, y=y, gamma=wide + band(45.0, 0.05) + 0.7 * band(45.0, 0.05, 0.6), gamma_at_peak=zero, u=u)
     rows = ["step,axial_strain,axial_stress,volumetric_strain,bond_failure_ratio,newton_iterations,step_cuts,relaxations,residual"]
     rows += [f"{i},{0.0002 * i!r},{5e5 - 1e3 * abs(i - 40)!r},0.0,0.0,2,0,0,0.0" for i in range(1, 101)]
     (run / "response.csv").write_text("\n".join(rows) + "\n")

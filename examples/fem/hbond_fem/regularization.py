@@ -6,7 +6,9 @@
 For each run directory: the band of shear strain since the peak at
 ``--step`` (its saved fields), or with ``--since S`` the band of the shear
 strain between the saved steps ``S`` and ``--step`` (the band that is
-active then, without the diffuse strain of the drop), fitted by one line (:func:`hbond_fem.post.fit_band`),
+active then, without the diffuse strain of the drop; the points above a
+third of the largest that are joined to it, :func:`band_through_largest`,
+so that a parallel band is left out), fitted by one line (:func:`hbond_fem.post.fit_band`),
 its width from the profile of the strain across that line
 (:func:`band_width`), and the load–displacement curve; printed as a
 Markdown table with every run's largest relative difference from the
@@ -31,17 +33,27 @@ from .post import fit_band, read_response
 from .step_size import drop_strain
 
 
-def band_width(x: np.ndarray, y: np.ndarray, g: np.ndarray, fit: Dict[str, float], centre: np.ndarray, core: float = 0.5, bin_size: float = 0.02) -> float:
+def band_width(
+    x: np.ndarray,
+    y: np.ndarray,
+    g: np.ndarray,
+    fit: Dict[str, float],
+    centre: np.ndarray,
+    core: float = 0.5,
+    bin_size: float = 0.02,
+    band: Optional[np.ndarray] = None,
+) -> float:
     """The full width at half maximum [m] of the shear strain ``g`` across
     the band line ``fit`` (its inclination, through ``centre``): the Gauss
     points whose projection along the line lies in its central ``core``
     fraction (the ends and crossings left out) are binned by their distance
     to the line (``bin_size`` [m]); the profile is the mean of each bin, its
     baseline the median of ``g``. ``nan`` when the profile does not fall
-    below half its height on both sides."""
+    below half its height on both sides. ``band``: the points of the band
+    (default: those above half the largest ``g``)."""
     t = np.radians(fit["inclination_deg"])
     # fit_band gives |angle|: orient the line along the principal axis of the points.
-    sel = g >= 0.5 * g.max()
+    sel = g >= 0.5 * g.max() if band is None else band
     c = np.cov(np.vstack([x[sel], y[sel]]), aweights=g[sel])
     if c[0, 1] < 0.0:
         t = -t
@@ -70,6 +82,29 @@ def band_width(x: np.ndarray, y: np.ndarray, g: np.ndarray, fit: Dict[str, float
     xr = mid[j - 1] + (half - prof[j - 1]) * (mid[j] - mid[j - 1]) / (prof[j] - prof[j - 1])
     return float(xr - xl)
 
+
+
+def band_through_largest(x: np.ndarray, y: np.ndarray, g: np.ndarray, h: float, fraction: float = 0.3) -> np.ndarray:
+    """The Gauss points of the band through the largest ``g``: those whose
+    ``g`` is at least ``fraction`` of the largest and that are joined to the
+    largest by a chain of such points, each within ``h`` (the element size)
+    of the next. A parallel band elsewhere is left out of the fit. The
+    default is a third, not a half: the largest strain is often a hot spot
+    where the band meets a platen, and above half of it the chain would
+    stop there."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    idx = np.nonzero(g >= fraction * g.max())[0]
+    pairs = cKDTree(np.column_stack([x[idx], y[idx]])).query_pairs(h, output_type="ndarray")
+    n = len(idx)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)) if len(pairs) else coo_matrix((n, n))
+    _, label = connected_components(graph, directed=False)
+    top = int(np.nonzero(idx == int(np.argmax(g)))[0][0])
+    mask = np.zeros(len(g), dtype=bool)
+    mask[idx[label == label[top]]] = True
+    return mask
 
 
 def width_text(width: float, digits: int) -> str:
@@ -109,10 +144,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 ap.error(f"--since {a.since}: must be before --step {a.step}")
             g = f["gamma"] - np.load(d / f"fields_step{a.since:04d}.npz")["gamma"]
         x, y = f["x"], f["y"]
-        fit = fit_band(x, y, g, spec.width / nx)
-        sel = g >= 0.5 * g.max()
+        h = spec.width / nx
+        # Since a saved step, the band through the largest strain alone.
+        sel = g >= 0.5 * g.max() if a.since is None else band_through_largest(x, y, g, h)
+        fit = fit_band(x, y, g, h, where=sel)
         centre = np.array([np.average(x[sel], weights=g[sel]), np.average(y[sel], weights=g[sel])])
-        width = band_width(x, y, g, fit, centre)
+        width = band_width(x, y, g, fit, centre, band=sel)
         r = read_response(d / "response.csv")
         spec.u = f["u"]
         runs.append(dict(label=label, spec=spec, g=g, fit=fit, width=width, r=r))
