@@ -18,6 +18,9 @@ class Assembly:
 
     #: The column ordering of SuperLU for the stiffness (``None``: its default, COLAMD).
     ordering: Optional[str] = None
+    #: The linear solver of Newton's systems when not SuperLU's direct solve
+    #: (:class:`hbond_fem.solver.KrylovSolver`, ``--linear-solver krylov``).
+    linear_solver: Optional[object] = None
 
     def __init__(self, specimen: Specimen) -> None:
         self.specimen = specimen

@@ -38,6 +38,7 @@ from typing import Any, Iterator, Optional, Sequence
 from . import post
 from .gradient import check_internal_length
 from .loading import Biaxial
+from .solver import LINEAR_SOLVERS
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -88,6 +89,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     )
     ap.add_argument(
         "--mesh-jitter", type=float, default=0.0, help="pseudo-random moves of the interior nodes, in element sizes (below 0.25)"
+    )
+    ap.add_argument(
+        "--linear-solver",
+        choices=LINEAR_SOLVERS,
+        default="direct",
+        help="Newton's linear solves: SuperLU at every iteration (direct, the default) or GMRES preconditioned by "
+        "the factors of an earlier stiffness (krylov; docs/fem.md, \"A faster solve\")",
     )
     ap.add_argument("--figures", type=int, nargs="*", default=None, help="steps with figures (default: a few)")
     ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("fem-out"))
@@ -178,6 +186,7 @@ def _run(a: argparse.Namespace, imperfection, client: Optional[Any]) -> int:
         mesh_skew=a.mesh_skew,
         mesh_jitter=a.mesh_jitter,
         imperfection_radius=a.weak_radius,
+        linear_solver=a.linear_solver,
     )
     figs = a.figures if a.figures is not None else sorted({a.steps // 2, 3 * a.steps // 4, a.steps})
     print(f"{spec.ne} elements × 4 Gauss points = {spec.n} material points × {a.directions} directions", flush=True)
@@ -203,5 +212,11 @@ def _run(a: argparse.Namespace, imperfection, client: Optional[Any]) -> int:
                 f"horizontal, max/median {b['max_over_median']:.1f}, aspect {b['aspect']:.1f}, "
                 f"width {b['width_elements']:.1f} elements ({b['width']:.3f} m)"
             )
+    krylov = spec.asm.linear_solver
+    if krylov is not None:
+        print(
+            f"linear solves: {krylov.factorizations} factorizations, {krylov.krylov_solves} GMRES solves "
+            f"({krylov.krylov_iterations} iterations) on the factors of an earlier stiffness"
+        )
     print(f"done in {spec.wall_time:.1f} s: {post.balance_summary(rows, spec.tol)}")
     return 0

@@ -16,7 +16,7 @@ from .assembly import Assembly
 from .gradient import SecondGradient, check_internal_length
 from .mesh import Specimen
 from .post import ResponseWriter, StepResult
-from .solver import NewtonOptions, NotConverged, newton
+from .solver import LINEAR_SOLVERS, KrylovSolver, NewtonOptions, NotConverged, newton
 
 # The material and opening angle this example and docs/fem.md were made
 # with, written out so that they do not follow the defaults: the paper's
@@ -56,7 +56,10 @@ class Biaxial:
     medium with that internal length (:mod:`hbond_fem.gradient`, docs/fem.md,
     "Regularization"); at 0 (the default) there is none and the code is that
     of the plain example. ``mesh_skew`` and ``mesh_jitter`` distort the mesh
-    (:class:`hbond_fem.mesh.Specimen`).
+    (:class:`hbond_fem.mesh.Specimen`). ``linear_solver`` is ``"direct"``
+    (SciPy's SuperLU at every Newton iteration, the default) or
+    ``"krylov"`` (:class:`hbond_fem.solver.KrylovSolver`: GMRES preconditioned
+    by the factors of an earlier stiffness; docs/fem.md, "A faster solve").
     """
 
     def __init__(
@@ -84,7 +87,10 @@ class Biaxial:
         mesh_skew: float = 0.0,
         mesh_jitter: float = 0.0,
         imperfection_radius: Optional[float] = None,
+        linear_solver: str = "direct",
     ) -> None:
+        if linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"linear_solver {linear_solver!r}: must be one of {', '.join(LINEAR_SOLVERS)}")
         self.internal_length = check_internal_length(internal_length, width, height)
         self.specimen = spec = Specimen(nx, ny, width, height, pressure, skew=mesh_skew, jitter=mesh_jitter)
         self.asm = Assembly(spec)
@@ -147,6 +153,9 @@ class Biaxial:
             self.points.revert()
             self.shear_modulus = float(np.mean(d[:, 2, 2]) / 2.0)
             self.asm = SecondGradient(spec, self.internal_length, self.shear_modulus)
+        self.linear_solver = linear_solver
+        if linear_solver == "krylov":
+            self.asm.linear_solver = KrylovSolver(ordering=self.asm.ordering)
         self.u = np.zeros(self.asm.ndofs)
         self.delta = 0.0  # top platen displacement, downward positive
         self.gamma = np.zeros(self.n)  # accumulated shear strain per Gauss point

@@ -48,9 +48,102 @@ class NewtonOptions:
     early_cascade: bool = False
 
 
+#: The linear solvers of ``--linear-solver`` (docs/fem.md, "A faster solve").
+LINEAR_SOLVERS = ("direct", "krylov")
+
+
+class KrylovSolver:
+    """GMRES preconditioned by the LU factors of an earlier stiffness
+    (docs/fem.md, "A faster solve").
+
+    A load step changes the stiffness where material points soften, fail or
+    slide: a change of low rank against the factored matrix, which GMRES
+    resolves in a few iterations, each costing one product with the matrix
+    and one pair of triangular solves, where a factorization costs 30 to 80
+    of them (40×80 and 80×160 with the second-gradient term). The factors are
+    renewed when GMRES does not reach ``rtol`` within ``max_iterations`` (the
+    solve is then repeated with the new factors) or needed more than
+    ``refactor_after`` iterations (for the next solve). Each solution is
+    checked against the true residual ``|k x − rhs| ≤ rtol |rhs|``, so that
+    Newton sees a solve as exact as the direct one to ``rtol``: the
+    iteration counts and the converged states are those of the direct solver
+    up to the tolerances, not bit for bit."""
+
+    def __init__(
+        self,
+        ordering: Optional[str] = None,
+        rtol: float = 1e-10,
+        max_iterations: int = 40,
+        refactor_after: int = 20,
+    ) -> None:
+        if not (0.0 < rtol < 1.0):
+            raise ValueError(f"rtol {rtol!r}: must lie in (0, 1)")
+        if max_iterations < 1 or refactor_after < 1:
+            raise ValueError(f"max_iterations {max_iterations!r}, refactor_after {refactor_after!r}: must be 1 or more")
+        self.ordering, self.rtol = ordering, float(rtol)
+        self.max_iterations, self.refactor_after = int(max_iterations), int(refactor_after)
+        self._lu = None
+        self._stale = False
+        #: Factorizations done, GMRES solves accepted, and their iterations.
+        self.factorizations = 0
+        self.krylov_solves = 0
+        self.krylov_iterations = 0
+
+    def _factor(self, k) -> None:
+        options = {} if self.ordering is None else {"permc_spec": self.ordering}
+        self._lu = spla.splu(k, **options)
+        self._stale = False
+        self.factorizations += 1
+
+    def solve(self, k, rhs: np.ndarray) -> np.ndarray:
+        """``k⁻¹ rhs`` to the relative residual ``rtol`` (``k`` a CSC matrix)."""
+        if self._lu is not None and not self._stale and self._lu.shape == k.shape:
+            x, its = self._gmres(k, rhs)
+            if x is not None:
+                self.krylov_solves += 1
+                self.krylov_iterations += its
+                self._stale = its > self.refactor_after
+                return x
+        self._factor(k)
+        return self._lu.solve(rhs)
+
+    def _gmres(self, k, rhs: np.ndarray) -> tuple:
+        """GMRES with the current factors; ``(x, iterations)``, or ``(None,
+        iterations)`` when the true residual misses ``rtol``."""
+        norm = float(np.linalg.norm(rhs))
+        if norm == 0.0:
+            return np.zeros_like(rhs), 0
+        lu = self._lu
+        m = spla.LinearOperator(k.shape, matvec=lu.solve, dtype=float)
+        count = [0]
+
+        def tick(_):
+            count[0] += 1
+
+        x, info = spla.gmres(
+            k,
+            rhs,
+            x0=lu.solve(rhs),
+            M=m,
+            rtol=0.1 * self.rtol,
+            atol=0.0,
+            restart=self.max_iterations,
+            maxiter=1,
+            callback=tick,
+            callback_type="pr_norm",
+        )
+        ok = info >= 0 and np.all(np.isfinite(x)) and np.linalg.norm(k @ x - rhs) <= self.rtol * norm
+        return (x if ok else None), count[0]
+
+
 def solve(asm: Assembly, k, rhs: np.ndarray) -> np.ndarray:
-    """``k⁻¹ rhs`` by SciPy's SuperLU, with the column ordering that the
-    assembly asks for (``asm.ordering``; SuperLU's default when ``None``)."""
+    """``k⁻¹ rhs`` by the assembly's linear solver: SciPy's SuperLU with
+    the column ordering that the assembly asks for (``asm.ordering``;
+    SuperLU's default when ``None``), or ``asm.linear_solver`` when it is a
+    :class:`KrylovSolver`."""
+    krylov = getattr(asm, "linear_solver", None)
+    if krylov is not None:
+        return krylov.solve(k, rhs)
     if asm.ordering is None:
         return spla.spsolve(k, rhs)
     return spla.spsolve(k, rhs, permc_spec=asm.ordering)
