@@ -3,7 +3,8 @@ point (``hbond.MaterialPoints``): the plane-strain biaxial test of docs/fem.md.
 
 - :mod:`hbond_fem.mesh`: the specimen, its mesh, B-matrices and loads;
 - :mod:`hbond_fem.assembly`: strains, internal forces and the stiffness;
-- :mod:`hbond_fem.solver`: the global Newton iteration with a line search;
+- :mod:`hbond_fem.solver`: the global Newton iteration with a line search,
+  and its linear solvers (``--linear-solver``, docs/fem.md "A faster solve");
 - :mod:`hbond_fem.cascade`: brittle jumps located and relaxed
   (docs/theory.md §9.5);
 - :mod:`hbond_fem.loading`: :class:`Biaxial`, the material points and the
@@ -26,7 +27,7 @@ from .gradient import SecondGradient, check_internal_length
 from .loading import MATERIAL, OPENING_ANGLE_DEG, Biaxial
 from .mesh import Specimen
 from .post import RESPONSE_COLUMNS, ResponseWriter, StepResult, balance_summary, plot_field, plot_response, read_response, write_csv
-from .solver import NewtonOptions, NotConverged, newton
+from .solver import KrylovSolver, NewtonOptions, NotConverged, newton
 
 __all__ = [
     "WORK",
@@ -45,6 +46,7 @@ __all__ = [
     "plot_response",
     "read_response",
     "write_csv",
+    "KrylovSolver",
     "NewtonOptions",
     "NotConverged",
     "newton",

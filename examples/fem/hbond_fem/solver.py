@@ -1,4 +1,4 @@
-"""The global Newton iteration of one load step, with a backtracking line search."""
+"""The global Newton iteration of one load step, with a backtracking line search, and its linear solvers: SuperLU at every iteration, or GMRES on the factors of an earlier stiffness (:class:`KrylovSolver`)."""
 
 from __future__ import annotations
 
