@@ -91,18 +91,24 @@ def test_the_regularized_tangent_is_the_derivative_of_the_residual():
     assert np.linalg.norm(asm.linear @ du) > 1e-3 * np.linalg.norm(exact)
 
 
-def test_newton_converges_quadratically_with_the_regularized_tangent():
+@pytest.mark.parametrize("linear_solver", ["direct", "krylov"])
+def test_newton_converges_quadratically_with_the_regularized_tangent(linear_solver):
     # A uniform specimen deforms homogeneously, which the second gradient
     # does not see: a horizontal point force at the centre makes the
     # elastic field non-uniform, so the constant K2 takes part in every
-    # Newton iteration.
-    spec = fem.Biaxial(nx=4, ny=8, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, tol=1e-8, internal_length=0.1)
+    # Newton iteration. The Krylov solves (docs/fem.md, "A faster solve")
+    # are exact to 1e-10 of the residual, so Newton stays quadratic.
+    spec = fem.Biaxial(
+        nx=4, ny=8, directions=DIRECTIONS, consolidation_steps=CONSOLIDATION, tol=1e-8, internal_length=0.1, linear_solver=linear_solver
+    )
     assert isinstance(spec.asm, SecondGradient)
     p, nd = spec.mesh.p, spec.basis.nodal_dofs
     centre = int(np.argmin((p[0] - 0.5) ** 2 + (p[1] - 1.0) ** 2))
     spec.specimen.fext[nd[0, centre]] += 5e3
     rows = spec.run(0.004, 10, progress=False)
     assert spec.asm.second_gradient_energy(spec.u) > 0.0
+    if linear_solver == "krylov":
+        assert spec.asm.linear_solver.krylov_solves > 0
     elastic = [r for r in rows if r.bond_failure_ratio == 0.0]
     assert len(elastic) >= 5
     tested = 0
