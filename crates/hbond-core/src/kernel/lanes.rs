@@ -21,10 +21,10 @@
 //! untouched, and the caller advances it alone with [`Cell::advance_with`].
 //! The elliptic envelope and the plain scheme always take the one-cell path.
 
-use super::{crosses, form_of, secondary_sigma_v, Cell, Form, Limits, EQUILIBRIUM_TOL};
+use super::{crosses, form_of, Cell, Form, Limits, EQUILIBRIUM_TOL};
 use crate::cell_arrays::CellChunk;
 use crate::contact::{ContactLaw, ContactState, Slip};
-use crate::num::{Arith, Dual, Lanes, Mask, Num, LANES};
+use crate::num::{Arith, Dual, Lanes, Mask, LANES};
 use crate::params::{Envelope, Scheme};
 use std::array::from_fn;
 use std::cmp::Ordering::{Equal, Less};
@@ -34,36 +34,31 @@ use std::f64::consts::PI;
 /// `Dual<Lanes>` for the state with its derivatives (the consistent
 /// tangent, docs/theory.md eq. (58)).
 pub(crate) trait Lane: Arith {
-    /// The same number for one cell.
-    type One: Num;
     /// The values.
     fn value(self) -> Lanes;
     /// Values with no derivative.
     fn lift(v: Lanes) -> Self;
     /// The independent variable `k` (0: `δl1`, 1: `δl2`) of values `v`.
     fn input(v: Lanes, k: usize) -> Self;
-    /// Lane `l`.
-    fn at(self, l: usize) -> Self::One;
     /// Set lane `l` to lane `l` of `o`.
     fn take(&mut self, l: usize, o: Self);
     /// `a` in the lanes of `m`, `b` in the others.
     fn select(m: &Mask, a: Self, b: Self) -> Self;
     /// Whether the type carries derivatives.
     const DUAL: bool;
-    /// The value of one cell's number and its derivatives (zero for `f64`).
-    fn parts(x: Self::One) -> (f64, [f64; 2]);
+    /// The derivatives with respect to `(δl1, δl2)` (zero for [`Lanes`]).
+    fn derivatives(self) -> [Lanes; 2];
 }
 
 impl Lane for Lanes {
-    type One = f64;
     #[inline(always)]
     fn select(m: &Mask, a: Self, b: Self) -> Self {
         Lanes(from_fn(|l| if m[l] { a.0[l] } else { b.0[l] }))
     }
     const DUAL: bool = false;
     #[inline(always)]
-    fn parts(x: f64) -> (f64, [f64; 2]) {
-        (x, [0.0; 2])
+    fn derivatives(self) -> [Lanes; 2] {
+        [Lanes::c(0.0); 2]
     }
     #[inline(always)]
     fn value(self) -> Lanes {
@@ -78,17 +73,12 @@ impl Lane for Lanes {
         v
     }
     #[inline(always)]
-    fn at(self, l: usize) -> f64 {
-        self.0[l]
-    }
-    #[inline(always)]
     fn take(&mut self, l: usize, o: Self) {
         self.0[l] = o.0[l];
     }
 }
 
 impl Lane for Dual<Lanes> {
-    type One = Dual;
     #[inline(always)]
     fn select(m: &Mask, a: Self, b: Self) -> Self {
         Dual {
@@ -101,8 +91,8 @@ impl Lane for Dual<Lanes> {
     }
     const DUAL: bool = true;
     #[inline(always)]
-    fn parts(x: Dual) -> (f64, [f64; 2]) {
-        (x.v, x.d)
+    fn derivatives(self) -> [Lanes; 2] {
+        self.d
     }
     #[inline(always)]
     fn value(self) -> Lanes {
@@ -118,13 +108,6 @@ impl Lane for Dual<Lanes> {
     #[inline(always)]
     fn input(v: Lanes, k: usize) -> Self {
         Dual::var(v, k)
-    }
-    #[inline(always)]
-    fn at(self, l: usize) -> Dual {
-        Dual {
-            v: self.v.0[l],
-            d: [self.d[0].0[l], self.d[1].0[l]],
-        }
     }
     #[inline(always)]
     fn take(&mut self, l: usize, o: Self) {
@@ -262,15 +245,15 @@ pub(crate) fn advance<L: Lane>(
                 bonded_or_broken(law, &lanes, &mut c, dl1, dl2)
             };
             let (nn, tt) = c.contact_sigma_v();
-            let (l1, l2) = (c.l1(), c.l2());
+            let (nn, tt) = secondary(law, nn, tt, c.l1(), c.l2());
+            let (nnv, ttv) = (nn.value().0, tt.value().0);
+            let (dnn, dtt) = (nn.derivatives(), tt.derivatives());
             for (l, &j) in ix.iter().enumerate().take(group.len()) {
                 if ok[l] {
                     scatter(&c, l, cells, at[l]);
-                    let (nn, tt) = secondary_sigma_v(law, nn.at(l), tt.at(l), l1.at(l), l2.at(l));
-                    let ((nn, dnn), (tt, dtt)) = (L::parts(nn), L::parts(tt));
-                    out.sigma_v[j] = (nn, tt);
+                    out.sigma_v[j] = (nnv[l], ttv[l]);
                     if L::DUAL {
-                        out.dsigma[j] = [dnn, dtt];
+                        out.dsigma[j] = [[dnn[0].0[l], dnn[1].0[l]], [dtt[0].0[l], dtt[1].0[l]]];
                     }
                     done[j] = true;
                 }
@@ -318,6 +301,21 @@ fn scatter<L: Lane>(c: &Cell<L>, l: usize, cells: &mut CellChunk<'_>, i: usize) 
         cells.ft1[i] = v(c.ft1);
         cells.fn2[i] = v(c.fn2);
     }
+}
+
+/// [`super::secondary_sigma_v`] lane by lane: the secondary contacts added in the
+/// lanes whose length is below `2r` (docs/theory.md eq. (39)), by the same
+/// operations.
+#[inline(always)]
+fn secondary<L: Lane>(law: &ContactLaw, nn: L, tt: L, l1: L, l2: L) -> (L, L) {
+    let two_r = 2.0 * law.radius;
+    let below = |x: L| -> Mask { x.value().0.map(|v| v < two_r) };
+    let nn_s = nn + (L::c(two_r) - l1) * law.kn_broken * l1;
+    let tt_s = tt + (L::c(two_r) - l2) * (2.0 * law.kn_broken) * l2;
+    (
+        L::select(&below(l1), nn_s, nn),
+        L::select(&below(l2), tt_s, tt),
+    )
 }
 
 /// `a | b` lane by lane.
