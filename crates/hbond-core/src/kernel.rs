@@ -136,6 +136,19 @@ pub struct Increment<T = f64> {
     pub da: T,
 }
 
+/// Rows 1–2 of the cell system solved for `δd1 = p1 + q1 δα`,
+/// `δd2 = p2 + q2 δα` (docs/theory.md eqs. (27)–(28)); `p` is `None` at
+/// fixed lengths, where `p1 = p2 = 0`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rows<T> {
+    /// `(p1, p2)`.
+    pub(crate) p: Option<(T, T)>,
+    /// `q1`.
+    pub(crate) q1: T,
+    /// `q2`.
+    pub(crate) q2: T,
+}
+
 /// `(kn1, kt1, kn2)`: the stiffnesses of the contacts in their states
 /// (docs/theory.md eqs. (11)–(12)).
 pub(crate) type Stiffness = (f64, f64, f64);
@@ -324,17 +337,34 @@ impl<T: Arith> Cell<T> {
     }
 
     /// Rows 1–2 of the system solved for `δd1 = p1 + q1 δα` and
-    /// `δd2 = p2 + q2 δα` (eqs. (27)–(28)): `(p1, q1, p2, q2)`, shared by
-    /// both forms of row 3.
+    /// `δd2 = p2 + q2 δα` (eqs. (27)–(28)), shared by both forms of row 3.
     #[inline(always)]
-    pub(crate) fn rows12(&self, dl1: T, dl2: T) -> [T; 4] {
+    pub(crate) fn rows12(&self, dl1: T, dl2: T) -> Rows<T> {
         let (s, c) = (self.sa, self.ca);
         let inv_s = T::c(1.0) / s;
         let p1 = dl2 * 0.5 * inv_s;
         let q1 = -self.d1 * c * inv_s;
         let p2 = dl1 - c * 2.0 * p1;
         let q2 = self.d1 * 2.0 * inv_s;
-        [p1, q1, p2, q2]
+        Rows {
+            p: Some((p1, p2)),
+            q1,
+            q2,
+        }
+    }
+
+    /// [`Cell::rows12`] at fixed lengths (`δl1 = δl2 = 0`, an equilibrium
+    /// correction of eq. (30)): `p1 = p2 = 0`, and the terms they would
+    /// enter are not computed.
+    #[inline(always)]
+    pub(crate) fn rows12_fixed(&self) -> Rows<T> {
+        let (s, c) = (self.sa, self.ca);
+        let inv_s = T::c(1.0) / s;
+        Rows {
+            p: None,
+            q1: -self.d1 * c * inv_s,
+            q2: self.d1 * 2.0 * inv_s,
+        }
     }
 
     /// Row 3 in its `form` (eqs. (25)–(26)) with rows 1–2 eliminated, as
@@ -345,7 +375,7 @@ impl<T: Arith> Cell<T> {
         law: &ContactLaw,
         (kn1, kt1, kn2): Stiffness,
         form: Form,
-        &[p1, q1, p2, q2]: &[T; 4],
+        rows: &Rows<T>,
         corrected: bool,
     ) -> (T, T) {
         let (s, c) = (self.sa, self.ca);
@@ -370,19 +400,27 @@ impl<T: Arith> Cell<T> {
         } else {
             b3 = b3 - self.residual(law);
         }
-        let den = a31 * q1 - q2 * kn2 + a33;
-        (den, b3 - a31 * p1 + p2 * kn2)
+        let den = a31 * rows.q1 - rows.q2 * kn2 + a33;
+        let num = match rows.p {
+            Some((p1, p2)) => b3 - a31 * p1 + p2 * kn2,
+            None => b3,
+        };
+        (den, num)
     }
 
     /// The solution of the system from rows 1–2 and row 3's `(den, num)`:
     /// `δα = num / den` (meaningless where `den` is 0 or not finite).
     #[inline(always)]
-    pub(crate) fn increment(&[p1, q1, p2, q2]: &[T; 4], (den, num): (T, T)) -> Increment<T> {
+    pub(crate) fn increment(rows: &Rows<T>, (den, num): (T, T)) -> Increment<T> {
         let da = num / den;
-        Increment {
-            dd1: p1 + q1 * da,
-            dd2: p2 + q2 * da,
-            da,
+        let (dd1, dd2) = (rows.q1 * da, rows.q2 * da);
+        match rows.p {
+            Some((p1, p2)) => Increment {
+                dd1: p1 + dd1,
+                dd2: p2 + dd2,
+                da,
+            },
+            None => Increment { dd1, dd2, da },
         }
     }
 
@@ -602,7 +640,7 @@ impl<T: Num> Cell<T> {
         law: &ContactLaw,
         k: Stiffness,
         form: Form,
-        rows: &[T; 4],
+        rows: &Rows<T>,
         corrected: bool,
     ) -> Option<Increment<T>> {
         let (den, num) = self.row3(law, k, form, rows, corrected);

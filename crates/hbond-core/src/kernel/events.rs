@@ -375,7 +375,7 @@ impl<T: Num> Cell<T> {
     fn correct(&mut self, law: &ContactLaw, lim: &Limits) -> bool {
         let form = form_of(self.c1);
         let k = self.stiffness(law);
-        let rows = self.rows12(T::c(0.0), T::c(0.0));
+        let rows = self.rows12_fixed();
         let Some(x) = self.solve_row3(law, k, form, &rows, true) else {
             return false;
         };

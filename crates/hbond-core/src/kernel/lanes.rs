@@ -413,7 +413,7 @@ fn bonded_or_broken<L: Lane>(
         if !active.contains(&true) {
             break;
         }
-        let rows = c.rows12(L::c(0.0), L::c(0.0));
+        let rows = c.rows12_fixed();
         let sol = c.row3(law, k, form, &rows, true);
         let x = Cell::increment(&rows, sol);
         let t = c.trial_forces(law, k, form, &x);
