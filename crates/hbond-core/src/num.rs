@@ -312,8 +312,81 @@ pub const LANES: usize = 4;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lanes(pub [f64; LANES]);
 
-/// One flag per lane.
-pub type Mask = [bool; LANES];
+/// One flag per lane, each all ones or all zeros: the layout of a vector
+/// comparison, so that the compiler keeps the lanes' tests in vector
+/// registers (compare, and, or, blend) instead of testing lane by lane.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mask(pub [u64; LANES]);
+
+// `Mask::any` and `Mask::all` are written for four lanes.
+const _: () = assert!(LANES == 4);
+
+impl Mask {
+    /// No lane set.
+    pub const NONE: Mask = Mask([0; LANES]);
+
+    /// The lanes `l` for which `f(l)` holds.
+    #[inline(always)]
+    pub fn from_fn(f: impl Fn(usize) -> bool) -> Mask {
+        Mask(std::array::from_fn(|l| if f(l) { u64::MAX } else { 0 }))
+    }
+
+    /// The lanes where `f(a, b)` holds, lane by lane.
+    #[inline(always)]
+    pub fn cmp(a: Lanes, b: Lanes, f: impl Fn(f64, f64) -> bool) -> Mask {
+        Mask::from_fn(|l| f(a.0[l], b.0[l]))
+    }
+
+    /// Whether lane `l` is set.
+    #[inline(always)]
+    pub fn get(self, l: usize) -> bool {
+        self.0[l] != 0
+    }
+
+    /// `self | o`.
+    #[inline(always)]
+    pub fn or(self, o: Mask) -> Mask {
+        Mask(std::array::from_fn(|l| self.0[l] | o.0[l]))
+    }
+
+    /// `self & o`.
+    #[inline(always)]
+    pub fn and(self, o: Mask) -> Mask {
+        Mask(std::array::from_fn(|l| self.0[l] & o.0[l]))
+    }
+
+    /// `self & !o`.
+    #[inline(always)]
+    pub fn and_not(self, o: Mask) -> Mask {
+        Mask(std::array::from_fn(|l| self.0[l] & !o.0[l]))
+    }
+
+    /// `!self`.
+    #[inline(always)]
+    pub fn not(self) -> Mask {
+        Mask(self.0.map(|x| !x))
+    }
+
+    /// Whether any lane is set.
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        (self.0[0] | self.0[1] | self.0[2] | self.0[3]) != 0
+    }
+
+    /// Whether every lane is set.
+    #[inline(always)]
+    pub fn all(self) -> bool {
+        (self.0[0] & self.0[1] & self.0[2] & self.0[3]) == u64::MAX
+    }
+
+    /// `a` in the set lanes, `b` in the others.
+    #[inline(always)]
+    pub fn select(self, a: Lanes, b: Lanes) -> Lanes {
+        Lanes(std::array::from_fn(|l| {
+            f64::from_bits((a.0[l].to_bits() & self.0[l]) | (b.0[l].to_bits() & !self.0[l]))
+        }))
+    }
+}
 
 macro_rules! lanes_op {
     ($tr:ident, $f:ident, $op:tt) => {

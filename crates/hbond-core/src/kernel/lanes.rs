@@ -21,13 +21,12 @@
 //! untouched, and the caller advances it alone with [`Cell::advance_with`].
 //! The elliptic envelope and the plain scheme always take the one-cell path.
 
-use super::{crosses, form_of, Cell, Form, Limits, EQUILIBRIUM_TOL};
+use super::{form_of, Cell, Form, Limits, EQUILIBRIUM_TOL};
 use crate::cell_arrays::CellChunk;
 use crate::contact::{ContactLaw, ContactState, Slip};
 use crate::num::{Arith, Dual, Lanes, Mask, LANES};
 use crate::params::{Envelope, Scheme};
 use std::array::from_fn;
-use std::cmp::Ordering::{Equal, Less};
 use std::f64::consts::PI;
 
 /// The number types of the lanes: [`Lanes`] for the state, and
@@ -53,7 +52,7 @@ pub(crate) trait Lane: Arith {
 impl Lane for Lanes {
     #[inline(always)]
     fn select(m: &Mask, a: Self, b: Self) -> Self {
-        Lanes(from_fn(|l| if m[l] { a.0[l] } else { b.0[l] }))
+        m.select(a, b)
     }
     const DUAL: bool = false;
     #[inline(always)]
@@ -249,7 +248,7 @@ pub(crate) fn advance<L: Lane>(
             let (nnv, ttv) = (nn.value().0, tt.value().0);
             let (dnn, dtt) = (nn.derivatives(), tt.derivatives());
             for (l, &j) in ix.iter().enumerate().take(group.len()) {
-                if ok[l] {
+                if ok.get(l) {
                     scatter(&c, l, cells, at[l]);
                     out.sigma_v[j] = (nnv[l], ttv[l]);
                     if L::DUAL {
@@ -309,7 +308,7 @@ fn scatter<L: Lane>(c: &Cell<L>, l: usize, cells: &mut CellChunk<'_>, i: usize) 
 #[inline(always)]
 fn secondary<L: Lane>(law: &ContactLaw, nn: L, tt: L, l1: L, l2: L) -> (L, L) {
     let two_r = 2.0 * law.radius;
-    let below = |x: L| -> Mask { x.value().0.map(|v| v < two_r) };
+    let below = |x: L| Mask::cmp(x.value(), Lanes::c(two_r), |a, b| a < b);
     let nn_s = nn + (L::c(two_r) - l1) * law.kn_broken * l1;
     let tt_s = tt + (L::c(two_r) - l2) * (2.0 * law.kn_broken) * l2;
     (
@@ -318,22 +317,42 @@ fn secondary<L: Lane>(law: &ContactLaw, nn: L, tt: L, l1: L, l2: L) -> (L, L) {
     )
 }
 
-/// `a | b` lane by lane.
-#[inline(always)]
-fn or(a: Mask, b: Mask) -> Mask {
-    from_fn(|l| a[l] || b[l])
-}
-
 /// Lanes whose row-3 denominator makes the system singular.
 #[inline(always)]
 fn singular<L: Lane>(den: L) -> Mask {
-    den.value().0.map(|d| (d == 0.0) | !d.is_finite())
+    // `d == 0 || !d.is_finite()`, with `is_finite` as `|d| < ∞`.
+    let d = den.value();
+    Mask::cmp(d, Lanes::c(0.0), |a, b| a == b).or(Mask::cmp(
+        d.abs(),
+        Lanes::c(f64::INFINITY),
+        |a, b| a < b,
+    )
+    .not())
 }
 
 /// Lanes whose turn of `α` is beyond the Taylor range of [`Cell::turn_alpha`].
 #[inline(always)]
 fn wide_turn<L: Lane>(da: L) -> Mask {
-    da.value().0.map(|d| d.abs() >= 1e-2)
+    Mask::cmp(da.value().abs(), Lanes::c(1e-2), |a, b| a >= b)
+}
+
+/// [`super::crosses`] lane by lane.
+#[inline(always)]
+fn crosses_lanes(x0: Lanes, x1: Lanes, thr: Lanes) -> Mask {
+    Mask::cmp(x1, thr, |a, b| a >= b)
+        .and(Mask::cmp(x0, thr, |a, b| a <= b))
+        .and(Mask::cmp(x1, x0, |a, b| a > b))
+}
+
+/// Lanes whose geometry `(d1, d2, α)` is a hexagon: positive branch
+/// lengths, `0 < α < π`.
+#[inline(always)]
+fn hexagon(d1: Lanes, d2: Lanes, a: Lanes) -> Mask {
+    let zero = Lanes::c(0.0);
+    Mask::cmp(d1, zero, |x, y| x > y)
+        .and(Mask::cmp(d2, zero, |x, y| x > y))
+        .and(Mask::cmp(a, zero, |x, y| x > y))
+        .and(Mask::cmp(a, Lanes::c(PI), |x, y| x < y))
 }
 
 /// Lanes whose pass from `c` to the trial forces `t` reaches a limit.
@@ -345,12 +364,9 @@ fn crossed<L: Lane>(
     form: Form,
     t: (L, L, L),
 ) -> Mask {
-    let mut m = [false; LANES];
+    let mut m = Mask::NONE;
     c.for_each_limit(law, lim, form, t, |a0, a1, thr, _| {
-        let (a0, a1, thr) = (a0.value(), a1.value(), thr.value());
-        for (l, m) in m.iter_mut().enumerate() {
-            *m |= crosses(a0.0[l], a1.0[l], thr.0[l]);
-        }
+        m = m.or(crosses_lanes(a0.value(), a1.value(), thr.value()));
     });
     m
 }
@@ -381,72 +397,63 @@ fn bonded_or_broken<L: Lane>(
     let k = c.stiffness(law);
     let form = form_of(c.c1);
     let rows = c.rows12(dl1, dl2);
-    let mut miss = [false; LANES];
+    let mut miss = Mask::NONE;
     if let Form::Slide(xi) = form {
         // The re-stick test of eq. (29) on the stick solution.
         let stick = c.row3(law, k, Form::Stick, &rows, true);
         let x = Cell::increment(&rows, stick);
         let dft = Lanes::c(law.kt_broken) * c.d1.value() * x.da.value();
-        miss = or(singular(stick.0), dft.0.map(|d| xi * d < 0.0));
+        miss = singular(stick.0).or(Mask::cmp(dft * xi, Lanes::c(0.0), |a, b| a < b));
     }
     let sol = c.row3(law, k, form, &rows, true);
     let x = Cell::increment(&rows, sol);
     let a = c.alpha.value() + x.da.value();
     let (d1, d2) = (c.d1.value() + x.dd1.value(), c.d2.value() + x.dd2.value());
-    let inside_out: Mask =
-        from_fn(|l| d1.0[l] <= 0.0 || d2.0[l] <= 0.0 || a.0[l] <= 0.0 || a.0[l] >= PI);
+    let zero = Lanes::c(0.0);
+    let inside_out = Mask::cmp(d1, zero, |x, y| x <= y)
+        .or(Mask::cmp(d2, zero, |x, y| x <= y))
+        .or(Mask::cmp(a, zero, |x, y| x <= y))
+        .or(Mask::cmp(a, Lanes::c(PI), |x, y| x >= y));
     let t = c.trial_forces(law, k, form, &x);
-    miss = or(miss, or(singular(sol.0), inside_out));
-    miss = or(miss, or(crossed(c, law, lim, form, t), wide_turn(x.da)));
+    miss = miss.or(singular(sol.0)).or(inside_out);
+    miss = miss.or(crossed(c, law, lim, form, t)).or(wide_turn(x.da));
     *c = moved(c, &x, t);
 
-    let mut active: Mask = from_fn(|l| !miss[l]);
+    let mut active = miss.not();
     for _ in 0..law.corrections {
         let r = c.residual(law).value().abs();
         let f = |x: L| x.value().abs();
         let scale = f(c.fn1).max(f(c.ft1)).max(f(c.fn2));
         // Converged lanes stop: `|R| ≤ tol max|F|` (a NaN goes on, as alone).
-        for (l, a) in active.iter_mut().enumerate() {
-            let tol = EQUILIBRIUM_TOL * scale.0[l];
-            *a &= !matches!(r.0[l].partial_cmp(&tol), Some(Less | Equal));
-        }
-        if !active.contains(&true) {
+        active = active.and_not(Mask::cmp(r, scale * EQUILIBRIUM_TOL, |a, b| a <= b));
+        if !active.any() {
             break;
         }
         let rows = c.rows12_fixed();
         let sol = c.row3(law, k, form, &rows, true);
         let x = Cell::increment(&rows, sol);
         let t = c.trial_forces(law, k, form, &x);
-        let fails = or(
-            singular(sol.0),
-            or(crossed(c, law, lim, form, t), wide_turn(x.da)),
-        );
+        let fails = singular(sol.0)
+            .or(crossed(c, law, lim, form, t))
+            .or(wide_turn(x.da));
         let next = moved(c, &x, t);
-        let v = |x: L| x.value().0;
-        let (d1, d2, a) = (v(next.d1), v(next.d2), v(next.alpha));
-        let mut accept = [false; LANES];
-        for l in 0..LANES {
-            if !active[l] {
-                continue;
-            }
-            if fails[l] {
-                // The one-cell path takes its general event loop here.
-                miss[l] = true;
-                active[l] = false;
-            } else if d1[l] > 0.0 && d2[l] > 0.0 && a[l] > 0.0 && a[l] < PI {
-                accept[l] = true;
-            } else {
-                // An inadmissible correction is undone, and the cell stops.
-                active[l] = false;
-            }
-        }
-        if accept == [true; LANES] {
+        // A lane whose correction fails takes the one-cell path's general
+        // event loop; one whose correction is inadmissible undoes it and
+        // stops; the others move.
+        miss = miss.or(active.and(fails));
+        let accept = active.and_not(fails).and(hexagon(
+            next.d1.value(),
+            next.d2.value(),
+            next.alpha.value(),
+        ));
+        active = accept;
+        if accept.all() {
             // Every lane moves: the whole correction.
             (c.d1, c.d2, c.alpha, c.sa, c.ca) = (next.d1, next.d2, next.alpha, next.sa, next.ca);
             (c.fn1, c.ft1, c.fn2) = (next.fn1, next.ft1, next.fn2);
         } else if L::DUAL {
             // Three numbers a lane: moved lane by lane.
-            for l in (0..LANES).filter(|&l| accept[l]) {
+            for l in (0..LANES).filter(|&l| accept.get(l)) {
                 c.d1.take(l, next.d1);
                 c.d2.take(l, next.d2);
                 c.alpha.take(l, next.alpha);
@@ -468,7 +475,7 @@ fn bonded_or_broken<L: Lane>(
             c.fn2 = L::select(&accept, next.fn2, c.fn2);
         }
     }
-    from_fn(|l| !miss[l])
+    miss.not()
 }
 
 /// The collapsed class: the lengths followed with `δα = 0` (eq. (32)),
@@ -487,10 +494,15 @@ fn collapsed<L: Lane>(
     let (dd1v, dd2v) = (dd1.value(), dd2.value());
     // Apart at both ends of the increment, by a margin far above rounding:
     // the re-contact fraction of that contact is then outside [0, 1].
-    let apart = |d: f64, dd: f64, cl: f64| d - cl > 1e-9 * cl && (d + dd) - cl > 1e-9 * cl;
-    let ok: Mask = from_fn(|l| {
-        !law.recontact || apart(d1.0[l], dd1v.0[l], cl1.0[l]) || apart(d2.0[l], dd2v.0[l], cl2.0[l])
-    });
+    let apart = |d: Lanes, dd: Lanes, cl: Lanes| {
+        let margin = cl * 1e-9;
+        Mask::cmp(d - cl, margin, |x, y| x > y).and(Mask::cmp((d + dd) - cl, margin, |x, y| x > y))
+    };
+    let ok = if law.recontact {
+        apart(d1, dd1v, cl1).or(apart(d2, dd2v, cl2))
+    } else {
+        Mask::not(Mask::NONE)
+    };
     c.d1 = c.d1 + dd1;
     c.d2 = c.d2 + dd2;
     ok
