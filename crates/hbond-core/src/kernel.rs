@@ -65,7 +65,7 @@
 //! lane's result is the one-cell result bit for bit (docs/theory.md §9.1).
 
 use crate::contact::{ContactLaw, ContactState, FailureMode, Slip};
-use crate::num::{Arith, Num};
+use crate::num::{Arith, Num, Over};
 use crate::params::{Envelope, Scheme};
 
 mod events;
@@ -138,11 +138,12 @@ pub struct Increment<T = f64> {
 
 /// Rows 1–2 of the cell system solved for `δd1 = p1 + q1 δα`,
 /// `δd2 = p2 + q2 δα` (docs/theory.md eqs. (27)–(28)); `p` is `None` at
-/// fixed lengths, where `p1 = p2 = 0`.
+/// fixed lengths, where `p1 = p2 = 0`. `q1`, `q2` are of the state's number
+/// type `T`, `p1`, `p2` of the increments' `U` ([`Over`]).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Rows<T> {
+pub(crate) struct Rows<T, U = T> {
     /// `(p1, p2)`.
-    pub(crate) p: Option<(T, T)>,
+    pub(crate) p: Option<(U, U)>,
     /// `q1`.
     pub(crate) q1: T,
     /// `q2`.
@@ -339,12 +340,12 @@ impl<T: Arith> Cell<T> {
     /// Rows 1–2 of the system solved for `δd1 = p1 + q1 δα` and
     /// `δd2 = p2 + q2 δα` (eqs. (27)–(28)), shared by both forms of row 3.
     #[inline(always)]
-    pub(crate) fn rows12(&self, dl1: T, dl2: T) -> Rows<T> {
+    pub(crate) fn rows12<U: Over<T>>(&self, dl1: U, dl2: U) -> Rows<T, U> {
         let (s, c) = (self.sa, self.ca);
         let inv_s = T::c(1.0) / s;
         let p1 = dl2 * 0.5 * inv_s;
         let q1 = -self.d1 * c * inv_s;
-        let p2 = dl1 - c * 2.0 * p1;
+        let p2 = dl1 - p1 * (c * 2.0);
         let q2 = self.d1 * 2.0 * inv_s;
         Rows {
             p: Some((p1, p2)),
@@ -370,14 +371,14 @@ impl<T: Arith> Cell<T> {
     /// Row 3 in its `form` (eqs. (25)–(26)) with rows 1–2 eliminated, as
     /// `(den, num)` with `δα = num / den` ([`Cell::increment`]).
     #[inline(always)]
-    pub(crate) fn row3(
+    pub(crate) fn row3<U: Over<T>>(
         &self,
         law: &ContactLaw,
         (kn1, kt1, kn2): Stiffness,
         form: Form,
-        rows: &Rows<T>,
+        rows: &Rows<T, U>,
         corrected: bool,
-    ) -> (T, T) {
+    ) -> (T, U) {
         let (s, c) = (self.sa, self.ca);
         let sg = s + law.g;
         let (a31, a33, mut b3) = match form {
@@ -401,9 +402,10 @@ impl<T: Arith> Cell<T> {
             b3 = b3 - self.residual(law);
         }
         let den = a31 * rows.q1 - rows.q2 * kn2 + a33;
+        // `b3 − a31 p1 + p2 kn2`, with the terms of the increments first.
         let num = match rows.p {
-            Some((p1, p2)) => b3 - a31 * p1 + p2 * kn2,
-            None => b3,
+            Some((p1, p2)) => -(p1 * a31) + b3 + p2 * kn2,
+            None => U::from(b3),
         };
         (den, num)
     }
@@ -411,9 +413,9 @@ impl<T: Arith> Cell<T> {
     /// The solution of the system from rows 1–2 and row 3's `(den, num)`:
     /// `δα = num / den` (meaningless where `den` is 0 or not finite).
     #[inline(always)]
-    pub(crate) fn increment(rows: &Rows<T>, (den, num): (T, T)) -> Increment<T> {
+    pub(crate) fn increment<U: Over<T>>(rows: &Rows<T, U>, (den, num): (T, U)) -> Increment<U> {
         let da = num / den;
-        let (dd1, dd2) = (rows.q1 * da, rows.q2 * da);
+        let (dd1, dd2) = (da * rows.q1, da * rows.q2);
         match rows.p {
             Some((p1, p2)) => Increment {
                 dd1: p1 + dd1,
@@ -426,17 +428,18 @@ impl<T: Arith> Cell<T> {
 
     /// The trial forces `(Fn1, Ft1, Fn2)` at the end of the pass (docs/theory.md eq. (13)).
     #[inline(always)]
-    pub(crate) fn trial_forces(
+    pub(crate) fn trial_forces<U: Over<T>>(
         &self,
         law: &ContactLaw,
         (kn1, kt1, kn2): Stiffness,
         form: Form,
-        x: &Increment<T>,
-    ) -> (T, T, T) {
-        let fn1 = self.fn1 - x.dd1 * kn1;
-        let fn2 = self.fn2 - x.dd2 * kn2;
+        x: &Increment<U>,
+    ) -> (U, U, U) {
+        // `F − k δd` and `Ft1 + kt1 d1 δα`, with the terms of the increments first.
+        let fn1 = -(x.dd1 * kn1) + self.fn1;
+        let fn2 = -(x.dd2 * kn2) + self.fn2;
         let ft1 = match form {
-            Form::Stick => self.ft1 + self.d1 * kt1 * x.da,
+            Form::Stick => x.da * (self.d1 * kt1) + self.ft1,
             Form::Slide(xi) => fn1 * (xi * law.mu),
         };
         (fn1, ft1, fn2)
@@ -527,10 +530,10 @@ impl<T: Arith> Cell<T> {
     /// Kinematics of a collapsed cell: the geometry follows `δl1`, `δl2` with
     /// `δα = 0` (docs/theory.md eq. (32)).
     #[inline(always)]
-    pub(crate) fn collapsed_increment(&self, dl1: T, dl2: T) -> (T, T) {
+    pub(crate) fn collapsed_increment<U: Over<T>>(&self, dl1: U, dl2: U) -> (U, U) {
         let (s, c) = (self.sa, self.ca);
         let dd1 = dl2 * 0.5 / s;
-        (dd1, dl1 - c * 2.0 * dd1)
+        (dd1, dl1 - dd1 * (c * 2.0))
     }
 }
 

@@ -301,6 +301,92 @@ impl<T: Arith> Arith for Dual<T> {
     }
 }
 
+/// A number type `Self` that combines with numbers of type `T` into itself:
+/// `T` itself, or `Dual<Lanes>` over [`Lanes`]. The cell system's first
+/// pass (docs/theory.md eqs. (24)–(28)) takes the state as `T` and the
+/// length increments as `Self`: over `Dual<Lanes>`, only what depends on
+/// the increments carries derivatives (the begin state has none).
+///
+/// Over a `T` value `a` (no derivatives), `Dual` operations compute the
+/// terms of the `Dual`–`Dual` operation whose derivative factors are not
+/// those zeros: the values are the same bit for bit, and the derivatives
+/// too, but for the sign of a zero.
+pub trait Over<T>:
+    Arith
+    + Add<T, Output = Self>
+    + Sub<T, Output = Self>
+    + Mul<T, Output = Self>
+    + Div<T, Output = Self>
+    + From<T>
+{
+}
+
+impl<T, U> Over<T> for U where
+    U: Arith
+        + Add<T, Output = U>
+        + Sub<T, Output = U>
+        + Mul<T, Output = U>
+        + Div<T, Output = U>
+        + From<T>
+{
+}
+
+impl From<Lanes> for Dual<Lanes> {
+    #[inline(always)]
+    fn from(v: Lanes) -> Self {
+        Dual {
+            v,
+            d: [Lanes::c(0.0); 2],
+        }
+    }
+}
+
+impl Add<Lanes> for Dual<Lanes> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Lanes) -> Self {
+        Dual {
+            v: self.v + o,
+            d: self.d,
+        }
+    }
+}
+
+impl Sub<Lanes> for Dual<Lanes> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Lanes) -> Self {
+        Dual {
+            v: self.v - o,
+            d: self.d,
+        }
+    }
+}
+
+impl Mul<Lanes> for Dual<Lanes> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Lanes) -> Self {
+        Dual {
+            v: self.v * o,
+            d: [self.d[0] * o, self.d[1] * o],
+        }
+    }
+}
+
+impl Div<Lanes> for Dual<Lanes> {
+    type Output = Self;
+    /// As [`Dual`] division, `(d − v · 0) / o` computed as `d · (1 / o)`.
+    #[inline(always)]
+    fn div(self, o: Lanes) -> Self {
+        let r = Lanes::c(1.0) / o;
+        Dual {
+            v: self.v / o,
+            d: [self.d[0] * r, self.d[1] * r],
+        }
+    }
+}
+
 /// The number of cells a [`Lanes`] value holds.
 pub const LANES: usize = 4;
 

@@ -10,7 +10,12 @@
 //! calls ([`Cell::rows12`], [`Cell::row3`], [`Cell::trial_forces`],
 //! [`Cell::for_each_limit`], [`Cell::residual`]). Each lane performs the
 //! `f64` operations of its cell in the same order, so its result is the
-//! one-cell result bit for bit.
+//! one-cell result bit for bit. With the tangent (`Dual<Lanes>`), the first
+//! pass takes the begin state as values, since it has no derivatives, and
+//! only the increments and what follows from them carry derivatives
+//! ([`crate::num::Over`]): the products by those zero derivatives are not
+//! computed, so the values are still the one-cell values bit for bit, and
+//! the derivatives too but for the sign of a zero.
 //!
 //! The path predicts that nothing happens, and checks it. A lane misses when
 //! its cell meets anything else: a limit crossed inside the increment
@@ -24,7 +29,7 @@
 use super::{form_of, Cell, Form, Limits, EQUILIBRIUM_TOL};
 use crate::cell_arrays::CellChunk;
 use crate::contact::{ContactLaw, ContactState, Slip};
-use crate::num::{Arith, Dual, Lanes, Mask, LANES};
+use crate::num::{Arith, Dual, Lanes, Mask, Over, LANES};
 use crate::params::{Envelope, Scheme};
 use std::array::from_fn;
 use std::f64::consts::PI;
@@ -32,11 +37,9 @@ use std::f64::consts::PI;
 /// The number types of the lanes: [`Lanes`] for the state, and
 /// `Dual<Lanes>` for the state with its derivatives (the consistent
 /// tangent, docs/theory.md eq. (58)).
-pub(crate) trait Lane: Arith {
+pub(crate) trait Lane: Arith + Over<Lanes> {
     /// The values.
     fn value(self) -> Lanes;
-    /// Values with no derivative.
-    fn lift(v: Lanes) -> Self;
     /// The independent variable `k` (0: `δl1`, 1: `δl2`) of values `v`.
     fn input(v: Lanes, k: usize) -> Self;
     /// Set lane `l` to lane `l` of `o`.
@@ -62,10 +65,6 @@ impl Lane for Lanes {
     #[inline(always)]
     fn value(self) -> Lanes {
         self
-    }
-    #[inline(always)]
-    fn lift(v: Lanes) -> Self {
-        v
     }
     #[inline(always)]
     fn input(v: Lanes, _: usize) -> Self {
@@ -96,13 +95,6 @@ impl Lane for Dual<Lanes> {
     #[inline(always)]
     fn value(self) -> Lanes {
         self.v
-    }
-    #[inline(always)]
-    fn lift(v: Lanes) -> Self {
-        Dual {
-            v,
-            d: [Lanes::c(0.0); 2],
-        }
     }
     #[inline(always)]
     fn input(v: Lanes, k: usize) -> Self {
@@ -216,9 +208,10 @@ pub(crate) fn advance<L: Lane>(
             let at: [usize; LANES] = ix.map(|j| off + j);
             let dl1 = L::input(Lanes(from_fn(|l| dl[ix[l]].0)), 0);
             let dl2 = L::input(Lanes(from_fn(|l| dl[ix[l]].1)), 1);
-            let mut c: Cell<L> = gather(cells, &at);
-            let ok = if k == COLLAPSED {
-                c.collapsed = true;
+            let mut c0 = gather(cells, &at);
+            let (c, ok) = if k == COLLAPSED {
+                c0.collapsed = true;
+                let mut c = lift(&c0);
                 let cl = |state: &[ContactState], d0: &[f64]| {
                     Lanes(from_fn(|l| {
                         if state[at[l]] == ContactState::Bonded {
@@ -230,18 +223,19 @@ pub(crate) fn advance<L: Lane>(
                 };
                 let cl1 = cl(cells.c1, cells.d0_1);
                 let cl2 = cl(cells.c2, cells.d0_2);
-                collapsed(law, &mut c, (cl1, cl2), dl1, dl2)
+                let ok = collapsed(law, &mut c, (cl1, cl2), dl1, dl2);
+                (c, ok)
             } else {
-                (c.c1, c.c2) = states(k);
+                (c0.c1, c0.c2) = states(k);
                 let l: [Limits; LANES] = from_fn(|l| lim(ix[l]));
                 let lanes = Limits {
-                    rnc1: L::lift(Lanes(l.map(|x| x.rnc1))),
-                    rnt1: L::lift(Lanes(l.map(|x| x.rnt1))),
-                    rs1: L::lift(Lanes(l.map(|x| x.rs1))),
-                    rnc2: L::lift(Lanes(l.map(|x| x.rnc2))),
-                    rnt2: L::lift(Lanes(l.map(|x| x.rnt2))),
+                    rnc1: Lanes(l.map(|x| x.rnc1)),
+                    rnt1: Lanes(l.map(|x| x.rnt1)),
+                    rs1: Lanes(l.map(|x| x.rs1)),
+                    rnc2: Lanes(l.map(|x| x.rnc2)),
+                    rnt2: Lanes(l.map(|x| x.rnt2)),
                 };
-                bonded_or_broken(law, &lanes, &mut c, dl1, dl2)
+                bonded_or_broken(law, &lanes, &c0, dl1, dl2)
             };
             let (nn, tt) = c.contact_sigma_v();
             let (nn, tt) = secondary(law, nn, tt, c.l1(), c.l2());
@@ -262,10 +256,10 @@ pub(crate) fn advance<L: Lane>(
 }
 
 /// The lengths, angle and forces of the cells at `at` of the chunk, one
-/// per lane.
+/// per lane (values: the begin state has no derivatives).
 #[inline(always)]
-fn gather<L: Lane>(cells: &CellChunk<'_>, at: &[usize; LANES]) -> Cell<L> {
-    let g = |f: &[f64]| L::lift(Lanes(from_fn(|l| f[at[l]])));
+fn gather(cells: &CellChunk<'_>, at: &[usize; LANES]) -> Cell<Lanes> {
+    let g = |f: &[f64]| Lanes(from_fn(|l| f[at[l]]));
     Cell {
         d1: g(cells.d1),
         d2: g(cells.d2),
@@ -282,6 +276,52 @@ fn gather<L: Lane>(cells: &CellChunk<'_>, at: &[usize; LANES]) -> Cell<L> {
         collapsed: false,
         failed1: None,
         failed2: None,
+    }
+}
+
+/// `c` over the number type `L`, every derivative zero.
+#[inline(always)]
+fn lift<L: Lane>(c: &Cell<Lanes>) -> Cell<L> {
+    let f = L::from;
+    Cell {
+        d1: f(c.d1),
+        d2: f(c.d2),
+        alpha: f(c.alpha),
+        sa: f(c.sa),
+        ca: f(c.ca),
+        fn1: f(c.fn1),
+        ft1: f(c.ft1),
+        fn2: f(c.fn2),
+        d0_1: f(c.d0_1),
+        d0_2: f(c.d0_2),
+        c1: c.c1,
+        c2: c.c2,
+        collapsed: c.collapsed,
+        failed1: c.failed1,
+        failed2: c.failed2,
+    }
+}
+
+/// The values of `c`.
+#[inline(always)]
+fn values<L: Lane>(c: &Cell<L>) -> Cell<Lanes> {
+    let v = L::value;
+    Cell {
+        d1: v(c.d1),
+        d2: v(c.d2),
+        alpha: v(c.alpha),
+        sa: v(c.sa),
+        ca: v(c.ca),
+        fn1: v(c.fn1),
+        ft1: v(c.ft1),
+        fn2: v(c.fn2),
+        d0_1: v(c.d0_1),
+        d0_2: v(c.d0_2),
+        c1: c.c1,
+        c2: c.c2,
+        collapsed: c.collapsed,
+        failed1: c.failed1,
+        failed2: c.failed2,
     }
 }
 
@@ -355,69 +395,95 @@ fn hexagon(d1: Lanes, d2: Lanes, a: Lanes) -> Mask {
         .and(Mask::cmp(a, Lanes::c(PI), |x, y| x < y))
 }
 
-/// Lanes whose pass from `c` to the trial forces `t` reaches a limit.
+/// Lanes whose pass from `c` to the trial forces `t` reaches a limit (on
+/// values).
 #[inline(always)]
-fn crossed<L: Lane>(
-    c: &Cell<L>,
+fn crossed(
+    c: &Cell<Lanes>,
     law: &ContactLaw,
-    lim: &Limits<L>,
+    lim: &Limits<Lanes>,
     form: Form,
-    t: (L, L, L),
+    t: (Lanes, Lanes, Lanes),
 ) -> Mask {
     let mut m = Mask::NONE;
     c.for_each_limit(law, lim, form, t, |a0, a1, thr, _| {
-        m = m.or(crosses_lanes(a0.value(), a1.value(), thr.value()));
+        m = m.or(crosses_lanes(a0, a1, thr));
     });
     m
+}
+
+/// The values of the trial forces `t`.
+#[inline(always)]
+fn force_values<L: Lane>(t: (L, L, L)) -> (Lanes, Lanes, Lanes) {
+    (t.0.value(), t.1.value(), t.2.value())
 }
 
 /// `c` moved by the increment `x` of its system, with the forces `t`:
 /// the update of a pass that meets no event.
 #[inline(always)]
-fn moved<L: Lane>(c: &Cell<L>, x: &super::Increment<L>, t: (L, L, L)) -> Cell<L> {
-    let mut m = *c;
-    m.d1 = c.d1 + x.dd1;
-    m.d2 = c.d2 + x.dd2;
-    (m.sa, m.ca) = L::turn(c.sa, c.ca, x.da);
-    m.alpha = c.alpha + x.da;
-    (m.fn1, m.ft1, m.fn2) = t;
-    m
+fn moved<T: Arith, U: Lane + Over<T>>(
+    c: &Cell<T>,
+    x: &super::Increment<U>,
+    t: (U, U, U),
+) -> Cell<U> {
+    let (sa, ca) = U::turn(U::from(c.sa), U::from(c.ca), x.da);
+    Cell {
+        d1: x.dd1 + c.d1,
+        d2: x.dd2 + c.d2,
+        alpha: x.da + c.alpha,
+        sa,
+        ca,
+        fn1: t.0,
+        ft1: t.1,
+        fn2: t.2,
+        d0_1: U::from(c.d0_1),
+        d0_2: U::from(c.d0_2),
+        c1: c.c1,
+        c2: c.c2,
+        collapsed: c.collapsed,
+        failed1: c.failed1,
+        failed2: c.failed2,
+    }
 }
 
 /// A bonded or broken class: the first pass of [`Cell::advance_with`] with
-/// no event, then its equilibrium corrections. Returns the lanes that hit.
+/// no event, then its equilibrium corrections. The first pass takes the
+/// begin state `c0` as values and the increments as `L` ([`Over`]).
+/// Returns the cells and the lanes that hit.
 #[inline(always)]
 fn bonded_or_broken<L: Lane>(
     law: &ContactLaw,
-    lim: &Limits<L>,
-    c: &mut Cell<L>,
+    lim: &Limits<Lanes>,
+    c0: &Cell<Lanes>,
     dl1: L,
     dl2: L,
-) -> Mask {
-    let k = c.stiffness(law);
-    let form = form_of(c.c1);
-    let rows = c.rows12(dl1, dl2);
+) -> (Cell<L>, Mask) {
+    let k = c0.stiffness(law);
+    let form = form_of(c0.c1);
+    let rows = c0.rows12(dl1, dl2);
     let mut miss = Mask::NONE;
     if let Form::Slide(xi) = form {
         // The re-stick test of eq. (29) on the stick solution.
-        let stick = c.row3(law, k, Form::Stick, &rows, true);
+        let stick = c0.row3(law, k, Form::Stick, &rows, true);
         let x = Cell::increment(&rows, stick);
-        let dft = Lanes::c(law.kt_broken) * c.d1.value() * x.da.value();
+        let dft = Lanes::c(law.kt_broken) * c0.d1 * x.da.value();
         miss = singular(stick.0).or(Mask::cmp(dft * xi, Lanes::c(0.0), |a, b| a < b));
     }
-    let sol = c.row3(law, k, form, &rows, true);
+    let sol = c0.row3(law, k, form, &rows, true);
     let x = Cell::increment(&rows, sol);
-    let a = c.alpha.value() + x.da.value();
-    let (d1, d2) = (c.d1.value() + x.dd1.value(), c.d2.value() + x.dd2.value());
+    let a = c0.alpha + x.da.value();
+    let (d1, d2) = (c0.d1 + x.dd1.value(), c0.d2 + x.dd2.value());
     let zero = Lanes::c(0.0);
     let inside_out = Mask::cmp(d1, zero, |x, y| x <= y)
         .or(Mask::cmp(d2, zero, |x, y| x <= y))
         .or(Mask::cmp(a, zero, |x, y| x <= y))
         .or(Mask::cmp(a, Lanes::c(PI), |x, y| x >= y));
-    let t = c.trial_forces(law, k, form, &x);
+    let t = c0.trial_forces(law, k, form, &x);
     miss = miss.or(singular(sol.0)).or(inside_out);
-    miss = miss.or(crossed(c, law, lim, form, t)).or(wide_turn(x.da));
-    *c = moved(c, &x, t);
+    miss = miss
+        .or(crossed(c0, law, lim, form, force_values(t)))
+        .or(wide_turn(x.da));
+    let mut c = moved(c0, &x, t);
 
     let mut active = miss.not();
     for _ in 0..law.corrections {
@@ -434,9 +500,9 @@ fn bonded_or_broken<L: Lane>(
         let x = Cell::increment(&rows, sol);
         let t = c.trial_forces(law, k, form, &x);
         let fails = singular(sol.0)
-            .or(crossed(c, law, lim, form, t))
+            .or(crossed(&values(&c), law, lim, form, force_values(t)))
             .or(wide_turn(x.da));
-        let next = moved(c, &x, t);
+        let next = moved(&c, &x, t);
         // A lane whose correction fails takes the one-cell path's general
         // event loop; one whose correction is inadmissible undoes it and
         // stops; the others move.
@@ -475,7 +541,7 @@ fn bonded_or_broken<L: Lane>(
             c.fn2 = L::select(&accept, next.fn2, c.fn2);
         }
     }
-    miss.not()
+    (c, miss.not())
 }
 
 /// The collapsed class: the lengths followed with `δα = 0` (eq. (32)),
