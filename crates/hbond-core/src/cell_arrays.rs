@@ -408,15 +408,18 @@ fn advance_range_any(
         Some(l) => l[j].scaled(u.factor),
         None => uniform,
     };
-    let mut lengths = [(0.0, 0.0, 0.0, 0.0); WINDOW];
+    // Cell::l1 and Cell::l2 (eq. (4)) of the begin state, on the arrays.
+    let lengths = |j: usize| {
+        let b = start + j;
+        (
+            begin.d2[b] + begin.d1[b] * 2.0 * begin.ca[b],
+            begin.d1[b] * 2.0 * begin.sa[b],
+        )
+    };
     let mut dl = [(0.0, 0.0); WINDOW];
-    for j in 0..len {
-        let i = off + j;
-        // Cell::l1 and Cell::l2 (eq. (4)), on the arrays.
-        let l1 = out.d2[i] + out.d1[i] * 2.0 * out.ca[i];
-        let l2 = out.d1[i] * 2.0 * out.sa[i];
-        dl[j] = length_increments(u.kin, l1, l2, cos[j], sin[j], &u.de);
-        lengths[j] = (l1, l2, dl[j].0, dl[j].1);
+    for (j, dl) in dl[..len].iter_mut().enumerate() {
+        let (l1, l2) = lengths(j);
+        *dl = length_increments(u.kin, l1, l2, cos[j], sin[j], &u.de);
     }
     // The cells whose increment meets no event, a few at a time and in
     // place (crate::kernel::lanes); the others one by one below.
@@ -439,7 +442,7 @@ fn advance_range_any(
         let i = off + j;
         let (c, s, w) = (cos[j], sin[j], weight[j]);
         let sums = &mut sums[j / CHUNK];
-        let (l1, l2, dl1, dl2) = lengths[j];
+        let ((l1, l2), (dl1, dl2)) = (lengths(j), dl[j]);
         let (sv, m) = if laned[j] {
             out.fails[i] = NO_FAILURES;
             (sigma_v[j], dsigma[j])
