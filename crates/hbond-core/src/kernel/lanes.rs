@@ -42,8 +42,6 @@ pub(crate) trait Lane: Arith + Over<Lanes> {
     fn value(self) -> Lanes;
     /// The independent variable `k` (0: `δl1`, 1: `δl2`) of values `v`.
     fn input(v: Lanes, k: usize) -> Self;
-    /// Set lane `l` to lane `l` of `o`.
-    fn take(&mut self, l: usize, o: Self);
     /// `a` in the lanes of `m`, `b` in the others.
     fn select(m: &Mask, a: Self, b: Self) -> Self;
     /// Whether the type carries derivatives.
@@ -70,10 +68,6 @@ impl Lane for Lanes {
     fn input(v: Lanes, _: usize) -> Self {
         v
     }
-    #[inline(always)]
-    fn take(&mut self, l: usize, o: Self) {
-        self.0[l] = o.0[l];
-    }
 }
 
 impl Lane for Dual<Lanes> {
@@ -99,12 +93,6 @@ impl Lane for Dual<Lanes> {
     #[inline(always)]
     fn input(v: Lanes, k: usize) -> Self {
         Dual::var(v, k)
-    }
-    #[inline(always)]
-    fn take(&mut self, l: usize, o: Self) {
-        self.v.0[l] = o.v.0[l];
-        self.d[0].0[l] = o.d[0].0[l];
-        self.d[1].0[l] = o.d[1].0[l];
     }
 }
 
@@ -517,20 +505,8 @@ fn bonded_or_broken<L: Lane>(
             // Every lane moves: the whole correction.
             (c.d1, c.d2, c.alpha, c.sa, c.ca) = (next.d1, next.d2, next.alpha, next.sa, next.ca);
             (c.fn1, c.ft1, c.fn2) = (next.fn1, next.ft1, next.fn2);
-        } else if L::DUAL {
-            // Three numbers a lane: moved lane by lane.
-            for l in (0..LANES).filter(|&l| accept.get(l)) {
-                c.d1.take(l, next.d1);
-                c.d2.take(l, next.d2);
-                c.alpha.take(l, next.alpha);
-                c.sa.take(l, next.sa);
-                c.ca.take(l, next.ca);
-                c.fn1.take(l, next.fn1);
-                c.ft1.take(l, next.ft1);
-                c.fn2.take(l, next.fn2);
-            }
         } else {
-            // One number a lane: blended.
+            // Blended, lane by lane.
             c.d1 = L::select(&accept, next.d1, c.d1);
             c.d2 = L::select(&accept, next.d2, c.d2);
             c.alpha = L::select(&accept, next.alpha, c.alpha);
