@@ -209,6 +209,27 @@ const BLANK: Cell = Cell {
     failed2: None,
 };
 
+impl CellChunk<'_> {
+    /// The arrays of the cells' numbers, as the fields of a [`Cell`] (whose
+    /// states are placeholders).
+    #[inline(always)]
+    pub(crate) fn numbers(&self) -> Cell<&[f64]> {
+        Cell {
+            d1: &*self.d1,
+            d2: &*self.d2,
+            alpha: &*self.alpha,
+            sa: &*self.sa,
+            ca: &*self.ca,
+            fn1: &*self.fn1,
+            ft1: &*self.ft1,
+            fn2: &*self.fn2,
+            d0_1: &*self.d0_1,
+            d0_2: &*self.d0_2,
+            ..BLANK.map(|_| &[][..])
+        }
+    }
+}
+
 impl CellArrays {
     /// `n` copies of one cell.
     pub(crate) fn filled(n: usize, c: Cell) -> Self {

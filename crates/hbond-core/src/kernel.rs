@@ -537,49 +537,42 @@ impl<T: Arith> Cell<T> {
     }
 }
 
-impl<T: Num> Cell<T> {
-    /// The cell `c` over the number type `T`, every derivative zero.
+impl<T: Copy> Cell<T> {
+    /// The cell with `f` applied to each of its numbers (lengths, angle and
+    /// its sine and cosine, forces, zero-force lengths), its states kept.
     #[inline(always)]
-    pub(crate) fn lift(c: &Cell) -> Self {
+    pub(crate) fn map<U>(&self, f: impl Fn(T) -> U) -> Cell<U> {
         Cell {
-            d1: T::c(c.d1),
-            d2: T::c(c.d2),
-            alpha: T::c(c.alpha),
-            sa: T::c(c.sa),
-            ca: T::c(c.ca),
-            fn1: T::c(c.fn1),
-            ft1: T::c(c.ft1),
-            fn2: T::c(c.fn2),
-            d0_1: T::c(c.d0_1),
-            d0_2: T::c(c.d0_2),
-            c1: c.c1,
-            c2: c.c2,
-            collapsed: c.collapsed,
-            failed1: c.failed1,
-            failed2: c.failed2,
-        }
-    }
-
-    /// The values, as a [`Cell`].
-    #[inline(always)]
-    pub(crate) fn value(&self) -> Cell {
-        Cell {
-            d1: self.d1.v(),
-            d2: self.d2.v(),
-            alpha: self.alpha.v(),
-            sa: self.sa.v(),
-            ca: self.ca.v(),
-            fn1: self.fn1.v(),
-            ft1: self.ft1.v(),
-            fn2: self.fn2.v(),
-            d0_1: self.d0_1.v(),
-            d0_2: self.d0_2.v(),
+            d1: f(self.d1),
+            d2: f(self.d2),
+            alpha: f(self.alpha),
+            sa: f(self.sa),
+            ca: f(self.ca),
+            fn1: f(self.fn1),
+            ft1: f(self.ft1),
+            fn2: f(self.fn2),
+            d0_1: f(self.d0_1),
+            d0_2: f(self.d0_2),
             c1: self.c1,
             c2: self.c2,
             collapsed: self.collapsed,
             failed1: self.failed1,
             failed2: self.failed2,
         }
+    }
+}
+
+impl<T: Num> Cell<T> {
+    /// The cell `c` over the number type `T`, every derivative zero.
+    #[inline(always)]
+    pub(crate) fn lift(c: &Cell) -> Self {
+        c.map(T::c)
+    }
+
+    /// The values, as a [`Cell`].
+    #[inline(always)]
+    pub(crate) fn value(&self) -> Cell {
+        self.map(T::v)
     }
 
     /// Set `α` and its sine and cosine.

@@ -191,36 +191,36 @@ impl<T: Arith> Neg for Dual<T> {
         }
     }
 }
-impl<T: Arith> Add<f64> for Dual<T> {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: f64) -> Self {
-        Dual {
-            v: self.v + o,
-            d: self.d,
+/// `Dual` with a constant operand `o` (no derivatives) on the right: the
+/// derivatives are moved (`+`, `−`) or scaled (`×`) by `o`.
+macro_rules! dual_by_constant {
+    ([$($g:tt)*] $t:ty, $rhs:ty) => {
+        impl<$($g)*> Add<$rhs> for Dual<$t> {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, o: $rhs) -> Self {
+                Dual { v: self.v + o, d: self.d }
+            }
         }
-    }
-}
-impl<T: Arith> Sub<f64> for Dual<T> {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: f64) -> Self {
-        Dual {
-            v: self.v - o,
-            d: self.d,
+        impl<$($g)*> Sub<$rhs> for Dual<$t> {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, o: $rhs) -> Self {
+                Dual { v: self.v - o, d: self.d }
+            }
         }
-    }
-}
-impl<T: Arith> Mul<f64> for Dual<T> {
-    type Output = Self;
-    #[inline(always)]
-    fn mul(self, o: f64) -> Self {
-        Dual {
-            v: self.v * o,
-            d: [self.d[0] * o, self.d[1] * o],
+        impl<$($g)*> Mul<$rhs> for Dual<$t> {
+            type Output = Self;
+            #[inline(always)]
+            fn mul(self, o: $rhs) -> Self {
+                Dual { v: self.v * o, d: [self.d[0] * o, self.d[1] * o] }
+            }
         }
-    }
+    };
 }
+dual_by_constant!([T: Arith] T, f64);
+dual_by_constant!([] Lanes, Lanes);
+
 impl<T: Arith> Div<f64> for Dual<T> {
     type Output = Self;
     #[inline(always)]
@@ -337,39 +337,6 @@ impl From<Lanes> for Dual<Lanes> {
         Dual {
             v,
             d: [Lanes::c(0.0); 2],
-        }
-    }
-}
-
-impl Add<Lanes> for Dual<Lanes> {
-    type Output = Self;
-    #[inline(always)]
-    fn add(self, o: Lanes) -> Self {
-        Dual {
-            v: self.v + o,
-            d: self.d,
-        }
-    }
-}
-
-impl Sub<Lanes> for Dual<Lanes> {
-    type Output = Self;
-    #[inline(always)]
-    fn sub(self, o: Lanes) -> Self {
-        Dual {
-            v: self.v - o,
-            d: self.d,
-        }
-    }
-}
-
-impl Mul<Lanes> for Dual<Lanes> {
-    type Output = Self;
-    #[inline(always)]
-    fn mul(self, o: Lanes) -> Self {
-        Dual {
-            v: self.v * o,
-            d: [self.d[0] * o, self.d[1] * o],
         }
     }
 }

@@ -199,7 +199,7 @@ pub(crate) fn advance<L: Lane>(
             let mut c0 = gather(cells, &at);
             let (c, ok) = if k == COLLAPSED {
                 c0.collapsed = true;
-                let mut c = lift(&c0);
+                let mut c = c0.map(L::from);
                 let cl = |state: &[ContactState], d0: &[f64]| {
                     Lanes(from_fn(|l| {
                         if state[at[l]] == ContactState::Bonded {
@@ -247,70 +247,10 @@ pub(crate) fn advance<L: Lane>(
 /// per lane (values: the begin state has no derivatives).
 #[inline(always)]
 fn gather(cells: &CellChunk<'_>, at: &[usize; LANES]) -> Cell<Lanes> {
-    let g = |f: &[f64]| Lanes(from_fn(|l| f[at[l]]));
-    Cell {
-        d1: g(cells.d1),
-        d2: g(cells.d2),
-        alpha: g(cells.alpha),
-        sa: g(cells.sa),
-        ca: g(cells.ca),
-        fn1: g(cells.fn1),
-        ft1: g(cells.ft1),
-        fn2: g(cells.fn2),
-        d0_1: g(cells.d0_1),
-        d0_2: g(cells.d0_2),
-        c1: ContactState::Open,
-        c2: ContactState::Open,
-        collapsed: false,
-        failed1: None,
-        failed2: None,
-    }
-}
-
-/// `c` over the number type `L`, every derivative zero.
-#[inline(always)]
-fn lift<L: Lane>(c: &Cell<Lanes>) -> Cell<L> {
-    let f = L::from;
-    Cell {
-        d1: f(c.d1),
-        d2: f(c.d2),
-        alpha: f(c.alpha),
-        sa: f(c.sa),
-        ca: f(c.ca),
-        fn1: f(c.fn1),
-        ft1: f(c.ft1),
-        fn2: f(c.fn2),
-        d0_1: f(c.d0_1),
-        d0_2: f(c.d0_2),
-        c1: c.c1,
-        c2: c.c2,
-        collapsed: c.collapsed,
-        failed1: c.failed1,
-        failed2: c.failed2,
-    }
-}
-
-/// The values of `c`.
-#[inline(always)]
-fn values<L: Lane>(c: &Cell<L>) -> Cell<Lanes> {
-    let v = L::value;
-    Cell {
-        d1: v(c.d1),
-        d2: v(c.d2),
-        alpha: v(c.alpha),
-        sa: v(c.sa),
-        ca: v(c.ca),
-        fn1: v(c.fn1),
-        ft1: v(c.ft1),
-        fn2: v(c.fn2),
-        d0_1: v(c.d0_1),
-        d0_2: v(c.d0_2),
-        c1: c.c1,
-        c2: c.c2,
-        collapsed: c.collapsed,
-        failed1: c.failed1,
-        failed2: c.failed2,
-    }
+    let mut c = cells.numbers().map(|f| Lanes(from_fn(|l| f[at[l]])));
+    // The caller sets the class's states.
+    c.collapsed = false;
+    c
 }
 
 /// Store the values of lane `l` of `c` into cell `i` of the chunk: the
@@ -488,7 +428,7 @@ fn bonded_or_broken<L: Lane>(
         let x = Cell::increment(&rows, sol);
         let t = c.trial_forces(law, k, form, &x);
         let fails = singular(sol.0)
-            .or(crossed(&values(&c), law, lim, form, force_values(t)))
+            .or(crossed(&c.map(L::value), law, lim, form, force_values(t)))
             .or(wide_turn(x.da));
         let next = moved(&c, &x, t);
         // A lane whose correction fails takes the one-cell path's general
