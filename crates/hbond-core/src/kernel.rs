@@ -62,7 +62,8 @@
 //! the list of limits of eq. (49)) are written over [`Arith`], so that
 //! `lanes` runs them on several cells at once for the increments that meet
 //! no event, and falls back to [`Cell::advance_with`] for the others; a
-//! lane's result is the one-cell result bit for bit (docs/theory.md §9.1).
+//! lane's result is the one-cell result bit for bit, its derivatives but for
+//! the sign of a zero (docs/theory.md §9.1).
 
 use crate::contact::{ContactLaw, ContactState, FailureMode, Slip};
 use crate::num::{Arith, Num, Over};
