@@ -115,6 +115,17 @@ macro_rules! soa {
         }
 
         impl $chunk<'_> {
+            /// The cells `off..off + len` of the chunk, every array sliced
+            /// to the one length `len`: an index checked against one array
+            /// is then checked for all (the kernel's loops index them all).
+            #[inline(always)]
+            pub(crate) fn window(&mut self, off: usize, len: usize) -> $chunk<'_> {
+                $chunk {
+                    $($f: &mut self.$f[off..off + len],)*
+                    $x: &mut self.$x[off..off + len],
+                }
+            }
+
             /// Copy the cells `start..start + len` of `src` to
             /// `off..off + len`, field by field.
             #[inline(always)]
@@ -413,10 +424,12 @@ fn advance_range_any(
     start: usize,
     len: usize,
 ) -> WindowSums {
-    debug_assert!(len <= WINDOW);
+    assert!(len <= WINDOW, "a window has at most WINDOW cells");
     let mut sums = [Sums::default(); 2];
     let law = u.law;
-    out.copy_from(off, begin, start, len);
+    // The window's cells, each array of length `len` (one index check for all).
+    let mut out = out.window(off, len);
+    out.copy_from(0, begin, start, len);
     let lims = u.limits.map(|l| &l[start..start + len]);
     let uniform = Limits::uniform(law);
     let o = u.orient;
@@ -430,13 +443,14 @@ fn advance_range_any(
         None => uniform,
     };
     // Cell::l1 and Cell::l2 (eq. (4)) of the begin state, on the arrays.
-    let lengths = |j: usize| {
-        let b = start + j;
-        (
-            begin.d2[b] + begin.d1[b] * 2.0 * begin.ca[b],
-            begin.d1[b] * 2.0 * begin.sa[b],
-        )
-    };
+    let r = start..start + len;
+    let (d1, d2, sa, ca) = (
+        &begin.d1[r.clone()],
+        &begin.d2[r.clone()],
+        &begin.sa[r.clone()],
+        &begin.ca[r],
+    );
+    let lengths = |j: usize| (d2[j] + d1[j] * 2.0 * ca[j], d1[j] * 2.0 * sa[j]);
     let mut dl = [(0.0, 0.0); WINDOW];
     for (j, dl) in dl[..len].iter_mut().enumerate() {
         let (l1, l2) = lengths(j);
@@ -450,25 +464,24 @@ fn advance_range_any(
     if lanes::applies(law) {
         let (dl, laned) = (&dl[..len], &mut laned[..len]);
         let mut res = lanes::Out {
-            sigma_v: &mut sigma_v[..],
-            dsigma: &mut dsigma[..],
+            sigma_v: &mut sigma_v[..len],
+            dsigma: &mut dsigma[..len],
         };
         if u.tangent == Tangent::Consistent {
-            lanes::advance::<Dual<Lanes>>(law, lim, out, off, dl, laned, &mut res);
+            lanes::advance::<Dual<Lanes>>(law, lim, &mut out, dl, laned, &mut res);
         } else {
-            lanes::advance::<Lanes>(law, lim, out, off, dl, laned, &mut res);
+            lanes::advance::<Lanes>(law, lim, &mut out, dl, laned, &mut res);
         }
     }
     for j in 0..len {
-        let i = off + j;
         let (c, s, w) = (cos[j], sin[j], weight[j]);
         let sums = &mut sums[j / CHUNK];
         let ((l1, l2), (dl1, dl2)) = (lengths(j), dl[j]);
         let (sv, m) = if laned[j] {
-            out.fails[i] = NO_FAILURES;
+            out.fails[j] = NO_FAILURES;
             (sigma_v[j], dsigma[j])
         } else {
-            let mut cell = out.get(i);
+            let mut cell = out.get(j);
             let was_collapsed = cell.collapsed;
             let lim = lim(j);
             let (f, m) = if u.tangent == Tangent::Consistent {
@@ -486,7 +499,7 @@ fn advance_range_any(
             if cell.collapsed && !was_collapsed {
                 sums.collapses += 1;
             }
-            out.set(i, &cell, f);
+            out.set(j, &cell, f);
             (cell.sigma_v(law), m)
         };
         // `M = ∂(σV)/∂(δl1, δl2)` and the factors `g` of `∂(δl1, δl2)/∂Δε`.
@@ -494,7 +507,7 @@ fn advance_range_any(
             Tangent::None => None,
             // Eq. (59) at the end state.
             Tangent::Trial => {
-                let cell = out.get(i);
+                let cell = out.get(j);
                 Some((cell.local_tangent(law), -cell.l1(), -cell.l2()))
             }
             // The derivative of eq. (7) (lengths at the start) or eq. (8).

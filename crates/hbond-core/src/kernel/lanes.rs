@@ -163,8 +163,9 @@ pub(crate) struct Out<'a> {
     pub(crate) dsigma: &'a mut [[[f64; 2]; 2]],
 }
 
-/// Advance the cells of the chunk `cells` at `off..off + dl.len()` that
-/// the lanes can, in place, by the length increments `dl`, with strengths
+/// Advance the cells of the window `cells` (of `dl.len()` cells, as its
+/// every array and `done`) that the lanes can, in place, by the length
+/// increments `dl`, with strengths
 /// `lim(j)`, over the number type `L`. `done[j]` is set for each cell
 /// advanced (with no bond failure and no collapse), and `out` takes its
 /// meso-stress; the others are left as they were.
@@ -173,18 +174,16 @@ pub(crate) fn advance<L: Lane>(
     law: &ContactLaw,
     lim: impl Fn(usize) -> Limits,
     cells: &mut CellChunk<'_>,
-    off: usize,
     dl: &[(f64, f64)],
     done: &mut [bool],
     out: &mut Out<'_>,
 ) {
     let n = dl.len();
-    debug_assert!(n <= MAX_CELLS && done.len() == n);
+    assert!(n <= MAX_CELLS && done.len() == n && cells.d1.len() == n);
     let mut members = [[0u8; MAX_CELLS]; CLASSES];
     let mut count = [0usize; CLASSES];
     for j in 0..n {
-        let i = off + j;
-        if let Some(k) = class(law, cells.collapsed[i], cells.c1[i], cells.c2[i]) {
+        if let Some(k) = class(law, cells.collapsed[j], cells.c1[j], cells.c2[j]) {
             members[k][count[k]] = j as u8;
             count[k] += 1;
         }
@@ -193,19 +192,18 @@ pub(crate) fn advance<L: Lane>(
         for group in members[k][..count[k]].chunks(LANES) {
             // A short group repeats its last cell; the copies are not stored.
             let ix: [usize; LANES] = from_fn(|l| group[l.min(group.len() - 1)] as usize);
-            let at: [usize; LANES] = ix.map(|j| off + j);
             let dl1 = L::input(Lanes(from_fn(|l| dl[ix[l]].0)), 0);
             let dl2 = L::input(Lanes(from_fn(|l| dl[ix[l]].1)), 1);
-            let mut c0 = gather(cells, &at);
+            let mut c0 = gather(cells, &ix);
             let (c, ok) = if k == COLLAPSED {
                 c0.collapsed = true;
                 let mut c = c0.map(L::from);
                 let cl = |state: &[ContactState], d0: &[f64]| {
                     Lanes(from_fn(|l| {
-                        if state[at[l]] == ContactState::Bonded {
+                        if state[ix[l]] == ContactState::Bonded {
                             2.0 * law.radius
                         } else {
-                            d0[at[l]]
+                            d0[ix[l]]
                         }
                     }))
                 };
@@ -231,7 +229,7 @@ pub(crate) fn advance<L: Lane>(
             let (dnn, dtt) = (nn.derivatives(), tt.derivatives());
             for (l, &j) in ix.iter().enumerate().take(group.len()) {
                 if ok.get(l) {
-                    scatter(&c, l, cells, at[l]);
+                    scatter(&c, l, cells, j);
                     out.sigma_v[j] = (nnv[l], ttv[l]);
                     if L::DUAL {
                         out.dsigma[j] = [[dnn[0].0[l], dnn[1].0[l]], [dtt[0].0[l], dtt[1].0[l]]];
@@ -558,7 +556,7 @@ mod tests {
                 sigma_v: &mut sv,
                 dsigma: &mut unused,
             };
-            advance::<Lanes>(law, lim, &mut a.as_chunk(), 0, dl, &mut done, &mut out);
+            advance::<Lanes>(law, lim, &mut a.as_chunk(), dl, &mut done, &mut out);
             let lanes: Vec<Cell> = a.iter().collect();
             let mut a = arrays(chunk);
             let mut done_d = vec![false; n];
@@ -566,7 +564,7 @@ mod tests {
                 sigma_v: &mut sv_d,
                 dsigma: &mut dsigma,
             };
-            advance::<Dual<Lanes>>(law, lim, &mut a.as_chunk(), 0, dl, &mut done_d, &mut out);
+            advance::<Dual<Lanes>>(law, lim, &mut a.as_chunk(), dl, &mut done_d, &mut out);
             let duals: Vec<Cell> = a.iter().collect();
             assert_eq!(
                 done, done_d,
