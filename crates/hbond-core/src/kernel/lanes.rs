@@ -286,14 +286,12 @@ fn secondary<L: Lane>(law: &ContactLaw, nn: L, tt: L, l1: L, l2: L) -> (L, L) {
 /// Lanes whose row-3 denominator makes the system singular.
 #[inline(always)]
 fn singular<L: Lane>(den: L) -> Mask {
-    // `d == 0 || !d.is_finite()`, with `is_finite` as `|d| < ∞`.
+    // `d == 0 || !d.is_finite()`, with `is_finite` as `d − d == 0` (false
+    // for an infinity and a NaN): vector compares, where `|d| < ∞` became a
+    // test of the bits lane by lane.
     let d = den.value();
-    Mask::cmp(d, Lanes::c(0.0), |a, b| a == b).or(Mask::cmp(
-        d.abs(),
-        Lanes::c(f64::INFINITY),
-        |a, b| a < b,
-    )
-    .not())
+    Mask::cmp(d, Lanes::c(0.0), |a, b| a == b)
+        .or(Mask::cmp(d - d, Lanes::c(0.0), |a, b| a == b).not())
 }
 
 /// Lanes whose turn of `α` is beyond the Taylor range of [`Cell::turn_alpha`].
