@@ -451,10 +451,12 @@ fn advance_range_any(
         &begin.ca[r],
     );
     let lengths = |j: usize| (d2[j] + d1[j] * 2.0 * ca[j], d1[j] * 2.0 * sa[j]);
-    let mut dl = [(0.0, 0.0); WINDOW];
-    for (j, dl) in dl[..len].iter_mut().enumerate() {
+    // The begin lengths, kept for the tangent's factors below.
+    let (mut l, mut dl) = ([(0.0, 0.0); WINDOW], [(0.0, 0.0); WINDOW]);
+    for j in 0..len {
         let (l1, l2) = lengths(j);
-        *dl = length_increments(u.kin, l1, l2, cos[j], sin[j], &u.de);
+        l[j] = (l1, l2);
+        dl[j] = length_increments(u.kin, l1, l2, cos[j], sin[j], &u.de);
     }
     // The cells whose increment meets no event, a few at a time and in
     // place (crate::kernel::lanes); the others one by one below.
@@ -476,7 +478,7 @@ fn advance_range_any(
     for j in 0..len {
         let (c, s, w) = (cos[j], sin[j], weight[j]);
         let sums = &mut sums[j / CHUNK];
-        let ((l1, l2), (dl1, dl2)) = (lengths(j), dl[j]);
+        let ((l1, l2), (dl1, dl2)) = (l[j], dl[j]);
         let (sv, m) = if laned[j] {
             out.fails[j] = NO_FAILURES;
             (sigma_v[j], dsigma[j])
