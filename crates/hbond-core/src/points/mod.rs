@@ -369,17 +369,22 @@ impl Points {
                 if threads == 1 || nt == 1 {
                     sequential(points, de, s_out, t_out, sh, tangent, false);
                 } else if n >= 2 * nt {
-                    // 64 pieces per thread: the points' costs differ (a
-                    // sliding cell costs several passes, a collapsed one
-                    // almost none), and with 8 pieces per thread the last
-                    // pieces left one thread idle (1.82× on 2 threads
-                    // against 1.97× with 64, `cargo bench --bench points`).
-                    let min = n.div_ceil(64 * nt).max(1);
+                    // 64 pieces per thread, of `len` points each: the
+                    // points' costs differ (a sliding cell costs several
+                    // passes, a collapsed one almost none), and larger
+                    // pieces left one thread idle at the end. A minimum
+                    // length alone let rayon's adaptive splitting run
+                    // pieces of a hundred points and more, and one thread
+                    // then waited 100-150 µs of a 1.7 ms call for the other
+                    // (`cargo bench --bench points`); the maximum makes
+                    // the pieces that size.
+                    let len = n.div_ceil(64 * nt).max(1);
                     points
                         .par_iter_mut()
                         .zip(de.par_iter())
                         .zip(s_out.par_iter_mut().zip(t_out.par_iter_mut()))
-                        .with_min_len(min)
+                        .with_min_len(len)
+                        .with_max_len(len)
                         .for_each(|((p, d), (s, t))| p.integrate(sh, d, tangent, s, t, false));
                 } else {
                     let spread = cells >= cell_arrays::PARALLEL_THRESHOLD;
