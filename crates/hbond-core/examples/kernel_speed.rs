@@ -7,7 +7,10 @@
 //! It builds the mixed batch of `benches/points.rs` (1,024 points × 90
 //! directions: bonded, sliding, broken and collapsed cells) and the bonded
 //! biaxial state of `benches/model.rs` (360 directions), then prints, for
-//! each measure, the best of `REPEATS` timings in cell updates per second.
+//! each measure, the best of `REPEATS` timings in cell updates per second,
+//! and the batch with the tangent on 2 threads over 1 (each batch built and
+//! timed alone, the best timings a few seconds apart: the machine's drift
+//! between criterion's separate measurements does not enter the ratio).
 //! With fewer `POINTS` (spread over the same paths), it suits
 //! `valgrind --tool=callgrind --collect-atstart=no
 //! --toggle-collect='kernel_speed::measure*'`, whose instruction counts
@@ -30,19 +33,19 @@ fn increment(i: usize, points: usize) -> [f64; 3] {
     ]
 }
 
-fn numerics() -> Numerics {
+fn numerics(threads: usize) -> Numerics {
     Numerics {
-        threads: 1,
+        threads,
         ..Numerics::default()
     }
 }
 
-fn mixed_points(points: usize) -> Points {
+fn mixed_points(points: usize, threads: usize) -> Points {
     let fabric = Fabric {
         directions: DIRECTIONS,
         ..Fabric::default()
     };
-    let mut m = Model::new(Material::default(), fabric, numerics()).unwrap();
+    let mut m = Model::new(Material::default(), fabric, numerics(threads)).unwrap();
     let iso = [Stage::Isotropic {
         name: None,
         steps: 20,
@@ -82,7 +85,7 @@ fn biaxial_model(directions: usize) -> Model {
     };
     let n = Numerics {
         symmetry: Symmetry::Off,
-        ..numerics()
+        ..numerics(1)
     };
     let mut m = Model::for_stages(Material::default(), fabric, n, &stages).unwrap();
     driver::run(&mut m, &stages, &mut Recorder::default()).unwrap();
@@ -135,13 +138,21 @@ fn main() {
             .unwrap_or(default)
     };
     let (repeats, points) = (arg(1, 10), arg(2, 1024));
-    let mut p = mixed_points(points);
+    let mut p = mixed_points(points, 1);
     let de: Vec<[f64; 3]> = (0..points).map(|i| increment(i, points)).collect();
     let tangent = measure_tangent(repeats, &mut p, &de);
     let stress = measure_stress(repeats, &mut p, &de);
+    drop(p);
+    // The same batch on 2 threads, built after the first is dropped (one
+    // batch in memory at a time, as in the criterion benchmark).
+    let mut p = mixed_points(points, 2);
+    let tangent_2 = measure_tangent(repeats, &mut p, &de);
+    drop(p);
     let mut m = biaxial_model(360);
     let evaluate = measure_evaluate(repeats, &mut m);
     println!("points_tangent {:.3} M/s", tangent / 1e6);
     println!("points_stress_only {:.3} M/s", stress / 1e6);
+    println!("points_tangent_2_threads {:.3} M/s", tangent_2 / 1e6);
+    println!("2_threads_over_1 {:.3}", tangent_2 / tangent);
     println!("model_evaluate_360 {:.3} M/s", evaluate / 1e6);
 }
