@@ -111,11 +111,9 @@ fn integrate(c: &mut Criterion) {
         if threads == 1 {
             describe(&p);
         }
-        g.bench_with_input(
-            BenchmarkId::new("integrate_tangent", threads),
-            &threads,
-            |b, _| b.iter(|| black_box(p.integrate(black_box(&de), true).unwrap().stress[0])),
-        );
+        // Stress only first, so that the two measures with the tangent, on
+        // 1 and 2 threads, follow each other: their ratio is the figure, and
+        // this shared machine drifts over the seconds between measures.
         if threads == 1 {
             g.bench_with_input(
                 BenchmarkId::new("integrate_stress_only", threads),
@@ -123,6 +121,11 @@ fn integrate(c: &mut Criterion) {
                 |b, _| b.iter(|| black_box(p.integrate(black_box(&de), false).unwrap().stress[0])),
             );
         }
+        g.bench_with_input(
+            BenchmarkId::new("integrate_tangent", threads),
+            &threads,
+            |b, _| b.iter(|| black_box(p.integrate(black_box(&de), true).unwrap().stress[0])),
+        );
     }
     // The same cells through Model::evaluate (one point at a time), for the
     // ratio: a model per point would be the alternative without Points.
