@@ -284,6 +284,7 @@ fn secondary<L: Lane>(law: &ContactLaw, nn: L, tt: L, l1: L, l2: L) -> (L, L) {
 }
 
 /// Lanes whose row-3 denominator makes the system singular.
+#[allow(clippy::eq_op)]
 #[inline(always)]
 fn singular<L: Lane>(den: L) -> Mask {
     // `d == 0 || !d.is_finite()`, with `is_finite` as `d − d == 0` (false
@@ -591,6 +592,32 @@ mod tests {
             }
         }
         hits
+    }
+
+    /// The singular test of the lanes is the one-cell test
+    /// (`d == 0 || !d.is_finite()`) on zeros, infinities, NaN and the
+    /// smallest and largest numbers.
+    #[test]
+    fn singular_lanes_are_zero_infinite_or_nan() {
+        let cases = [
+            0.0,
+            -0.0,
+            1.0,
+            -2.5,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::MIN,
+        ];
+        for w in cases.windows(LANES) {
+            let m = singular(Lanes(from_fn(|l| w[l])));
+            for (l, &d) in w.iter().enumerate() {
+                assert_eq!(m.get(l), d == 0.0 || !d.is_finite(), "{d}");
+            }
+        }
     }
 
     #[test]
